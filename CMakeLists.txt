@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.22)
+project(sprintsim VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPRINTSIM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(SPRINTSIM_BUILD_PYTHON "Build the pybind11 module sprintsim._core" ON)
+option(SPRINTSIM_BUILD_APPS "Build the track_sprint command-line tool" ON)
+option(SPRINTSIM_BUILD_BENCH "Build the benchmarks under bench/" ON)
+option(SPRINTSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Simbody 3.7 REQUIRED CONFIG)
+find_package(tinyxml2 REQUIRED CONFIG)
+
+set(SPRINTSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+if(SPRINTSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_library(sprintsim SHARED
+  src/core/error.cpp
+  src/core/text.cpp
+  src/model/function.cpp
+  src/model/osim_reader.cpp
+  src/model/multibody.cpp
+  src/model/inverse_dynamics.cpp
+  src/model/simbody_system.cpp
+  src/model/inverse_kinematics.cpp
+  src/model/model_info.cpp
+  src/trial/storage.cpp
+  src/trial/trc.cpp
+  src/trial/external_loads.cpp
+  src/trial/filter.cpp
+  src/trial/quintic_spline.cpp
+  src/trial/id_tool.cpp
+  src/trial/ik_tool.cpp
+)
+add_library(sprintsim::sprintsim ALIAS sprintsim)
+target_include_directories(sprintsim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sprintsim PUBLIC Eigen3::Eigen
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2)
+target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
+# Debian's Simbody is built without NDEBUG and its classes change layout with
+# that flag (BUILD_NOTES.md pitfall 1): every file that includes Simbody must
+# be compiled with NDEBUG undefined.
+set_source_files_properties(src/model/simbody_system.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+set_target_properties(sprintsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+
+if(SPRINTSIM_BUILD_APPS)
+  add_executable(track_sprint apps/track_sprint/main.cpp)
+  target_link_libraries(track_sprint PRIVATE sprintsim::sprintsim)
+  target_compile_options(track_sprint PRIVATE ${SPRINTSIM_WARNINGS})
+  set_target_properties(track_sprint PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  install(TARGETS track_sprint RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+install(TARGETS sprintsim EXPORT sprintsimTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/sprintsim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sprintsim)
+install(EXPORT sprintsimTargets NAMESPACE sprintsim::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sprintsim)
+configure_package_config_file(cmake/sprintsimConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sprintsim)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sprintsim)
+
+if(SPRINTSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPRINTSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SPRINTSIM_BUILD_PYTHON)
+  add_subdirectory(bindings/python)
+endif()

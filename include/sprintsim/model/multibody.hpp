@@ -1,0 +1,77 @@
+#pragma once
+/// The multibody model built from an imported ModelSpec: kinematics, mass
+/// matrix and inverse dynamics with exact derivatives, in Eigen types only
+/// (no Simbody in this header). q is in the model's coordinate order, radians
+/// and metres, and v = q̇ (every joint is a function-based joint with
+/// nq = nu). The equations are in docs/theory.md, section "Multibody".
+#include <Eigen/Core>
+#include <vector>
+
+#include "sprintsim/model/model.hpp"
+
+namespace sprintsim::model {
+
+/// A load in the form GRF arrive in (OpenSim ExternalForce, point and force
+/// expressed in ground): force F_G [N] applied at the material point of `body`
+/// that coincides with the ground point p_G [m] at the current pose, plus a
+/// free moment M_G [N m].
+struct ExternalLoad {
+  int body = 0;
+  Eigen::Vector3d point_G = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force_G = Eigen::Vector3d::Zero();
+  Eigen::Vector3d moment_G = Eigen::Vector3d::Zero();
+};
+
+/// τ and its partials. Columns of dtau_dloads: for load i, 6 columns
+/// [F_x F_y F_z M_x M_y M_z] starting at 6 i (∂τ/∂F = −Jᵀ).
+struct InverseDynamicsDerivatives {
+  Eigen::VectorXd tau;
+  Eigen::MatrixXd dtau_dq, dtau_dv, dtau_da, dtau_dloads;
+};
+
+class Multibody {
+public:
+  explicit Multibody(ModelSpec spec);
+
+  int nq() const { return static_cast<int>(spec_.coordinates.size()); }
+  int num_bodies() const { return static_cast<int>(spec_.bodies.size()); }
+  const ModelSpec& spec() const { return spec_; }
+  Eigen::VectorXd default_q() const;
+
+  /// X_GB of every body.
+  std::vector<Transform> calc_body_poses(const Eigen::VectorXd& q) const;
+  Eigen::Vector3d calc_station_position(const Eigen::VectorXd& q, int body,
+                                        const Eigen::Vector3d& p_B) const;
+  Eigen::Vector3d calc_station_velocity(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                        int body, const Eigen::Vector3d& p_B) const;
+  Eigen::Vector3d calc_station_acceleration(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                            const Eigen::VectorXd& a, int body,
+                                            const Eigen::Vector3d& p_B) const;
+  /// 3 × nq: ∂(station velocity)/∂v = ∂(station position)/∂q.
+  Eigen::MatrixXd calc_station_jacobian(const Eigen::VectorXd& q, int body,
+                                        const Eigen::Vector3d& p_B) const;
+  /// 3 × nq angular velocity Jacobian of a body, in ground.
+  Eigen::MatrixXd calc_angular_jacobian(const Eigen::VectorXd& q, int body) const;
+  /// 3 × n_markers, ground frame.
+  Eigen::Matrix3Xd calc_marker_positions(const Eigen::VectorXd& q) const;
+  Eigen::Vector3d calc_com(const Eigen::VectorXd& q) const;
+  Eigen::Vector3d calc_com_velocity(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
+  Eigen::MatrixXd calc_mass_matrix(const Eigen::VectorXd& q) const;
+
+  /// τ = M(q) a + C(q, v) − g(q) − Σ Jᵢᵀ loadᵢ: the generalized forces that
+  /// produce acceleration a (docs/theory.md eq. 12).
+  Eigen::VectorXd calc_inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                        const Eigen::VectorXd& a,
+                                        const std::vector<ExternalLoad>& loads = {}) const;
+  /// τ with ∂τ/∂q, ∂τ/∂v (forward-mode dual numbers through our recursive
+  /// Newton–Euler pass, exact to rounding), ∂τ/∂a = M(q) and ∂τ/∂loads.
+  InverseDynamicsDerivatives calc_inverse_dynamics_derivatives(
+      const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+      const std::vector<ExternalLoad>& loads = {}) const;
+
+private:
+  void check_sizes(const Eigen::VectorXd& q, const char* what) const;
+  ModelSpec spec_;
+};
+
+}  // namespace sprintsim::model

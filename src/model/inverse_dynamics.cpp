@@ -1,0 +1,131 @@
+// Inverse dynamics τ(q, v, a, loads) and its exact partial derivatives
+// (docs/theory.md eqs. 10–14).
+#include <string>
+
+#include "rnea.hpp"
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/model/multibody.hpp"
+
+namespace sprintsim::model {
+
+namespace {
+
+using detail::Dual;
+using detail::ExternalLoadT;
+using detail::Vec3;
+
+template <class T>
+std::vector<ExternalLoadT<T>> convert_loads(const ModelSpec& spec, const std::vector<ExternalLoad>& loads) {
+  std::vector<ExternalLoadT<T>> out;
+  for (const auto& L : loads) {
+    if (L.body < 0 || L.body >= static_cast<int>(spec.bodies.size()))
+      throw InputError("external load on body index " + std::to_string(L.body) + ", expected 0.." +
+                       std::to_string(spec.bodies.size() - 1));
+    out.push_back({L.body, detail::to_vec<T>(L.point_G), detail::to_vec<T>(L.force_G),
+                   detail::to_vec<T>(L.moment_G)});
+  }
+  return out;
+}
+
+constexpr int kLanes = 8;
+using D = Dual<kLanes>;
+
+// Seeds lanes [0, count) of x at entries start.. with unit tangents.
+std::vector<D> seeded(const Eigen::VectorXd& x, int start, int count) {
+  std::vector<D> out(x.size());
+  for (int i = 0; i < x.size(); ++i) out[i] = D(x[i]);
+  for (int l = 0; l < count; ++l) out[start + l].d[l] = 1.0;
+  return out;
+}
+std::vector<D> plain(const Eigen::VectorXd& x) {
+  std::vector<D> out(x.size());
+  for (int i = 0; i < x.size(); ++i) out[i] = D(x[i]);
+  return out;
+}
+
+}  // namespace
+
+Eigen::VectorXd Multibody::calc_inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                 const Eigen::VectorXd& a,
+                                                 const std::vector<ExternalLoad>& loads) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  check_sizes(a, "a");
+  const std::vector<double> qs(q.data(), q.data() + q.size()), vs(v.data(), v.data() + v.size()),
+      as(a.data(), a.data() + a.size());
+  const auto pass = detail::forward_pass<double>(spec_, qs, vs, as, true);
+  const auto tau = detail::backward_pass<double>(spec_, pass, spec_.gravity, convert_loads<double>(spec_, loads));
+  return Eigen::Map<const Eigen::VectorXd>(tau.data(), static_cast<Eigen::Index>(tau.size()));
+}
+
+Eigen::MatrixXd Multibody::calc_mass_matrix(const Eigen::VectorXd& q) const {
+  check_sizes(q, "q");
+  const int n = nq();
+  Eigen::MatrixXd M(n, n);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const auto qd = plain(q), vd = plain(zero);
+  // τ is linear in a with no velocity and no gravity: ∂τ/∂a = M (eq. 13).
+  for (int start = 0; start < n; start += kLanes) {
+    const int count = std::min(kLanes, n - start);
+    const auto ad = seeded(zero, start, count);
+    const auto pass = detail::forward_pass<D>(spec_, qd, vd, ad, true);
+    const auto tau = detail::backward_pass<D>(spec_, pass, Eigen::Vector3d::Zero(), {});
+    for (int i = 0; i < n; ++i)
+      for (int l = 0; l < count; ++l) M(i, start + l) = tau[i].d[l];
+  }
+  return M;
+}
+
+InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
+    const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+    const std::vector<ExternalLoad>& loads) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  check_sizes(a, "a");
+  const int n = nq();
+  InverseDynamicsDerivatives out;
+  out.tau = calc_inverse_dynamics(q, v, a, loads);
+  out.dtau_dq.resize(n, n);
+  out.dtau_dv.resize(n, n);
+  const auto loads_d = convert_loads<D>(spec_, loads);
+  const auto qp = plain(q), vp = plain(v), ap = plain(a);
+  // ∂τ/∂q and ∂τ/∂v: dual numbers seeded kLanes directions at a time (eq. 14).
+  for (int block = 0; block < 2; ++block) {
+    const Eigen::VectorXd& x = block == 0 ? q : v;
+    Eigen::MatrixXd& J = block == 0 ? out.dtau_dq : out.dtau_dv;
+    for (int start = 0; start < n; start += kLanes) {
+      const int count = std::min(kLanes, n - start);
+      const auto xs = seeded(x, start, count);
+      const auto pass = block == 0 ? detail::forward_pass<D>(spec_, xs, vp, ap, true)
+                                   : detail::forward_pass<D>(spec_, qp, xs, ap, true);
+      const auto tau = detail::backward_pass<D>(spec_, pass, spec_.gravity, loads_d);
+      for (int i = 0; i < n; ++i)
+        for (int l = 0; l < count; ++l) J(i, start + l) = tau[i].d[l];
+    }
+  }
+  out.dtau_da = calc_mass_matrix(q);
+  // ∂τ/∂F = −J_pᵀ at the application point, ∂τ/∂M = −J_ωᵀ (eq. 15).
+  out.dtau_dloads = Eigen::MatrixXd::Zero(n, 6 * static_cast<Eigen::Index>(loads.size()));
+  if (!loads.empty()) {
+    const auto z = std::vector<double>(n, 0.0);
+    const auto pass = detail::forward_pass<double>(spec_, std::vector<double>(q.data(), q.data() + n), z, z, false);
+    for (size_t i = 0; i < loads.size(); ++i) {
+      const Vec3<double> p = detail::to_vec<double>(loads[i].point_G);
+      int body = loads[i].body;
+      while (body != kGround) {
+        const int j = spec_.bodies[body].joint;
+        for (const auto& c : pass.columns[j]) {
+          const Vec3<double> vp_ = c.vO + detail::cross(c.w, p);
+          for (int k = 0; k < 3; ++k) {
+            out.dtau_dloads(c.coordinate, 6 * i + k) -= vp_[k];
+            out.dtau_dloads(c.coordinate, 6 * i + 3 + k) -= c.w[k];
+          }
+        }
+        body = spec_.joints[j].parent;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace sprintsim::model
