@@ -42,8 +42,10 @@ add_library(sprintsim SHARED
   src/trial/external_loads.cpp
   src/trial/filter.cpp
   src/trial/quintic_spline.cpp
-  src/trial/id_tool.cpp
-  src/trial/ik_tool.cpp
+  src/tools/loads.cpp
+  src/tools/id_tool.cpp
+  src/tools/ik_tool.cpp
+  src/tools/demo.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)
 target_include_directories(sprintsim PUBLIC

@@ -104,6 +104,31 @@ Eigen::MatrixXd Multibody::calc_station_jacobian(const Eigen::VectorXd& q, int b
   return J;
 }
 
+void Multibody::calc_stations(const Eigen::VectorXd& q, const std::vector<int>& bodies,
+                              const std::vector<Eigen::Vector3d>& points, Eigen::Matrix3Xd& positions,
+                              Eigen::MatrixXd* jacobian) const {
+  check_sizes(q, "q");
+  const auto z = std::vector<double>(nq(), 0.0);
+  const auto pass = detail::forward_pass<double>(spec_, to_std(q), z, z, false);
+  const Eigen::Index k = static_cast<Eigen::Index>(bodies.size());
+  positions.resize(3, k);
+  if (jacobian) jacobian->setZero(3 * k, nq());
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const int b = bodies[i];
+    if (b == kGround) {
+      positions.col(i) = points[i];
+      continue;
+    }
+    const auto& s = pass.bodies[b];
+    const Vec3<double> x = s.o + s.R * detail::to_vec<double>(points[i]);
+    positions.col(i) = to_eigen(x);
+    if (!jacobian) continue;
+    for (int j : path_joints(spec_, b))
+      for (const auto& c : pass.columns[j])
+        jacobian->block<3, 1>(3 * i, c.coordinate) += to_eigen(c.vO + detail::cross(c.w, x));
+  }
+}
+
 Eigen::MatrixXd Multibody::calc_angular_jacobian(const Eigen::VectorXd& q, int body) const {
   check_sizes(q, "q");
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, nq());

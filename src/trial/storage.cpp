@@ -1,1 +1,145 @@
+#include "sprintsim/trial/storage.hpp"
 
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+
+namespace sprintsim::trial {
+
+int Table::find(const std::string& label) const {
+  for (size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == label) return static_cast<int>(i);
+  return -1;
+}
+
+int Table::require(const std::string& label) const {
+  const int i = find(label);
+  if (i < 0) {
+    const std::string hint = text::nearest(label, labels);
+    throw InputError(file + ": column '" + label + "' missing" +
+                     (hint.empty() ? std::string() : " (nearest: '" + hint + "')") +
+                     "; expected it among the " + std::to_string(labels.size()) + " data columns");
+  }
+  return i;
+}
+
+Table read_storage_string(const std::string& content, const std::string& file) {
+  Table t;
+  t.file = file;
+  std::istringstream in(content);
+  std::string line;
+  int ln = 0;
+  bool ended = false;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string tl = text::trim(line);
+    if (ln == 1) t.name = tl;
+    if (text::lower(tl) == "endheader") {
+      ended = true;
+      break;
+    }
+    const auto eq = tl.find('=');
+    if (eq != std::string::npos && text::lower(text::trim(tl.substr(0, eq))) == "indegrees") {
+      t.in_degrees = text::lower(text::trim(tl.substr(eq + 1))) == "yes";
+    }
+  }
+  if (!ended) throw InputError(file + ": no 'endheader' line found, expected an OpenSim .mot/.sto header ending with one");
+  // Label row (skip blank lines).
+  int label_line = 0;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (!text::trim(line).empty()) {
+      label_line = ln;
+      break;
+    }
+  }
+  if (!label_line) throw InputError(file + ":" + std::to_string(ln) + ": no column labels after 'endheader'");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> labels = line.find('\t') != std::string::npos ? text::split(line, '\t') : text::split_ws(line);
+  for (auto& l : labels) l = text::trim(l);
+  while (!labels.empty() && labels.back().empty()) labels.pop_back();
+  if (labels.empty() || text::lower(labels[0]) != "time")
+    throw InputError(where(file, label_line) + ": first column label is '" + (labels.empty() ? "" : labels[0]) +
+                     "', expected 'time'");
+  t.labels.assign(labels.begin() + 1, labels.end());
+  const size_t ncol = labels.size();
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    ++ln;
+    const std::string tl = text::trim(line);
+    if (tl.empty()) continue;
+    const auto tok = text::split_ws(tl);
+    const std::string ctx = where(file, ln);
+    if (tok.size() != ncol)
+      throw InputError(ctx + ": row has " + std::to_string(tok.size()) + " values, expected " + std::to_string(ncol) +
+                       " (one per column label)");
+    std::vector<double> r(ncol);
+    for (size_t c = 0; c < ncol; ++c) r[c] = text::parse_double(tok[c], ctx, "column '" + labels[c] + "'");
+    if (!rows.empty() && !(r[0] > rows.back()[0])) {
+      std::ostringstream m;
+      m << std::setprecision(10) << ctx << ": time " << r[0] << " does not increase (previous row " << rows.back()[0]
+        << "), expected strictly increasing time";
+      throw InputError(m.str());
+    }
+    if (rows.empty()) t.first_data_line = ln;
+    rows.push_back(std::move(r));
+  }
+  if (rows.empty()) throw InputError(file + ": no data rows, expected at least one");
+  t.time.resize(static_cast<Eigen::Index>(rows.size()));
+  t.data.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(ncol - 1));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    t.time[i] = rows[i][0];
+    for (size_t c = 1; c < ncol; ++c) t.data(i, c - 1) = rows[i][c];
+  }
+  return t;
+}
+
+Table read_storage(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return read_storage_string(ss.str(), path);
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp-sprintsim";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path + ": cannot write (is the folder there and writable?)");
+    out << content;
+    out.flush();
+    if (!out) throw InputError(path + ": writing failed (disk full?)");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": cannot replace the file");
+  }
+}
+
+void write_storage(const std::string& path, const Table& t) {
+  std::ostringstream s;
+  s << (t.name.empty() ? "sprintsim" : t.name) << "\n";
+  s << "version=1\n";
+  s << "nRows=" << t.time.size() << "\n";
+  s << "nColumns=" << t.labels.size() + 1 << "\n";
+  s << "inDegrees=" << (t.in_degrees ? "yes" : "no") << "\n";
+  s << "endheader\n";
+  s << "time";
+  for (const auto& l : t.labels) s << "\t" << l;
+  s << "\n";
+  s << std::setprecision(10);
+  for (Eigen::Index i = 0; i < t.time.size(); ++i) {
+    s << t.time[i];
+    for (Eigen::Index c = 0; c < t.data.cols(); ++c) s << "\t" << t.data(i, c);
+    s << "\n";
+  }
+  write_file_atomic(path, s.str());
+}
+
+}  // namespace sprintsim::trial

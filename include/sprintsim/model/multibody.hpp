@@ -50,6 +50,11 @@ public:
   /// 3 × nq: ∂(station velocity)/∂v = ∂(station position)/∂q.
   Eigen::MatrixXd calc_station_jacobian(const Eigen::VectorXd& q, int body,
                                         const Eigen::Vector3d& p_B) const;
+  /// Positions (3 × k) and stacked Jacobians (3k × nq) of k stations in one
+  /// kinematic pass.
+  void calc_stations(const Eigen::VectorXd& q, const std::vector<int>& bodies,
+                     const std::vector<Eigen::Vector3d>& points, Eigen::Matrix3Xd& positions,
+                     Eigen::MatrixXd* jacobian) const;
   /// 3 × nq angular velocity Jacobian of a body, in ground.
   Eigen::MatrixXd calc_angular_jacobian(const Eigen::VectorXd& q, int body) const;
   /// 3 × n_markers, ground frame.

@@ -1,0 +1,300 @@
+// track_sprint: parses arguments, calls the library, maps the outcome to an
+// exit code. Exit codes: 0 success; 1 a computation did not succeed (e.g. IK
+// frames not converged; results are still written); 2 bad input or usage.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+#include "sprintsim/model/model_info.hpp"
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/tools/demo.hpp"
+#include "sprintsim/tools/id_tool.hpp"
+#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/trial/external_loads.hpp"
+#include "sprintsim/trial/storage.hpp"
+#include "sprintsim/trial/trc.hpp"
+
+using namespace sprintsim;
+
+namespace {
+
+const char* kUsage = R"(track_sprint — muscle-driven sprint tracking (sprintsim 0.1.0)
+
+usage: track_sprint COMMAND [options]
+
+commands:
+  model-info MODEL.osim [--json]
+      Coordinates with ranges, bodies, total mass, muscles, markers, warnings.
+  ik --model MODEL.osim --markers MARKERS.trc --output IK.mot
+     [--lock NAME=DEGREES]... [--weights FILE] [--marker-errors ERRORS.sto]
+     [--start T] [--end T] [--json]
+      Inverse kinematics, frame by frame (weighted least squares of marker
+      errors). --lock fixes a coordinate (degrees; metres for translations).
+      --weights: 'MARKER WEIGHT' lines, or an OpenSim IK task set .xml.
+  id --model MODEL.osim --kinematics IK.mot --loads EXTERNAL_LOADS.xml
+     --cutoff HZ --output ID.sto [--json]
+      Inverse dynamics; the kinematics are low-pass filtered at HZ and
+      differentiated as OpenSim's ID tool does (--cutoff -1: no filter).
+  demo [--output DIR] [--model MODEL.osim] [--force]
+      The quick-start job on the bundled model: model summary, a synthetic
+      trial made here, IK on its markers and ID with its GRF.
+
+options common to all: --help, --version
+exit codes: 0 success, 1 computed but not converged (results written and
+marked), 2 bad input or usage.
+)";
+
+struct Args {
+  std::string command;
+  std::vector<std::string> positional;
+  std::multimap<std::string, std::string> options;
+  std::vector<std::string> flags;
+
+  bool flag(const std::string& f) const {
+    for (const auto& x : flags)
+      if (x == f) return true;
+    return false;
+  }
+  std::string get(const std::string& k, const std::string& fallback = "") const {
+    auto it = options.find(k);
+    return it == options.end() ? fallback : it->second;
+  }
+  std::string need(const std::string& k) const {
+    auto it = options.find(k);
+    if (it == options.end()) throw InputError(command + ": option --" + k + " is required (see track_sprint --help)");
+    return it->second;
+  }
+};
+
+Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::string>>& valid) {
+  Args a;
+  if (argc < 2) throw InputError("no command given (try track_sprint --help)");
+  a.command = argv[1];
+  auto it = valid.find(a.command);
+  if (it == valid.end()) {
+    std::vector<std::string> names;
+    for (const auto& [k, v] : valid) names.push_back(k);
+    const auto hint = text::nearest(a.command, names);
+    throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                     "; expected one of model-info, ik, id, demo");
+  }
+  const auto& keys = it->second;
+  static const std::vector<std::string> bool_flags{"json", "force"};
+  for (int i = 2; i < argc; ++i) {
+    std::string s = argv[i];
+    if (text::starts_with(s, "--")) {
+      std::string k = s.substr(2), v;
+      const auto eq = k.find('=');
+      bool has_value = false;
+      if (eq != std::string::npos && k.rfind("lock", 0) != 0) {
+        v = k.substr(eq + 1);
+        k = k.substr(0, eq);
+        has_value = true;
+      }
+      bool known = false;
+      for (const auto& kk : keys) known |= kk == k;
+      if (!known) {
+        const auto hint = text::nearest(k, keys);
+        throw InputError(a.command + ": unknown option --" + k + (hint.empty() ? "" : " (did you mean --" + hint + "?)"));
+      }
+      bool is_flag = false;
+      for (const auto& f : bool_flags) is_flag |= f == k;
+      if (is_flag) {
+        a.flags.push_back(k);
+        continue;
+      }
+      if (!has_value) {
+        if (i + 1 >= argc) throw InputError(a.command + ": option --" + k + " needs a value");
+        v = argv[++i];
+      }
+      a.options.emplace(k, v);
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+bool exists(const std::string& p) {
+  struct stat st {};
+  return stat(p.c_str(), &st) == 0;
+}
+
+void check_output(const std::string& out, const std::vector<std::string>& inputs) {
+  for (const auto& in : inputs)
+    if (!in.empty() && in == out) throw InputError(out + ": output would overwrite an input file; choose another --output");
+}
+
+std::string exe_dir(const char* argv0) {
+  std::string p = argv0;
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n > 0) p.assign(buf, static_cast<size_t>(n));
+  const auto s = p.find_last_of('/');
+  return s == std::string::npos ? "." : p.substr(0, s);
+}
+
+std::string find_bundled_model(const char* argv0) {
+  const std::string d = exe_dir(argv0);
+  for (const std::string c : {d + "/../data/models/sprintsim_demo.osim", d + "/../../data/models/sprintsim_demo.osim",
+                              d + "/../share/sprintsim/models/sprintsim_demo.osim", std::string("data/models/sprintsim_demo.osim")})
+    if (exists(c)) return c;
+  throw InputError("the bundled model data/models/sprintsim_demo.osim was not found; pass --model");
+}
+
+int cmd_model_info(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("model-info: expected one MODEL.osim argument");
+  const auto spec = model::read_osim(a.positional[0]);
+  if (a.flag("json")) std::cout << model::model_summary_json(spec) << "\n";
+  else std::cout << model::model_summary_text(spec);
+  return 0;
+}
+
+int cmd_ik(const Args& a) {
+  const std::string model_path = a.need("model"), trc = a.need("markers"), out = a.need("output");
+  check_output(out, {model_path, trc});
+  model::Multibody mb(model::read_osim(model_path));
+  const auto data = trial::read_trc(trc);
+  tools::IkToolOptions o;
+  for (auto [it, end] = a.options.equal_range("lock"); it != end; ++it) {
+    const auto eq = it->second.find('=');
+    if (eq == std::string::npos) throw InputError("ik: --lock " + it->second + ": expected NAME=DEGREES");
+    const std::string name = it->second.substr(0, eq);
+    const double v = text::parse_double(it->second.substr(eq + 1), "--lock " + it->second, "value");
+    const int c = mb.spec().find_coordinate(name);
+    if (c < 0) {
+      const auto hint = text::nearest(name, mb.spec().coordinate_names());
+      throw InputError("ik: --lock names coordinate '" + name + "', which " + model_path + " does not have" +
+                       (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+    }
+    o.locks[name] = mb.spec().coordinates[c].motion == model::MotionType::Translational ? v : v * M_PI / 180.0;
+  }
+  if (a.options.count("weights")) o.weights = tools::read_marker_weights(a.get("weights"), &o.weights_exclusive);
+  if (a.options.count("start")) o.start_time = text::parse_double(a.get("start"), "--start", "time");
+  if (a.options.count("end")) o.end_time = text::parse_double(a.get("end"), "--end", "time");
+  std::cerr << "ik: " << data.frames.size() << " frames, " << mb.nq() << " coordinates\n";
+  auto res = tools::run_inverse_kinematics(mb, data, o);
+  if (res.frames_not_converged) res.motion.name = "Coordinates (NOT CONVERGED in " + std::to_string(res.frames_not_converged) + " frames)";
+  trial::write_storage(out, res.motion);
+  const std::string err_path = a.get("marker-errors");
+  if (!err_path.empty()) trial::write_storage(err_path, res.marker_errors);
+  const double mean_rms = res.marker_errors.data.col(1).mean(), max_err = res.marker_errors.data.col(2).maxCoeff();
+  if (a.flag("json")) {
+    std::cout << "{\"output\":" << model::json_escape(out) << ",\"frames\":" << res.motion.time.size()
+              << ",\"markers_used\":" << res.markers_used.size() << ",\"marker_error_rms_mean\":" << mean_rms
+              << ",\"marker_error_max\":" << max_err << ",\"frames_not_converged\":" << res.frames_not_converged
+              << "}\n";
+  } else {
+    std::printf("ik: %d frames, %zu markers, marker RMS error mean %.1f mm, max %.1f mm -> %s\n",
+                static_cast<int>(res.motion.time.size()), res.markers_used.size(), 1000 * mean_rms, 1000 * max_err,
+                out.c_str());
+  }
+  return res.frames_not_converged ? 1 : 0;
+}
+
+int cmd_id(const Args& a) {
+  const std::string model_path = a.need("model"), kin = a.need("kinematics"), out = a.need("output");
+  const std::string loads_path = a.get("loads");
+  check_output(out, {model_path, kin, loads_path});
+  tools::IdToolOptions o;
+  o.cutoff_hz = text::parse_double(a.need("cutoff"), "--cutoff", "cut-off frequency [Hz]");
+  model::Multibody mb(model::read_osim(model_path));
+  const auto k = trial::read_storage(kin);
+  trial::ExternalLoadsSpec loads;
+  trial::Table grf;
+  if (!loads_path.empty()) {
+    loads = trial::read_external_loads(loads_path);
+    if (loads.datafile.empty()) throw InputError(loads_path + ": <datafile> is empty, expected the GRF .mot");
+    grf = trial::read_storage(loads.datafile);
+  }
+  const auto tau = tools::run_inverse_dynamics(mb, k, loads_path.empty() ? nullptr : &loads,
+                                               loads_path.empty() ? nullptr : &grf, o);
+  trial::write_storage(out, tau);
+  if (a.flag("json")) {
+    std::cout << "{\"output\":" << model::json_escape(out) << ",\"rows\":" << tau.time.size()
+              << ",\"columns\":" << tau.labels.size() << "}\n";
+  } else {
+    std::printf("id: %d rows x %zu generalized forces -> %s\n", static_cast<int>(tau.time.size()), tau.labels.size(),
+                out.c_str());
+  }
+  return 0;
+}
+
+int cmd_demo(const Args& a, const char* argv0) {
+  const std::string dir = a.get("output", "demo_output");
+  const std::string model_path = a.options.count("model") ? a.get("model") : find_bundled_model(argv0);
+  if (exists(dir) && !a.flag("force"))
+    throw InputError(dir + ": output folder exists; pass --force to replace its demo files or choose --output");
+  if (!exists(dir) && mkdir(dir.c_str(), 0755) != 0) throw InputError(dir + ": cannot create the output folder");
+  const auto spec = model::read_osim(model_path);
+  std::cout << model::model_summary_text(spec);
+  model::Multibody mb(spec);
+  const auto files = tools::make_demo_trial(mb, dir);
+  std::cout << "demo trial written: " << files.markers << ", " << files.grf_mot << ", " << files.grf_xml << "\n";
+  const auto data = trial::read_trc(files.markers);
+  const auto ik = tools::run_inverse_kinematics(mb, data, {});
+  trial::write_storage(dir + "/demo_ik.mot", ik.motion);
+  trial::write_storage(dir + "/demo_ik_marker_errors.sto", ik.marker_errors);
+  const auto truth = trial::read_storage(files.truth_mot);
+  double worst = 0;
+  for (Eigen::Index c = 0; c < truth.data.cols(); ++c)
+    worst = std::max(worst, (truth.data.col(c) - ik.motion.data.col(c)).cwiseAbs().maxCoeff());
+  std::printf("ik: %d frames, marker RMS error mean %.3f mm; largest difference from the true motion %.2e (deg or m)\n",
+              static_cast<int>(ik.motion.time.size()), 1000 * ik.marker_errors.data.col(1).mean(), worst);
+  const auto loads = trial::read_external_loads(files.grf_xml);
+  const auto grf = trial::read_storage(loads.datafile);
+  tools::IdToolOptions o;
+  o.cutoff_hz = 12;
+  const auto tau = tools::run_inverse_dynamics(mb, trial::read_storage(dir + "/demo_ik.mot"), &loads, &grf, o);
+  trial::write_storage(dir + "/demo_id.sto", tau);
+  std::printf("id: %d rows x %zu generalized forces -> %s/demo_id.sto\n", static_cast<int>(tau.time.size()),
+              tau.labels.size(), dir.c_str());
+  for (size_t c = 0; c < tau.labels.size(); ++c)
+    std::printf("  %-22s peak |tau| %9.1f\n", tau.labels[c].c_str(), tau.data.col(static_cast<Eigen::Index>(c)).cwiseAbs().maxCoeff());
+  return ik.frames_not_converged ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::map<std::string, std::vector<std::string>> valid{
+      {"model-info", {"json"}},
+      {"ik", {"model", "markers", "output", "lock", "weights", "marker-errors", "start", "end", "json"}},
+      {"id", {"model", "kinematics", "loads", "cutoff", "output", "json"}},
+      {"demo", {"output", "model", "force"}}};
+  if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (argc >= 2 && std::string(argv[1]) == "--version") {
+    std::cout << "track_sprint (sprintsim) 0.1.0\n";
+    return 0;
+  }
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help") {
+      std::cout << kUsage;
+      return 0;
+    }
+  try {
+    const Args a = parse(argc, argv, valid);
+    if (a.command == "model-info") return cmd_model_info(a);
+    if (a.command == "ik") return cmd_ik(a);
+    if (a.command == "id") return cmd_id(a);
+    if (a.command == "demo") return cmd_demo(a, argv[0]);
+  } catch (const InputError& e) {
+    std::cerr << "track_sprint: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "track_sprint: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 2;
+}

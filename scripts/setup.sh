@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# sprintsim quick start, step 1 of 2: install what is missing (Debian packages,
+# Python packages into .venv), build, and run the main job on what the project
+# bundles. Idempotent: run it again and it only rebuilds what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+
+APT_PACKAGES=(build-essential cmake ninja-build pkg-config libsimbody-dev coinor-libipopt-dev
+  libsuitesparse-dev libeigen3-dev catch2 libopenblas0-pthread libtinyxml2-dev python3 python3-venv python3-dev)
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# The project venv, on Debian's own Python (its headers come from python3-dev).
+PY=/usr/bin/python3
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv"
+  "$PY" -m venv .venv
+fi
+.venv/bin/python -m pip install -q --upgrade pip >/dev/null
+.venv/bin/python -m pip install -q -r requirements.txt
+
+PYBIND11_DIR=$(.venv/bin/python -m pybind11 --cmakedir)
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -Dpybind11_DIR="$PYBIND11_DIR" -DPython_EXECUTABLE="$ROOT/.venv/bin/python" >/dev/null
+cmake --build build -j 2
+
+if [ "${SPRINTSIM_SKIP_DEMO:-0}" = 1 ]; then exit 0; fi
+echo "setup: built. Running the demo (bundled model, synthetic trial, IK and ID):"
+./build/track_sprint demo --output demo_output --force

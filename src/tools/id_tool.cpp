@@ -1,0 +1,83 @@
+#include "sprintsim/tools/id_tool.hpp"
+
+#include <cmath>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/tools/loads.hpp"
+#include "sprintsim/trial/filter.hpp"
+#include "sprintsim/trial/quintic_spline.hpp"
+
+namespace sprintsim::tools {
+
+Eigen::MatrixXd coordinates_from_table(const model::ModelSpec& model, const trial::Table& k) {
+  const Eigen::Index n = k.time.size();
+  Eigen::MatrixXd q(n, static_cast<Eigen::Index>(model.coordinates.size()));
+  for (size_t c = 0; c < model.coordinates.size(); ++c) {
+    const auto& coord = model.coordinates[c];
+    const int col = k.require(coord.name);
+    const double s = (k.in_degrees && coord.motion != model::MotionType::Translational) ? M_PI / 180.0 : 1.0;
+    q.col(static_cast<Eigen::Index>(c)) = s * k.data.col(col);
+  }
+  return q;
+}
+
+ProcessedKinematics process_kinematics(const model::ModelSpec& model, const trial::Table& k,
+                                       const IdToolOptions& o) {
+  ProcessedKinematics out;
+  out.time = k.time;
+  const Eigen::MatrixXd q = coordinates_from_table(model, k);
+  const Eigen::Index n = q.rows(), nc = q.cols();
+  if (n < 6) throw InputError(k.file + ": " + std::to_string(n) + " rows, expected at least 6 to differentiate");
+  const double dt = (k.time[n - 1] - k.time[0]) / static_cast<double>(n - 1);
+  for (Eigen::Index i = 1; i < n; ++i)
+    if (std::abs((k.time[i] - k.time[i - 1]) - dt) > 1e-3 * dt && o.cutoff_hz > 0)
+      throw InputError(where(k.file, k.first_data_line + static_cast<int>(i)) +
+                       ": time step differs from the mean step " + std::to_string(dt) +
+                       " s; filtering expects uniform sampling");
+  const int pad = o.cutoff_hz > 0 ? static_cast<int>(n / o.pad_fraction_denominator) : 0;
+  // Padded time axis (uniform extension).
+  Eigen::VectorXd tp(n + 2 * pad);
+  for (Eigen::Index i = 0; i < tp.size(); ++i) tp[i] = k.time[0] + dt * static_cast<double>(i - pad);
+  if (pad == 0) tp = k.time;
+  out.q.resize(n, nc);
+  out.v.resize(n, nc);
+  out.a.resize(n, nc);
+  const auto sos = o.cutoff_hz > 0 ? trial::butterworth_lowpass(o.filter_order, o.cutoff_hz, 1.0 / dt)
+                                   : std::vector<trial::Biquad>{};
+  for (Eigen::Index c = 0; c < nc; ++c) {
+    Eigen::VectorXd x = q.col(c);
+    if (o.cutoff_hz > 0) x = trial::filtfilt(sos, trial::pad_odd(x, pad));
+    const trial::QuinticSpline s(tp, x);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      out.q(i, c) = s.eval(k.time[i], 0);
+      out.v(i, c) = s.eval(k.time[i], 1);
+      out.a(i, c) = s.eval(k.time[i], 2);
+    }
+  }
+  return out;
+}
+
+trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Table& kinematics,
+                                  const trial::ExternalLoadsSpec* loads, const trial::Table* grf,
+                                  const IdToolOptions& options) {
+  const auto& spec = model.spec();
+  const ProcessedKinematics pk = process_kinematics(spec, kinematics, options);
+  std::vector<ResolvedForce> forces;
+  if (loads && grf) forces = resolve_external_loads(*loads, spec, *grf);
+  trial::Table out;
+  out.name = "Inverse Dynamics Generalized Forces";
+  for (const auto& c : spec.coordinates)
+    out.labels.push_back(c.name + (c.motion == model::MotionType::Translational ? "_force" : "_moment"));
+  out.time = pk.time;
+  out.data.resize(pk.time.size(), static_cast<Eigen::Index>(spec.coordinates.size()));
+  for (Eigen::Index i = 0; i < pk.time.size(); ++i) {
+    std::vector<model::ExternalLoad> L;
+    if (!forces.empty()) L = loads_at(forces, *grf, pk.time[i]);
+    out.data.row(i) = model.calc_inverse_dynamics(pk.q.row(i).transpose(), pk.v.row(i).transpose(),
+                                                  pk.a.row(i).transpose(), L)
+                          .transpose();
+  }
+  return out;
+}
+
+}  // namespace sprintsim::tools
