@@ -27,7 +27,13 @@ if(SPRINTSIM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-add_library(sprintsim SHARED
+option(SPRINTSIM_SHARED "Build libsprintsim as a shared library" ON)
+if(SPRINTSIM_SHARED)
+  set(SPRINTSIM_LIB_TYPE SHARED)
+else()
+  set(SPRINTSIM_LIB_TYPE STATIC)
+endif()
+add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/core/error.cpp
   src/core/text.cpp
   src/model/function.cpp

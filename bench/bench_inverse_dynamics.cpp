@@ -1,0 +1,69 @@
+// Time per call of inverse dynamics and of its full derivative block for a
+// model (default: the 37-DOF JA1 model in ../shared/data), against a
+// central-difference Jacobian in the same run. Ratios are what to read: the
+// machine is shared and noisy.
+//   build/bench/bench_inverse_dynamics [MODEL.osim] [repeats]
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/model/simbody_system.hpp"
+
+using namespace sprintsim;
+using Eigen::VectorXd;
+
+template <class F>
+double time_us(F&& f, int repeats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < repeats; ++i) f();
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / repeats;
+}
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : std::string(SPRINTSIM_BENCH_DEFAULT_MODEL);
+  const int repeats = argc > 2 ? std::stoi(argv[2]) : 200;
+  const auto spec = model::read_osim(path);
+  model::Multibody mb(spec);
+  model::SimbodySystem sb(spec);
+  const int n = mb.nq();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-1, 1);
+  VectorXd q = mb.default_q(), v(n), a(n);
+  for (int i = 0; i < n; ++i) {
+    q[i] += 0.3 * U(rng);
+    v[i] = U(rng);
+    a[i] = 10 * U(rng);
+  }
+  const int foot = std::max(0, spec.find_body("calcn_r"));
+  const std::vector<model::ExternalLoad> L{{foot, {0.2, 0, 0.1}, {300, 2000, 20}, {0, 2, 0}}};
+  volatile double sink = 0;
+  const double t_id = time_us([&] { sink = sink + mb.calc_inverse_dynamics(q, v, a, L)[0]; }, repeats);
+  const double t_id_simbody = time_us([&] { sink = sink + sb.calc_inverse_dynamics(q, v, a, L)[0]; }, repeats);
+  const double t_deriv = time_us([&] { sink = sink + mb.calc_inverse_dynamics_derivatives(q, v, a, L).dtau_dq(0, 0); },
+                                 std::max(1, repeats / 10));
+  const double t_mass = time_us([&] { sink = sink + mb.calc_mass_matrix(q)(0, 0); }, std::max(1, repeats / 10));
+  // Central differences of Simbody's ID over q, v and a (3n columns, 2 calls each).
+  const auto fd = [&] {
+    const double h = 6e-6;
+    for (int blk = 0; blk < 3; ++blk)
+      for (int i = 0; i < n; ++i) {
+        VectorXd qp = q, vp = v, ap = a, qm = q, vm = v, am = a;
+        VectorXd& xp = blk == 0 ? qp : (blk == 1 ? vp : ap);
+        VectorXd& xm = blk == 0 ? qm : (blk == 1 ? vm : am);
+        xp[i] += h;
+        xm[i] -= h;
+        sink = sink + (sb.calc_inverse_dynamics(qp, vp, ap, L)[0] - sb.calc_inverse_dynamics(qm, vm, am, L)[0]) / (2 * h);
+      }
+  };
+  const double t_fd = time_us(fd, std::max(1, repeats / 50));
+  std::printf("model %s: %d coordinates, %d bodies\n", path.c_str(), n, mb.num_bodies());
+  std::printf("%-52s %10.1f us\n", "ID (sprintsim recursive pass)", t_id);
+  std::printf("%-52s %10.1f us\n", "ID (Simbody, set state + realize + residual)", t_id_simbody);
+  std::printf("%-52s %10.1f us\n", "mass matrix (sprintsim)", t_mass);
+  std::printf("%-52s %10.1f us\n", "full derivative block dtau/d(q,v,a,loads) (sprintsim)", t_deriv);
+  std::printf("%-52s %10.1f us\n", "central differences of Simbody ID over (q,v,a)", t_fd);
+  std::printf("ratio central differences / exact derivative block: %.1f\n", t_fd / t_deriv);
+  return sink == 12345.0;
+}

@@ -1,0 +1,10 @@
+find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(pybind11 2.12 CONFIG REQUIRED)
+pybind11_add_module(_core module.cpp)
+target_link_libraries(_core PRIVATE sprintsim::sprintsim)
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION sprintsim)
+else()
+  # Build tree: build/python/sprintsim/_core*.so, found through PYTHONPATH.
+  set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/sprintsim)
+endif()

@@ -1,0 +1,128 @@
+// sprintsim._core: type conversions only; behaviour lives in the library.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/model/model.hpp"
+#include "sprintsim/model/model_info.hpp"
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/tools/id_tool.hpp"
+#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/trial/external_loads.hpp"
+#include "sprintsim/trial/storage.hpp"
+#include "sprintsim/trial/trc.hpp"
+
+namespace py = pybind11;
+using namespace sprintsim;
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "sprintsim C++ core";
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      py::set_error(input_error, e.what());
+    }
+  });
+
+  py::class_<model::ExternalLoad>(m, "ExternalLoad")
+      .def(py::init<>())
+      .def_readwrite("body", &model::ExternalLoad::body)
+      .def_readwrite("point", &model::ExternalLoad::point_G)
+      .def_readwrite("force", &model::ExternalLoad::force_G)
+      .def_readwrite("moment", &model::ExternalLoad::moment_G);
+
+  py::class_<model::Multibody>(m, "Model")
+      .def(py::init([](const std::string& path) { return model::Multibody(model::read_osim(path)); }), py::arg("path"))
+      .def_property_readonly("nq", &model::Multibody::nq)
+      .def_property_readonly("coordinate_names", [](const model::Multibody& mb) { return mb.spec().coordinate_names(); })
+      .def_property_readonly("body_names",
+                             [](const model::Multibody& mb) {
+                               std::vector<std::string> n;
+                               for (const auto& b : mb.spec().bodies) n.push_back(b.name);
+                               return n;
+                             })
+      .def_property_readonly("total_mass", [](const model::Multibody& mb) { return mb.spec().total_mass(); })
+      .def_property_readonly("warnings", [](const model::Multibody& mb) { return mb.spec().warnings; })
+      .def("summary_json", [](const model::Multibody& mb) { return model::model_summary_json(mb.spec()); })
+      .def("body_index", [](const model::Multibody& mb, const std::string& n) {
+        const int b = mb.spec().find_body(n);
+        if (b < 0) throw InputError("no body named '" + n + "'");
+        return b;
+      })
+      .def("default_q", &model::Multibody::default_q)
+      .def("body_positions",
+           [](const model::Multibody& mb, const Eigen::VectorXd& q) {
+             const auto P = mb.calc_body_poses(q);
+             Eigen::MatrixXd out(P.size(), 3);
+             for (size_t i = 0; i < P.size(); ++i) out.row(i) = P[i].p.transpose();
+             return out;
+           })
+      .def("marker_positions", [](const model::Multibody& mb, const Eigen::VectorXd& q) {
+        return Eigen::MatrixXd(mb.calc_marker_positions(q).transpose());
+      })
+      .def("com", &model::Multibody::calc_com)
+      .def("mass_matrix", &model::Multibody::calc_mass_matrix)
+      .def("station_jacobian", &model::Multibody::calc_station_jacobian)
+      .def("inverse_dynamics", &model::Multibody::calc_inverse_dynamics, py::arg("q"), py::arg("v"), py::arg("a"),
+           py::arg("loads") = std::vector<model::ExternalLoad>{})
+      .def("inverse_dynamics_derivatives",
+           [](const model::Multibody& mb, const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
+              const std::vector<model::ExternalLoad>& loads) {
+             const auto d = mb.calc_inverse_dynamics_derivatives(q, v, a, loads);
+             py::dict out;
+             out["tau"] = d.tau;
+             out["dtau_dq"] = d.dtau_dq;
+             out["dtau_dv"] = d.dtau_dv;
+             out["dtau_da"] = d.dtau_da;
+             out["dtau_dloads"] = d.dtau_dloads;
+             return out;
+           },
+           py::arg("q"), py::arg("v"), py::arg("a"), py::arg("loads") = std::vector<model::ExternalLoad>{});
+
+  m.def("read_storage", [](const std::string& path) {
+    const auto t = trial::read_storage(path);
+    py::dict d;
+    d["name"] = t.name;
+    d["labels"] = t.labels;
+    d["time"] = t.time;
+    d["data"] = t.data;
+    d["in_degrees"] = t.in_degrees;
+    return d;
+  });
+  m.def("run_inverse_kinematics",
+        [](const model::Multibody& mb, const std::string& trc, const std::map<std::string, double>& locks_deg) {
+          tools::IkToolOptions o;
+          for (const auto& [k, v] : locks_deg) o.locks[k] = v * M_PI / 180.0;
+          const auto r = tools::run_inverse_kinematics(mb, trial::read_trc(trc), o);
+          py::dict d;
+          d["time"] = r.motion.time;
+          d["labels"] = r.motion.labels;
+          d["data"] = r.motion.data;
+          d["marker_error_rms"] = Eigen::VectorXd(r.marker_errors.data.col(1));
+          return d;
+        },
+        py::arg("model"), py::arg("trc"), py::arg("locks_deg") = std::map<std::string, double>{});
+  m.def("run_inverse_dynamics",
+        [](const model::Multibody& mb, const std::string& kinematics, const std::string& loads_xml, double cutoff) {
+          tools::IdToolOptions o;
+          o.cutoff_hz = cutoff;
+          const auto k = trial::read_storage(kinematics);
+          trial::ExternalLoadsSpec L;
+          trial::Table grf;
+          if (!loads_xml.empty()) {
+            L = trial::read_external_loads(loads_xml);
+            grf = trial::read_storage(L.datafile);
+          }
+          const auto t = tools::run_inverse_dynamics(mb, k, loads_xml.empty() ? nullptr : &L,
+                                                     loads_xml.empty() ? nullptr : &grf, o);
+          py::dict d;
+          d["time"] = t.time;
+          d["labels"] = t.labels;
+          d["data"] = t.data;
+          return d;
+        },
+        py::arg("model"), py::arg("kinematics"), py::arg("loads") = "", py::arg("cutoff") = -1.0);
+}

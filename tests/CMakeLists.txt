@@ -1,0 +1,42 @@
+find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
+set(SPRINTSIM_TEST_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data for the regression tests (overridable at run time by SPRINTSIM_DATA)")
+
+add_library(sprintsim_test_support STATIC support/test_main.cpp support/support.cpp)
+target_include_directories(sprintsim_test_support PUBLIC ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sprintsim_test_support PUBLIC sprintsim::sprintsim)
+target_compile_definitions(sprintsim_test_support PUBLIC
+  SPRINTSIM_TEST_DATA_DEFAULT="${SPRINTSIM_TEST_DATA}"
+  SPRINTSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Unit and derivative tests: no external data needed.
+add_executable(sprintsim_unit_tests
+  core/test_text.cpp
+  model/test_function.cpp
+  model/test_osim_errors.cpp
+  model/test_multibody.cpp
+  trial/test_storage.cpp
+  trial/test_filter.cpp
+  tools/test_demo_roundtrip.cpp
+  test_dependency_rule.cpp)
+target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)
+
+# Regression tests on ../shared/data; exit code 77 (skipped) when it is absent.
+add_executable(sprintsim_data_tests
+  model/test_real_models.cpp
+  tools/test_real_ik_id.cpp)
+target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)
+target_compile_definitions(sprintsim_data_tests PRIVATE SPRINTSIM_NEEDS_DATA=1)
+
+add_test(NAME unit COMMAND sprintsim_unit_tests "~[derivative]")
+set_tests_properties(unit PROPERTIES LABELS unit)
+add_test(NAME derivative COMMAND sprintsim_unit_tests "[derivative]")
+set_tests_properties(derivative PROPERTIES LABELS derivative)
+add_test(NAME regression_models COMMAND sprintsim_data_tests "[models]")
+add_test(NAME regression_ik_id COMMAND sprintsim_data_tests "[ik_id]")
+add_test(NAME derivative_full_model COMMAND sprintsim_data_tests "[derivative]")
+set_tests_properties(regression_models regression_ik_id derivative_full_model PROPERTIES
+  LABELS regression SKIP_RETURN_CODE 77)
+add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DTRACK_SPRINT=$<TARGET_FILE:track_sprint>
+  -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.cmake)
+set_tests_properties(cli PROPERTIES LABELS unit)

@@ -1,0 +1,22 @@
+#include <catch2/catch.hpp>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+
+using namespace sprintsim;
+
+TEST_CASE("parse_double names the context and the bad token", "[unit]") {
+  CHECK(text::parse_double(" 1.5 ", "f:3", "x") == 1.5);
+  try {
+    text::parse_double("abc", "f.mot:3", "column 'x'");
+    FAIL("no throw");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("f.mot:3: column 'x': found 'abc', expected a number") != std::string::npos);
+  }
+  CHECK_THROWS_WITH(text::parse_doubles("1 2", "f:1", "range", 3), Catch::Contains("found 2 numbers"));
+}
+
+TEST_CASE("nearest suggests close names only", "[unit]") {
+  CHECK(text::nearest("knee_angle_rr", {"knee_angle_r", "hip_flexion_r"}) == "knee_angle_r");
+  CHECK(text::nearest("zzzzzzzzzzzz", {"a", "b"}).empty());
+}

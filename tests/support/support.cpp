@@ -1,0 +1,41 @@
+#include "support/support.hpp"
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+namespace sprintsim::test {
+
+std::string data_dir() {
+  const char* env = std::getenv("SPRINTSIM_DATA");
+  const std::string d = env && *env ? env : SPRINTSIM_TEST_DATA_DEFAULT;
+  struct stat st {};
+  if (stat((d + "/dorn2012_sprint").c_str(), &st) != 0) return "";
+  return d;
+}
+bool have_data() { return !data_dir().empty(); }
+std::string data_path(const std::string& r) { return data_dir() + "/" + r; }
+std::string source_path(const std::string& r) { return std::string(SPRINTSIM_SOURCE_DIR) + "/" + r; }
+
+Eigen::MatrixXd central_difference(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                   const Eigen::VectorXd& x) {
+  const double c = std::cbrt(std::numeric_limits<double>::epsilon());
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd J(f0.size(), x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const double h = c * std::max(1.0, std::abs(x[i]));
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    J.col(i) = (f(xp) - f(xm)) / (2.0 * h);
+  }
+  return J;
+}
+
+double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).cwiseAbs().maxCoeff() / std::max(1e-300, B.cwiseAbs().maxCoeff());
+}
+
+}  // namespace sprintsim::test

@@ -1,0 +1,24 @@
+#pragma once
+// Shared helpers for the Catch2 tests: where the real data live, seeded
+// random states, central differences with the step rule of STYLE.md.
+#include <Eigen/Core>
+#include <functional>
+#include <random>
+#include <string>
+
+namespace sprintsim::test {
+
+/// ../shared/data or $SPRINTSIM_DATA; "" when absent.
+std::string data_dir();
+bool have_data();
+std::string data_path(const std::string& relative);
+std::string source_path(const std::string& relative);
+
+/// Central-difference Jacobian of f at x, step ∛ε·max(1, |xᵢ|).
+Eigen::MatrixXd central_difference(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                   const Eigen::VectorXd& x);
+
+/// max |A − B| / max(1e-300, max |B|).
+double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+}  // namespace sprintsim::test

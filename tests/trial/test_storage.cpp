@@ -1,0 +1,86 @@
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <fstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/trial/storage.hpp"
+#include "sprintsim/trial/trc.hpp"
+
+using namespace sprintsim;
+
+namespace {
+const char* kMot =
+    "Coordinates\nversion=1\nnRows=3\nnColumns=3\ninDegrees=yes\nendheader\n"
+    "time\tknee_angle_r\tpelvis_tx\n0.0\t-10\t0.1\n0.01\t-11\t0.2\n0.02\t-12\t0.3\n";
+}
+
+TEST_CASE("a .mot reads with its labels, degrees flag and data", "[unit]") {
+  const auto t = trial::read_storage_string(kMot, "k.mot");
+  CHECK(t.in_degrees);
+  REQUIRE(t.labels.size() == 2);
+  CHECK(t.column("pelvis_tx")[2] == 0.3);
+  CHECK(t.time.size() == 3);
+}
+
+TEST_CASE("old-style headers (datacolumns/datarows) read too", "[unit]") {
+  const auto t = trial::read_storage_string(
+      "grf.mot\ndatacolumns 2\ndatarows 2\nrange 0 1\nendheader\ntime ground_force_vy\n0 1\n1 2\n", "old.mot");
+  CHECK_FALSE(t.in_degrees);
+  CHECK(t.column("ground_force_vy")[1] == 2);
+}
+
+TEST_CASE("a .mot with a missing column gives file, column and nearest name", "[unit]") {
+  const auto t = trial::read_storage_string(kMot, "sprint_ik.mot");
+  CHECK_THROWS_WITH(t.require("knee_angle_l"), Catch::Contains("sprint_ik.mot: column 'knee_angle_l' missing") &&
+                                                   Catch::Contains("nearest: 'knee_angle_r'"));
+}
+
+TEST_CASE("non-increasing time is refused with its line", "[unit]") {
+  std::string bad = kMot;
+  bad.replace(bad.find("0.02\t"), 4, "0.01");
+  CHECK_THROWS_WITH(trial::read_storage_string(bad, "t.mot"),
+                    Catch::Contains("t.mot:10: time 0.01 does not increase") &&
+                        Catch::Contains("expected strictly increasing time"));
+}
+
+TEST_CASE("rows of the wrong width and words in data are refused", "[unit]") {
+  std::string bad = kMot;
+  bad += "0.03\t1\n";
+  CHECK_THROWS_WITH(trial::read_storage_string(bad, "w.mot"), Catch::Contains("w.mot:10: row has 2 values, expected 3"));
+  std::string word = kMot;
+  word.replace(word.find("-11"), 3, "abc");
+  CHECK_THROWS_WITH(trial::read_storage_string(word, "x.mot"), Catch::Contains("found 'abc', expected a number"));
+  CHECK_THROWS_WITH(trial::read_storage_string("no header\n1 2\n", "h.mot"), Catch::Contains("no 'endheader'"));
+}
+
+TEST_CASE("write then read a table returns the same numbers, written atomically", "[unit]") {
+  auto t = trial::read_storage_string(kMot, "k.mot");
+  const std::string path = "test_storage_roundtrip.mot";
+  trial::write_storage(path, t);
+  const auto r = trial::read_storage(path);
+  CHECK(r.in_degrees);
+  CHECK((r.data - t.data).cwiseAbs().maxCoeff() < 1e-9);
+  std::ifstream tmp(path + ".tmp-sprintsim");
+  CHECK_FALSE(tmp.good());
+  std::remove(path.c_str());
+}
+
+TEST_CASE(".trc round trip keeps metres and NaN gaps", "[unit]") {
+  trial::MarkerData d;
+  d.rate = 100;
+  d.units = "mm";
+  d.names = {"A", "B"};
+  d.time = Eigen::Vector2d(0.0, 0.01);
+  Eigen::Matrix3Xd X(3, 2);
+  X << 1, 2, 3, 4, 5, 6;
+  d.frames = {X, X * 2};
+  d.frames[1](1, 1) = std::nan("");
+  trial::write_trc("rt.trc", d);
+  const auto r = trial::read_trc("rt.trc");
+  CHECK(r.names == d.names);
+  CHECK(r.frames[0](2, 1) == Approx(6.0));
+  CHECK(std::isnan(r.frames[1](1, 1)));
+  std::remove("rt.trc");
+  CHECK_THROWS_WITH(trial::read_trc_string("hello\n", "bad.trc"), Catch::Contains("bad.trc:1: not a .trc file"));
+}
