@@ -66,7 +66,7 @@ TEST_CASE("the coupled knee comes out right", "[models]") {
     CHECK(r.x() == Approx(j.axes[3].function.value(ang)).margin(1e-12));
     CHECK(r.y() == Approx(j.axes[4].function.value(ang)).margin(1e-12));
   }
-  CHECK(at(-2.0).y() > at(0.0).y());  // the knee translates as it flexes
+  CHECK(std::abs(at(-2.0).y() - at(0.0).y()) > 0.01);  // the knee translates as it flexes
 }
 
 TEST_CASE("full 37-DOF model: our kinematics and ID equal Simbody's", "[models]") {

@@ -47,7 +47,7 @@ TEST_CASE("non-increasing time is refused with its line", "[unit]") {
 TEST_CASE("rows of the wrong width and words in data are refused", "[unit]") {
   std::string bad = kMot;
   bad += "0.03\t1\n";
-  CHECK_THROWS_WITH(trial::read_storage_string(bad, "w.mot"), Catch::Contains("w.mot:10: row has 2 values, expected 3"));
+  CHECK_THROWS_WITH(trial::read_storage_string(bad, "w.mot"), Catch::Contains("w.mot:11: row has 2 values, expected 3"));
   std::string word = kMot;
   word.replace(word.find("-11"), 3, "abc");
   CHECK_THROWS_WITH(trial::read_storage_string(word, "x.mot"), Catch::Contains("found 'abc', expected a number"));
