@@ -1,7 +1,7 @@
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 set(SPRINTSIM_TEST_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data for the regression tests (overridable at run time by SPRINTSIM_DATA)")
 
-add_library(sprintsim_test_support STATIC support/test_main.cpp support/support.cpp)
+add_library(sprintsim_test_support STATIC support/support.cpp)
 target_include_directories(sprintsim_test_support PUBLIC ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sprintsim_test_support PUBLIC sprintsim::sprintsim)
 target_compile_definitions(sprintsim_test_support PUBLIC
@@ -17,15 +17,16 @@ add_executable(sprintsim_unit_tests
   trial/test_storage.cpp
   trial/test_filter.cpp
   tools/test_demo_roundtrip.cpp
-  test_dependency_rule.cpp)
+  test_dependency_rule.cpp
+  support/test_main.cpp)
 target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)
 
 # Regression tests on ../shared/data; exit code 77 (skipped) when it is absent.
 add_executable(sprintsim_data_tests
   model/test_real_models.cpp
-  tools/test_real_ik_id.cpp)
+  tools/test_real_ik_id.cpp
+  support/data_main.cpp)
 target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)
-target_compile_definitions(sprintsim_data_tests PRIVATE SPRINTSIM_NEEDS_DATA=1)
 
 add_test(NAME unit COMMAND sprintsim_unit_tests "~[derivative]")
 set_tests_properties(unit PROPERTIES LABELS unit)
