@@ -74,6 +74,7 @@ if(SPRINTSIM_BUILD_APPS)
   install(TARGETS track_sprint RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 
+if(NOT SKBUILD)
 install(TARGETS sprintsim EXPORT sprintsimTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -90,6 +91,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/sprintsimConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sprintsim)
+endif()
 
 if(SPRINTSIM_BUILD_TESTS)
   enable_testing()
