@@ -144,7 +144,7 @@ std::string exe_dir(const char* argv0) {
 
 std::string find_bundled_model(const char* argv0) {
   const std::string d = exe_dir(argv0);
-  for (const std::string c : {d + "/../data/models/sprintsim_demo.osim", d + "/../../data/models/sprintsim_demo.osim",
+  for (const std::string& c : {d + "/../data/models/sprintsim_demo.osim", d + "/../../data/models/sprintsim_demo.osim",
                               d + "/../share/sprintsim/models/sprintsim_demo.osim", std::string("data/models/sprintsim_demo.osim")})
     if (exists(c)) return c;
   throw InputError("the bundled model data/models/sprintsim_demo.osim was not found; pass --model");

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
@@ -74,6 +75,14 @@ std::vector<double> parse_doubles(const std::string& s, const std::string& conte
                      " numbers ('" + trim(s) + "'), expected " + std::to_string(expected));
   }
   return out;
+}
+
+std::string read_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the " + what);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 int edit_distance(const std::string& a, const std::string& b) {

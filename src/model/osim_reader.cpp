@@ -675,11 +675,7 @@ ModelSpec read_osim_string(const std::string& content, const std::string& file) 
 }
 
 ModelSpec read_osim(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the model file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_osim_string(ss.str(), path);
+  return read_osim_string(text::read_file(path, "model file"), path);
 }
 
 }  // namespace sprintsim::model

@@ -100,11 +100,7 @@ Table read_storage_string(const std::string& content, const std::string& file) {
 }
 
 Table read_storage(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_storage_string(ss.str(), path);
+  return read_storage_string(text::read_file(path), path);
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {

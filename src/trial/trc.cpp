@@ -76,11 +76,7 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
 }
 
 MarkerData read_trc(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return read_trc_string(ss.str(), path);
+  return read_trc_string(text::read_file(path), path);
 }
 
 void write_trc(const std::string& path, const MarkerData& d) {

@@ -17,6 +17,8 @@ double parse_double(const std::string& token, const std::string& context,
 /// Parse whitespace-separated doubles; `expected` < 0 means any count.
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,
                                   const std::string& what, int expected = -1);
+/// The whole file, or InputError "<path>: cannot open the <what>".
+std::string read_file(const std::string& path, const std::string& what = "file");
 /// Levenshtein distance, for "did you mean" hints.
 int edit_distance(const std::string& a, const std::string& b);
 /// The candidate nearest to `name`, or "" when none is close.
