@@ -16,6 +16,18 @@
 namespace py = pybind11;
 using namespace sprintsim;
 
+namespace {
+py::dict table_dict(const trial::Table& t) {
+  py::dict d;
+  d["name"] = t.name;
+  d["labels"] = t.labels;
+  d["time"] = t.time;
+  d["data"] = t.data;
+  d["in_degrees"] = t.in_degrees;
+  return d;
+}
+}  // namespace
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "sprintsim C++ core";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
@@ -82,25 +94,13 @@ PYBIND11_MODULE(_core, m) {
            },
            py::arg("q"), py::arg("v"), py::arg("a"), py::arg("loads") = std::vector<model::ExternalLoad>{});
 
-  m.def("read_storage", [](const std::string& path) {
-    const auto t = trial::read_storage(path);
-    py::dict d;
-    d["name"] = t.name;
-    d["labels"] = t.labels;
-    d["time"] = t.time;
-    d["data"] = t.data;
-    d["in_degrees"] = t.in_degrees;
-    return d;
-  });
+  m.def("read_storage", [](const std::string& path) { return table_dict(trial::read_storage(path)); });
   m.def("run_inverse_kinematics",
         [](const model::Multibody& mb, const std::string& trc, const std::map<std::string, double>& locks_deg) {
           tools::IkToolOptions o;
           for (const auto& [k, v] : locks_deg) o.locks[k] = v * M_PI / 180.0;
           const auto r = tools::run_inverse_kinematics(mb, trial::read_trc(trc), o);
-          py::dict d;
-          d["time"] = r.motion.time;
-          d["labels"] = r.motion.labels;
-          d["data"] = r.motion.data;
+          py::dict d = table_dict(r.motion);
           d["marker_error_rms"] = Eigen::VectorXd(r.marker_errors.data.col(1));
           return d;
         },
@@ -118,11 +118,7 @@ PYBIND11_MODULE(_core, m) {
           }
           const auto t = tools::run_inverse_dynamics(mb, k, loads_xml.empty() ? nullptr : &L,
                                                      loads_xml.empty() ? nullptr : &grf, o);
-          py::dict d;
-          d["time"] = t.time;
-          d["labels"] = t.labels;
-          d["data"] = t.data;
-          return d;
+          return table_dict(t);
         },
         py::arg("model"), py::arg("kinematics"), py::arg("loads") = "", py::arg("cutoff") = -1.0);
 }

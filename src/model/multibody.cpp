@@ -162,10 +162,16 @@ Eigen::Vector3d Multibody::calc_com(const Eigen::VectorXd& q) const {
 }
 
 Eigen::Vector3d Multibody::calc_com_velocity(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  const auto z = std::vector<double>(nq(), 0.0);
+  const auto pass = detail::forward_pass<double>(spec_, to_std(q), to_std(v), z, true);
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   double m = 0;
   for (size_t b = 0; b < spec_.bodies.size(); ++b) {
-    c += spec_.bodies[b].mass * calc_station_velocity(q, v, static_cast<int>(b), spec_.bodies[b].com);
+    const auto& s = pass.bodies[b];
+    const Vec3<double> r = s.R * detail::to_vec<double>(spec_.bodies[b].com);
+    c += spec_.bodies[b].mass * to_eigen(s.vo + detail::cross(s.w, r));
     m += spec_.bodies[b].mass;
   }
   return m > 0 ? Eigen::Vector3d(c / m) : c;

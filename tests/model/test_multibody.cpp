@@ -16,12 +16,8 @@ struct State {
 };
 State random_state(const model::Multibody& mb, std::mt19937& rng) {
   std::uniform_real_distribution<double> U(-1, 1);
-  State s{mb.default_q(), VectorXd(mb.nq()), VectorXd(mb.nq()), {}};
-  for (int i = 0; i < mb.nq(); ++i) {
-    s.q[i] += 0.5 * U(rng);
-    s.v[i] = 3 * U(rng);
-    s.a[i] = 20 * U(rng);
-  }
+  const auto r = test::random_state(mb.default_q(), rng, 0.5, 3, 20);
+  State s{r.q, r.v, r.a, {}};
   const int foot = mb.spec().find_body("calcn_r");
   s.loads.push_back({foot, Eigen::Vector3d(0.3 * U(rng), 0.01, 0.1 * U(rng)),
                      Eigen::Vector3d(300 * U(rng), 1500 + 500 * U(rng), 50 * U(rng)), Eigen::Vector3d(0, 5 * U(rng), 0)});

@@ -75,14 +75,8 @@ TEST_CASE("full 37-DOF model: our kinematics and ID equal Simbody's", "[models]"
     model::Multibody mb(spec);
     model::SimbodySystem sb(spec);
     std::mt19937 rng(9);
-    std::uniform_real_distribution<double> U(-1, 1);
     for (int k = 0; k < 10; ++k) {
-      VectorXd q = mb.default_q(), v(mb.nq()), a(mb.nq());
-      for (int i = 0; i < mb.nq(); ++i) {
-        q[i] += 0.5 * U(rng);
-        v[i] = 5 * U(rng);
-        a[i] = 50 * U(rng);
-      }
+      const auto [q, v, a] = test::random_state(mb.default_q(), rng, 0.5, 5, 50);
       const std::vector<model::ExternalLoad> L{{spec.find_body("calcn_r"), {0.2, 0.0, 0.1}, {400, 2200, 30}, {0, 3, 0}}};
       CHECK(test::relative_error(mb.calc_inverse_dynamics(q, v, a, L), sb.calc_inverse_dynamics(q, v, a, L)) < 1e-10);
       CHECK(test::relative_error(mb.calc_mass_matrix(q), sb.calc_mass_matrix(q)) < 1e-10);
@@ -95,14 +89,8 @@ TEST_CASE("full 37-DOF model: ID partials equal central differences of Simbody's
   model::Multibody mb(spec);
   model::SimbodySystem sb(spec);
   std::mt19937 rng(42);
-  std::uniform_real_distribution<double> U(-1, 1);
   for (int k = 0; k < 3; ++k) {
-    VectorXd q = mb.default_q(), v(mb.nq()), a(mb.nq());
-    for (int i = 0; i < mb.nq(); ++i) {
-      q[i] += 0.5 * U(rng);
-      v[i] = 5 * U(rng);
-      a[i] = 50 * U(rng);
-    }
+    const auto [q, v, a] = test::random_state(mb.default_q(), rng, 0.5, 5, 50);
     std::vector<model::ExternalLoad> L{{spec.find_body("calcn_r"), {0.3, 0.0, 0.1}, {300, 2000, -40}, {0, 4, 0}},
                                        {spec.find_body("toes_l"), {0.9, 0.0, -0.1}, {-100, 800, 10}, {0, -2, 0}}};
     const auto d = mb.calc_inverse_dynamics_derivatives(q, v, a, L);

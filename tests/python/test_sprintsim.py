@@ -12,6 +12,12 @@ DATA = pathlib.Path(os.environ.get("SPRINTSIM_DATA", ROOT.parent / "shared" / "d
 needs_data = pytest.mark.skipif(not (DATA / "dorn2012_sprint").is_dir(), reason=f"real data not found at {DATA}")
 
 
+def _random_state(m, seed):
+    rng = np.random.default_rng(seed)
+    q = m.default_q() + 0.2 * rng.standard_normal(m.nq)
+    return q, rng.standard_normal(m.nq), rng.standard_normal(m.nq)
+
+
 def test_model_loads_with_names_and_mass():
     m = sprintsim.load_model(MODEL)
     assert m.nq == 18
@@ -26,10 +32,7 @@ def test_bad_path_raises_input_error_naming_the_file():
 
 def test_inverse_dynamics_is_linear_in_acceleration_with_mass_matrix():
     m = sprintsim.load_model(MODEL)
-    rng = np.random.default_rng(0)
-    q = m.default_q() + 0.2 * rng.standard_normal(m.nq)
-    v = rng.standard_normal(m.nq)
-    a = rng.standard_normal(m.nq)
+    q, v, a = _random_state(m, 0)
     tau0 = m.inverse_dynamics(q, v, np.zeros(m.nq))
     tau1 = m.inverse_dynamics(q, v, a)
     np.testing.assert_allclose(tau1 - tau0, m.mass_matrix(q) @ a, rtol=1e-9, atol=1e-9)
@@ -37,10 +40,7 @@ def test_inverse_dynamics_is_linear_in_acceleration_with_mass_matrix():
 
 def test_derivatives_match_finite_differences():
     m = sprintsim.load_model(MODEL)
-    rng = np.random.default_rng(1)
-    q = m.default_q() + 0.2 * rng.standard_normal(m.nq)
-    v = rng.standard_normal(m.nq)
-    a = rng.standard_normal(m.nq)
+    q, v, a = _random_state(m, 1)
     load = sprintsim.ExternalLoad()
     load.body = m.body_index("calcn_r")
     load.point = np.array([0.2, 0.0, 0.1])

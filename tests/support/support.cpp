@@ -34,6 +34,18 @@ Eigen::MatrixXd central_difference(const std::function<Eigen::VectorXd(const Eig
   return J;
 }
 
+RandomState random_state(const Eigen::VectorXd& q0, std::mt19937& rng, double dq, double dv, double da) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  const Eigen::Index n = q0.size();
+  RandomState s{q0, Eigen::VectorXd(n), Eigen::VectorXd(n)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    s.q[i] += dq * U(rng);
+    s.v[i] = dv * U(rng);
+    s.a[i] = da * U(rng);
+  }
+  return s;
+}
+
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).cwiseAbs().maxCoeff() / std::max(1e-300, B.cwiseAbs().maxCoeff());
 }

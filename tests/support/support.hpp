@@ -18,6 +18,13 @@ std::string source_path(const std::string& relative);
 Eigen::MatrixXd central_difference(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
                                    const Eigen::VectorXd& x);
 
+/// A seeded random state around the model's default pose: q = q0 + dq·U,
+/// v = dv·U, a = da·U with U uniform in [−1, 1].
+struct RandomState {
+  Eigen::VectorXd q, v, a;
+};
+RandomState random_state(const Eigen::VectorXd& q0, std::mt19937& rng, double dq, double dv, double da);
+
 /// max |A − B| / max(1e-300, max |B|).
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
 

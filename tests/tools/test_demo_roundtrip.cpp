@@ -2,11 +2,15 @@
 
 #include <sys/stat.h>
 
+#include <fstream>
+#include <random>
+
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/tools/demo.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/loads.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/trc.hpp"
 #include "support/support.hpp"
@@ -49,4 +53,58 @@ TEST_CASE("a .trc lacking a marker the IK needs is refused", "[unit]") {
   data.names[data.find("RKNE")] = "RKNEE_renamed";
   CHECK_THROWS_WITH(tools::run_inverse_kinematics(mb, data, o),
                     Catch::Contains("marker 'RKNE' missing; the IK needs it"));
+}
+
+TEST_CASE("ExternalLoads and marker-weight files: bad input names file, line and value", "[unit]") {
+  model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
+  {
+    std::ofstream f("loads_bad_frame.xml");
+    f << "<OpenSimDocument><ExternalLoads><objects>\n<ExternalForce name=\"R\">\n<applied_to_body>calcn_r</applied_to_body>"
+         "<force_expressed_in_body>tibia_r</force_expressed_in_body><force_identifier>f_v</force_identifier>"
+         "<point_identifier>f_p</point_identifier></ExternalForce></objects></ExternalLoads></OpenSimDocument>\n";
+  }
+  CHECK_THROWS_WITH(trial::read_external_loads("loads_bad_frame.xml"),
+                    Catch::Contains("loads_bad_frame.xml:2: ExternalForce 'R' has <force_expressed_in_body> tibia_r") &&
+                        Catch::Contains("expects GRF expressed in ground"));
+  {
+    std::ofstream f("loads_bad_body.xml");
+    f << "<OpenSimDocument><ExternalLoads><objects>\n<ExternalForce name=\"R\">\n<applied_to_body>calcn_rr</applied_to_body>"
+         "<force_identifier>ground_force_r_v</force_identifier><point_identifier>ground_force_r_p</point_identifier>"
+         "</ExternalForce></objects></ExternalLoads></OpenSimDocument>\n";
+  }
+  const auto spec = trial::read_external_loads("loads_bad_body.xml");
+  const auto grf = trial::read_storage_string(
+      "g\nendheader\ntime\tground_force_r_vx\tground_force_r_vy\tground_force_r_vz\tground_force_r_px\t"
+      "ground_force_r_py\tground_force_r_pz\n0 1 2 3 4 5 6\n",
+      "g.mot");
+  CHECK_THROWS_WITH(tools::resolve_external_loads(spec, mb.spec(), grf),
+                    Catch::Contains("is applied to body 'calcn_rr'") && Catch::Contains("did you mean 'calcn_r'"));
+  {
+    std::ofstream f("weights_bad.txt");
+    f << "# marker weights\nRKNE 2\nRANK two\n";
+  }
+  CHECK_THROWS_WITH(tools::read_marker_weights("weights_bad.txt", nullptr),
+                    Catch::Contains("weights_bad.txt:3: weight of marker 'RANK': found 'two', expected a number"));
+  {
+    std::ofstream f("weights_ok.txt");
+    f << "RKNE 2\nRANK 0.5  # ankle\n";
+  }
+  const auto w = tools::read_marker_weights("weights_ok.txt", nullptr);
+  CHECK(w.at("RKNE") == 2.0);
+  CHECK(w.at("RANK") == 0.5);
+}
+
+TEST_CASE("calc_stations gives the same positions and Jacobians as the single-station calls", "[unit]") {
+  model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
+  std::mt19937 rng(4);
+  const auto s = test::random_state(mb.default_q(), rng, 0.4, 1, 1);
+  const std::vector<int> bodies{0, 3, 6, model::kGround};
+  const std::vector<Eigen::Vector3d> pts{{0.1, 0, 0}, {0.05, -0.02, 0.01}, {0.2, 0.0, -0.03}, {1, 2, 3}};
+  Eigen::Matrix3Xd X;
+  Eigen::MatrixXd J;
+  mb.calc_stations(s.q, bodies, pts, X, &J);
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    CHECK((X.col(i) - mb.calc_station_position(s.q, bodies[i], pts[i])).norm() < 1e-14);
+    CHECK((J.middleRows(3 * i, 3) - mb.calc_station_jacobian(s.q, bodies[i], pts[i])).norm() < 1e-14);
+  }
 }
