@@ -41,6 +41,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/multibody.cpp
   src/model/inverse_dynamics.cpp
   src/model/simbody_system.cpp
+  src/model/simbody_contact_reference.cpp
+  src/contact/smooth_contact.cpp
   src/model/inverse_kinematics.cpp
   src/model/model_info.cpp
   src/trial/storage.cpp
@@ -63,7 +65,8 @@ target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
 # Debian's Simbody is built without NDEBUG and its classes change layout with
 # that flag (BUILD_NOTES.md pitfall 1): every file that includes Simbody must
 # be compiled with NDEBUG undefined.
-set_source_files_properties(src/model/simbody_system.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+set_source_files_properties(src/model/simbody_system.cpp src/model/simbody_contact_reference.cpp
+  PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
 set_target_properties(sprintsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 if(SPRINTSIM_BUILD_APPS)

@@ -17,6 +17,7 @@ add_executable(sprintsim_unit_tests
   trial/test_storage.cpp
   trial/test_filter.cpp
   tools/test_demo_roundtrip.cpp
+  contact/test_smooth_contact.cpp
   test_dependency_rule.cpp
   support/test_main.cpp)
 target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)

@@ -1,5 +1,6 @@
 // The dependency rule of STYLE.md: only model/ includes Simbody (and only in
-// simbody_system.cpp); only nlp/ includes Ipopt; trial/ knows no model.
+// its simbody_*.cpp reference files); only nlp/ includes Ipopt; trial/ and
+// contact/ know no model.
 #include <catch2/catch.hpp>
 
 #include <dirent.h>
@@ -40,9 +41,13 @@ TEST_CASE("include lines respect the dependency rule", "[unit]") {
   for (const auto& f : files) {
     for (const auto& inc : includes(f)) {
       const bool simbody = inc.find("Simbody.h") != std::string::npos || inc.find("SimTK") != std::string::npos;
-      if (simbody) CHECK(f.find("src/model/simbody_system.cpp") != std::string::npos);
+      if (simbody) CHECK(f.find("src/model/simbody_") != std::string::npos);
       if (inc.find("IpTNLP") != std::string::npos) CHECK(f.find("/nlp/") != std::string::npos);
       if (f.find("/trial/") != std::string::npos) CHECK(inc.find("sprintsim/model/") == std::string::npos);
+      if (f.find("/contact/") != std::string::npos) {
+        CHECK(inc.find("sprintsim/model/") == std::string::npos);
+        CHECK(inc.find("sprintsim/trial/") == std::string::npos);
+      }
     }
   }
 }

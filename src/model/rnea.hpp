@@ -5,10 +5,12 @@
 // (docs/theory.md eqs. 5–12).
 #include <vector>
 
-#include "dual.hpp"
+#include "../core/dual.hpp"
 #include "sprintsim/model/model.hpp"
 
 namespace sprintsim::model::detail {
+
+using namespace ::sprintsim::detail;
 
 template <class T>
 struct BodyState {
