@@ -43,6 +43,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/simbody_system.cpp
   src/model/simbody_contact_reference.cpp
   src/contact/smooth_contact.cpp
+  src/contact/drag.cpp
+  src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp
   src/model/model_info.cpp
   src/trial/storage.cpp
@@ -54,6 +56,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/tools/id_tool.cpp
   src/tools/ik_tool.cpp
   src/tools/demo.cpp
+  src/effects/effect.cpp
+  src/effects/builtin.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)
 target_include_directories(sprintsim PUBLIC

@@ -18,6 +18,8 @@ add_executable(sprintsim_unit_tests
   trial/test_filter.cpp
   tools/test_demo_roundtrip.cpp
   contact/test_smooth_contact.cpp
+  contact/test_drag_layout.cpp
+  effects/test_effects.cpp
   test_dependency_rule.cpp
   support/test_main.cpp)
 target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)
@@ -26,6 +28,7 @@ target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)
 add_executable(sprintsim_data_tests
   model/test_real_models.cpp
   tools/test_real_ik_id.cpp
+  effects/test_real_effects.cpp
   support/data_main.cpp)
 target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)
 

@@ -128,4 +128,52 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   return out;
 }
 
+StationKinematics Multibody::calc_station_kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v, int body,
+                                                     const Eigen::Vector3d& p_B) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  if (body < 0 || body >= num_bodies())
+    throw InputError("station on body index " + std::to_string(body) + ", expected 0.." + std::to_string(num_bodies() - 1));
+  const int n = nq();
+  StationKinematics out;
+  out.dp_dq.resize(3, n);
+  out.dv_dq.resize(3, n);
+  out.dw_dq.resize(3, n);
+  out.dv_dv.resize(3, n);
+  out.dw_dv.resize(3, n);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const auto qp = plain(q), vp = plain(v), ap = plain(zero);
+  for (int block = 0; block < 2; ++block) {
+    for (int start = 0; start < n; start += kLanes) {
+      const int count = std::min(kLanes, n - start);
+      const auto xs = seeded(block == 0 ? q : v, start, count);
+      const auto pass = block == 0 ? detail::forward_pass<D>(spec_, xs, vp, ap, true)
+                                   : detail::forward_pass<D>(spec_, qp, xs, ap, true);
+      const auto& s = pass.bodies[body];
+      const Vec3<D> r = s.R * detail::to_vec<D>(p_B);
+      const Vec3<D> p = s.o + r, vel = s.vo + detail::cross(s.w, r);
+      if (block == 0 && start == 0) {
+        for (int k = 0; k < 3; ++k) {
+          out.p[k] = p[k].v;
+          out.v[k] = vel[k].v;
+          out.w[k] = s.w[k].v;
+          for (int j = 0; j < 3; ++j) out.R_GB(k, j) = s.R.m[k][j].v;
+        }
+      }
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < count; ++l) {
+          if (block == 0) {
+            out.dp_dq(k, start + l) = p[k].d[l];
+            out.dv_dq(k, start + l) = vel[k].d[l];
+            out.dw_dq(k, start + l) = s.w[k].d[l];
+          } else {
+            out.dv_dv(k, start + l) = vel[k].d[l];
+            out.dw_dv(k, start + l) = s.w[k].d[l];
+          }
+        }
+    }
+  }
+  return out;
+}
+
 }  // namespace sprintsim::model

@@ -104,18 +104,7 @@ Table read_storage(const std::string& path) {
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp-sprintsim";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write (is the folder there and writable?)");
-    out << content;
-    out.flush();
-    if (!out) throw InputError(path + ": writing failed (disk full?)");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot replace the file");
-  }
+  text::write_file_atomic(path, content);
 }
 
 void write_storage(const std::string& path, const Table& t) {

@@ -19,6 +19,9 @@ std::vector<double> parse_doubles(const std::string& s, const std::string& conte
                                   const std::string& what, int expected = -1);
 /// The whole file, or InputError "<path>: cannot open the <what>".
 std::string read_file(const std::string& path, const std::string& what = "file");
+/// Writes `content` to `path` through a temporary file and a rename, so a
+/// crash never leaves a half-written file.
+void write_file_atomic(const std::string& path, const std::string& content);
 /// Levenshtein distance, for "did you mean" hints.
 int edit_distance(const std::string& a, const std::string& b);
 /// The candidate nearest to `name`, or "" when none is close.

@@ -22,6 +22,14 @@ struct ExternalLoad {
   Eigen::Vector3d moment_G = Eigen::Vector3d::Zero();
 };
 
+/// A station's position and velocity and its body's angular velocity (ground)
+/// with their partials: what a force element at a body point needs.
+struct StationKinematics {
+  Eigen::Vector3d p, v, w;
+  Eigen::Matrix3d R_GB;            ///< ∂p/∂p_B
+  Eigen::MatrixXd dp_dq, dv_dq, dv_dv, dw_dq, dw_dv;  ///< 3 × nq each (∂p/∂v = 0)
+};
+
 /// τ and its partials. Columns of dtau_dloads: for load i, 6 columns
 /// [F_x F_y F_z M_x M_y M_z] starting at 6 i (∂τ/∂F = −Jᵀ).
 struct InverseDynamicsDerivatives {
@@ -55,6 +63,10 @@ public:
   void calc_stations(const Eigen::VectorXd& q, const std::vector<int>& bodies,
                      const std::vector<Eigen::Vector3d>& points, Eigen::Matrix3Xd& positions,
                      Eigen::MatrixXd* jacobian) const;
+  /// Station kinematics with exact partials (dual numbers through the
+  /// recursive pass, theory.md eq. 14).
+  StationKinematics calc_station_kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v, int body,
+                                            const Eigen::Vector3d& p_B) const;
   /// 3 × nq angular velocity Jacobian of a body, in ground.
   Eigen::MatrixXd calc_angular_jacobian(const Eigen::VectorXd& q, int body) const;
   /// 3 × n_markers, ground frame.
