@@ -52,10 +52,13 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/trial/external_loads.cpp
   src/trial/filter.cpp
   src/trial/quintic_spline.cpp
+  src/trial/emg.cpp
+  src/trial/events.cpp
   src/tools/loads.cpp
   src/tools/id_tool.cpp
   src/tools/ik_tool.cpp
   src/tools/demo.cpp
+  src/tools/trial_builder.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
 )

@@ -16,6 +16,7 @@ add_executable(sprintsim_unit_tests
   model/test_multibody.cpp
   trial/test_storage.cpp
   trial/test_filter.cpp
+  trial/test_events_emg.cpp
   tools/test_demo_roundtrip.cpp
   contact/test_smooth_contact.cpp
   contact/test_drag_layout.cpp

@@ -18,6 +18,7 @@
 #include "sprintsim/tools/demo.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
@@ -43,6 +44,12 @@ commands:
      --cutoff HZ --output ID.sto [--json]
       Inverse dynamics; the kinematics are low-pass filtered at HZ and
       differentiated as OpenSim's ID tool does (--cutoff -1: no filter).
+  trial-info --loads EXTERNAL_LOADS.xml [--kinematics IK.mot] [--foot r|l]
+     [--threshold N] [--search-frames K] [--json]
+      Touchdown and take-off of every stance of each foot (vertical GRF
+      threshold, default 20 N), the analysis window of the chosen foot's first
+      stance that fits the data (K = 50 GRF frames before and after, snapped to
+      the kinematics samples), sample counts and per-channel ranges.
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
       trial made here, IK on its markers and ID with its GRF.
@@ -84,7 +91,7 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, demo");
+                     "; expected one of model-info, ik, id, trial-info, demo");
   }
   const auto& keys = it->second;
   static const std::vector<std::string> bool_flags{"json", "force"};
@@ -228,6 +235,15 @@ int cmd_id(const Args& a) {
   return 0;
 }
 
+int cmd_trial_info(const Args& a) {
+  const std::string foot = a.get("foot", "r");
+  if (foot != "r" && foot != "l") throw InputError("trial-info: --foot " + foot + ", expected r or l");
+  const double threshold = text::parse_double(a.get("threshold", "20"), "--threshold", "vertical force [N]");
+  const int frames = static_cast<int>(text::parse_double(a.get("search-frames", "50"), "--search-frames", "GRF frames"));
+  std::cout << tools::trial_info(a.need("loads"), a.get("kinematics"), foot, a.flag("json"), threshold, frames);
+  return 0;
+}
+
 int cmd_demo(const Args& a, const char* argv0) {
   const std::string dir = a.get("output", "demo_output");
   const std::string model_path = a.options.count("model") ? a.get("model") : find_bundled_model(argv0);
@@ -269,6 +285,7 @@ int main(int argc, char** argv) {
       {"model-info", {"json"}},
       {"ik", {"model", "markers", "output", "lock", "weights", "marker-errors", "start", "end", "json"}},
       {"id", {"model", "kinematics", "loads", "cutoff", "output", "json"}},
+      {"trial-info", {"loads", "kinematics", "foot", "threshold", "search-frames", "json"}},
       {"demo", {"output", "model", "force"}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;
@@ -288,6 +305,7 @@ int main(int argc, char** argv) {
     if (a.command == "model-info") return cmd_model_info(a);
     if (a.command == "ik") return cmd_ik(a);
     if (a.command == "id") return cmd_id(a);
+    if (a.command == "trial-info") return cmd_trial_info(a);
     if (a.command == "demo") return cmd_demo(a, argv[0]);
   } catch (const InputError& e) {
     std::cerr << "track_sprint: error: " << e.what() << "\n";

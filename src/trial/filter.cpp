@@ -40,14 +40,47 @@ std::vector<Biquad> butterworth_lowpass(int order, double fc, double fs) {
   return sos;
 }
 
+std::vector<Biquad> butterworth_highpass(int order, double fc, double fs) {
+  if (order < 1) throw InputError("Butterworth filter order " + std::to_string(order) + ", expected >= 1");
+  if (!(fc > 0) || !(fc < fs / 2))
+    throw InputError("high-pass cut-off " + std::to_string(fc) + " Hz, expected 0 < fc < " + std::to_string(fs / 2) +
+                     " Hz (half the sampling rate)");
+  const double K = 2.0 * fs;
+  const double wa = K * std::tan(M_PI * fc / fs);
+  std::vector<Biquad> sos;
+  for (int k = 0; k < order / 2; ++k) {
+    const double theta = M_PI * (2.0 * k + 1.0 + order) / (2.0 * order);
+    const double re = wa * std::cos(theta), mag2 = wa * wa;
+    const double a0 = K * K - 2.0 * re * K + mag2;
+    Biquad b;  // s²/(s² − 2 Re(p) s + |p|²) through the bilinear transform
+    b.b0 = K * K / a0;
+    b.b1 = -2.0 * K * K / a0;
+    b.b2 = K * K / a0;
+    b.a1 = (2.0 * mag2 - 2.0 * K * K) / a0;
+    b.a2 = (K * K + 2.0 * re * K + mag2) / a0;
+    sos.push_back(b);
+  }
+  if (order % 2) {
+    const double a0 = K + wa;
+    Biquad b;
+    b.b0 = K / a0;
+    b.b1 = -K / a0;
+    b.a1 = (wa - K) / a0;
+    sos.push_back(b);
+  }
+  return sos;
+}
+
 Eigen::VectorXd filter_causal(const std::vector<Biquad>& sos, const Eigen::VectorXd& x) {
   Eigen::VectorXd y = x;
   if (x.size() == 0) return y;
   for (const auto& s : sos) {
-    // Transposed direct form II, started at the steady state of y[0] (unit DC gain).
+    // Transposed direct form II, started at the steady state of a constant
+    // input y[0] (output g·y[0] with g the section's DC gain, 0 for a high-pass).
     const double x0 = y[0];
-    double z2 = (s.b2 - s.a2) * x0;
-    double z1 = (s.b1 - s.a1) * x0 + z2;
+    const double g = (s.b0 + s.b1 + s.b2) / (1.0 + s.a1 + s.a2);
+    double z2 = (s.b2 - s.a2 * g) * x0;
+    double z1 = (s.b1 - s.a1 * g) * x0 + z2;
     for (Eigen::Index i = 0; i < y.size(); ++i) {
       const double xi = y[i];
       const double yi = s.b0 * xi + z1;
@@ -78,6 +111,20 @@ Eigen::VectorXd filtfilt(const std::vector<Biquad>& sos, const Eigen::VectorXd& 
   y = filter_causal(sos, y);
   y.reverseInPlace();
   return y;
+}
+
+Eigen::VectorXd filtfilt_scipy(const std::vector<Biquad>& sos, int order, const Eigen::VectorXd& x) {
+  const int padlen = 3 * (order + 1);
+  if (x.size() <= padlen)
+    throw InputError("zero-lag filtering needs more than " + std::to_string(padlen) + " samples, found " +
+                     std::to_string(x.size()));
+  const Eigen::VectorXd y = filtfilt(sos, pad_odd(x, padlen));
+  return y.segment(padlen, x.size());
+}
+
+Eigen::VectorXd lowpass_zero_lag(const Eigen::VectorXd& x, double fs, double fc, int order) {
+  if (fc <= 0) return x;
+  return filtfilt_scipy(butterworth_lowpass(order, fc, fs), order, x);
 }
 
 }  // namespace sprintsim::trial
