@@ -30,6 +30,7 @@ add_executable(sprintsim_data_tests
   model/test_real_models.cpp
   tools/test_real_ik_id.cpp
   effects/test_real_effects.cpp
+  tools/test_real_trial.cpp
   support/data_main.cpp)
 target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)
 
@@ -40,7 +41,8 @@ set_tests_properties(derivative PROPERTIES LABELS derivative)
 add_test(NAME regression_models COMMAND sprintsim_data_tests "[models]")
 add_test(NAME regression_ik_id COMMAND sprintsim_data_tests "[ik_id]")
 add_test(NAME derivative_full_model COMMAND sprintsim_data_tests "[derivative]")
-set_tests_properties(regression_models regression_ik_id derivative_full_model PROPERTIES
+add_test(NAME regression_trial COMMAND sprintsim_data_tests "[trial]")
+set_tests_properties(regression_models regression_ik_id derivative_full_model regression_trial PROPERTIES
   LABELS regression SKIP_RETURN_CODE 77)
 add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DTRACK_SPRINT=$<TARGET_FILE:track_sprint>
   -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_work

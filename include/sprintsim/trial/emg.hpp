@@ -29,8 +29,10 @@ Table emg_envelope(const Table& raw, const EmgOptions& options = {});
 /// (channels matched by name), in place; returns the maxima used.
 std::vector<double> normalise_emg(std::vector<Table*> envelopes);
 
-/// The mean sampling rate of a table, after checking that it is uniform
+/// The mean sampling rate of a table, after checking that it is uniform: every
+/// step within `tolerance` (relative) of the first, which allows times rounded
+/// in the file but catches a missing or repeated sample
 /// (InputError naming the file and the first offending row otherwise).
-double uniform_rate(const Table& t, double tolerance = 1e-3);
+double uniform_rate(const Table& t, double tolerance = 0.05);
 
 }  // namespace sprintsim::trial
