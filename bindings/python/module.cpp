@@ -9,7 +9,10 @@
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/external_loads.hpp"
+#include "sprintsim/trial/filter.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
 
@@ -94,6 +97,18 @@ PYBIND11_MODULE(_core, m) {
            },
            py::arg("q"), py::arg("v"), py::arg("a"), py::arg("loads") = std::vector<model::ExternalLoad>{});
 
+  m.def("filtfilt_butter",
+        [](const Eigen::VectorXd& x, double fs, double fc, int order, const std::string& btype) {
+          if (btype != "low" && btype != "high") throw InputError("btype '" + btype + "', expected 'low' or 'high'");
+          const auto sos = btype == "low" ? trial::butterworth_lowpass(order, fc, fs) : trial::butterworth_highpass(order, fc, fs);
+          return trial::filtfilt_scipy(sos, order, x);
+        },
+        py::arg("x"), py::arg("fs"), py::arg("fc"), py::arg("order") = 4, py::arg("btype") = "low",
+        "Zero-lag Butterworth filter with scipy.signal.filtfilt's default padding (odd, 3*(order+1) samples).");
+  m.def("trial_info", [](const std::string& loads, const std::string& kinematics, const std::string& foot) {
+    return tools::trial_info(loads, kinematics, foot, true);
+  }, py::arg("loads"), py::arg("kinematics") = "", py::arg("foot") = "r");
+  m.def("read_emg_csv", [](const std::string& path) { return table_dict(trial::read_emg_csv(path)); });
   m.def("read_storage", [](const std::string& path) { return table_dict(trial::read_storage(path)); });
   m.def("run_inverse_kinematics",
         [](const model::Multibody& mb, const std::string& trc, const std::map<std::string, double>& locks_deg) {

@@ -7,7 +7,8 @@ __path__ = _pkgutil.extend_path(__path__, __name__)  # the build tree holds _cor
 
 from ._core import ExternalLoad, InputError, Model  # noqa: E402
 from ._core import read_storage as _read_storage  # noqa: E402
-from ._core import run_inverse_dynamics, run_inverse_kinematics  # noqa: E402
+from ._core import filtfilt_butter, read_emg_csv, run_inverse_dynamics, run_inverse_kinematics  # noqa: E402
+from ._core import trial_info as _trial_info  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -29,3 +30,10 @@ def read_storage(path, as_dataframe=False):
     df.attrs["in_degrees"] = table["in_degrees"]
     df.attrs["name"] = table["name"]
     return df
+
+
+def trial_info(loads, kinematics="", foot="r"):
+    """Stances, window, sample counts and ranges (as `track_sprint trial-info --json`), as a dict."""
+    import json
+
+    return json.loads(_trial_info(str(loads), str(kinematics), foot))

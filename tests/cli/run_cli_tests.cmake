@@ -28,3 +28,7 @@ expect(0 "id: 121 rows x 18" id --model ${M} --kinematics ik.mot --loads demo/de
 expect(2 "output would overwrite an input" id --model ${M} --kinematics ik.mot --cutoff 12 --output ik.mot)
 file(WRITE ${WORK_DIR}/bad.mot "Coordinates\nversion=1\ninDegrees=yes\nendheader\ntime\tpelvis_tx\n0\t1\n0.01\t2\n")
 expect(2 "column 'pelvis_tilt' missing" id --model ${M} --kinematics bad.mot --cutoff -1 --output bad_id.sto)
+expect(0 "\"stances\":[{\"foot\":\"r\",\"touchdown\":0.107" trial-info --loads demo/demo_grf.xml --kinematics demo/demo_truth.mot --json)
+expect(0 "window for foot r: 0.055" trial-info --loads demo/demo_grf.xml --kinematics demo/demo_truth.mot)
+expect(2 "--foot x, expected r or l" trial-info --loads demo/demo_grf.xml --foot x)
+expect(2 "never rises through 90000 N" trial-info --loads demo/demo_grf.xml --threshold 90000)

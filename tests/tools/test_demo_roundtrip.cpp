@@ -11,6 +11,7 @@
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/loads.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/trc.hpp"
 #include "support/support.hpp"
@@ -107,4 +108,43 @@ TEST_CASE("calc_stations gives the same positions and Jacobians as the single-st
     CHECK((X.col(i) - mb.calc_station_position(s.q, bodies[i], pts[i])).norm() < 1e-14);
     CHECK((J.middleRows(3 * i, 3) - mb.calc_station_jacobian(s.q, bodies[i], pts[i])).norm() < 1e-14);
   }
+}
+
+TEST_CASE("make_trial on the demo trial, and its bad inputs named by file", "[unit]") {
+  model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
+  mkdir("demo_trial", 0755);
+  const auto files = tools::make_demo_trial(mb, "demo_trial");
+  const auto T = tools::make_trial(mb, files.truth_mot, files.grf_xml);
+  // 2.5 BW · sin² bump over 0.1–0.3 s: 20 N is crossed at 0.107 s and 0.294 s.
+  CHECK(T.stance.touchdown == Approx(0.107));
+  CHECK(T.stance.takeoff == Approx(0.294));
+  CHECK(T.window.start == Approx(0.055));  // 0.057 snapped to the 200 Hz samples
+  CHECK(T.window.end == Approx(0.345));    // 0.344 snapped
+  CHECK(T.time.size() == 59);
+  CHECK(T.record.size() >= 4);
+  auto truth = trial::read_storage(files.truth_mot);
+  // NaN inside the window.
+  auto bad = truth;
+  bad.data(40, 3) = std::nan("");
+  trial::write_storage("demo_trial/nan.mot", bad);
+  CHECK_THROWS_WITH(tools::make_trial(mb, "demo_trial/nan.mot", files.grf_xml),
+                    Catch::Contains("demo_trial/nan.mot:") && Catch::Contains("is NaN inside the window"));
+  // A missing column.
+  auto missing = truth;
+  missing.labels[5] = "not_a_coordinate";
+  trial::write_storage("demo_trial/missing.mot", missing);
+  CHECK_THROWS_WITH(tools::make_trial(mb, "demo_trial/missing.mot", files.grf_xml),
+                    Catch::Contains("demo_trial/missing.mot: column 'pelvis_tz' missing"));
+  // Non-uniform sampling.
+  auto jumpy = truth;
+  for (Eigen::Index i = 60; i < jumpy.time.size(); ++i) jumpy.time[i] += 0.002;
+  trial::write_storage("demo_trial/jumpy.mot", jumpy);
+  CHECK_THROWS_WITH(tools::make_trial(mb, "demo_trial/jumpy.mot", files.grf_xml),
+                    Catch::Contains("demo_trial/jumpy.mot:") && Catch::Contains("expected uniform sampling"));
+  // A window that runs off the kinematics.
+  trial::Table short_kin = truth;
+  short_kin.time = truth.time.head(40);
+  short_kin.data = truth.data.topRows(40);
+  trial::write_storage("demo_trial/short.mot", short_kin);
+  CHECK_THROWS_WITH(tools::make_trial(mb, "demo_trial/short.mot", files.grf_xml), Catch::Contains("runs off the kinematics"));
 }

@@ -91,3 +91,20 @@ TEST_CASE("a processed sprint trial: window, splined kinematics, GRF, ID, EMG, r
   CHECK(T.emg.data.maxCoeff() <= 1.0 + 1e-12);
   CHECK(T.record.size() >= 5);
 }
+
+TEST_CASE("every .mot/.sto in ../shared/data reads", "[trial]") {
+  for (const char* f : {"dorn2012_sprint/sprint/sprint_ik.mot", "dorn2012_sprint/sprint/sprint_id.sto",
+                        "dorn2012_sprint/sprint/sprint_grf.mot", "dorn2012_sprint/sprint/sprint_ik_marker_errors.sto",
+                        "dorn2012_sprint/jog/jog_ik.mot", "dorn2012_sprint/jog/jog_grf.mot", "dorn2012_sprint/jog/jog_id.sto",
+                        "dorn2012_sprint/jog/jog_ik_marker_errors.sto", "hamner2013_run3/ikTrackingData.sto",
+                        "hamner2013_run3/Run_3_grf.mot", "rajagopal2016_run/grf_run.mot",
+                        "falisse2019_mtu_polynomials/muscle_analysis_input/dummy_motion.mot"}) {
+    INFO(f);
+    const auto t = trial::read_storage(test::data_path(f));
+    CHECK(t.time.size() > 10);
+    CHECK(t.data.cols() >= 3);
+    CHECK(t.data.allFinite());
+  }
+  CHECK(trial::read_storage(test::data_path("dorn2012_sprint/sprint/sprint_ik.mot")).in_degrees);
+  CHECK(trial::read_storage(test::data_path("hamner2013_run3/Run_3_grf.mot")).labels[0] == "R_ground_force_vx");
+}
