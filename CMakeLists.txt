@@ -47,6 +47,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp
   src/model/model_info.cpp
+  src/model/muscle_paths.cpp
   src/trial/storage.cpp
   src/trial/trc.cpp
   src/trial/external_loads.cpp

@@ -7,6 +7,7 @@
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/model/multibody.hpp"
+#include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
@@ -68,6 +69,22 @@ PYBIND11_MODULE(_core, m) {
         return b;
       })
       .def("default_q", &model::Multibody::default_q)
+      .def_property_readonly("muscle_names",
+                             [](const model::Multibody& mb) {
+                               std::vector<std::string> n;
+                               for (const auto& m : mb.spec().muscles) n.push_back(m.name);
+                               return n;
+                             })
+      .def("muscle_paths",
+           [](const model::Multibody& mb, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+             const auto g = model::calc_muscle_paths(mb, q, v);
+             py::dict d;
+             d["length"] = g.length;
+             d["speed"] = g.speed;
+             d["moment_arms"] = g.moment_arms;
+             return d;
+           },
+           py::arg("q"), py::arg("v") = Eigen::VectorXd())
       .def("body_positions",
            [](const model::Multibody& mb, const Eigen::VectorXd& q) {
              const auto P = mb.calc_body_poses(q);

@@ -505,7 +505,13 @@ struct Reader {
         m.max_contraction_velocity = number_or(f, "max_contraction_velocity", 10);
         El* gp = child(f, "GeometryPath");
         if (!gp) fail(f, "muscle '" + n + "' has no <GeometryPath>");
-        for (El* p : objects(child(gp, "PathPointSet"))) m.path.push_back(read_path_point(p, n));
+        for (El* p : objects(child(gp, "PathPointSet"))) {
+          try {
+            m.path.push_back(read_path_point(p, n));
+          } catch (const InputError& e) {
+            throw InputError(std::string(e.what()) + " (muscle '" + n + "', path point '" + name_of(p) + "')");
+          }
+        }
         for (El* w : objects(child(gp, "PathWrapSet"))) {
           El* wo = child(w, "wrap_object");
           m.wraps.push_back(wo ? text(wo) : name_of(w));
