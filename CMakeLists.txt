@@ -43,6 +43,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/simbody_system.cpp
   src/model/simbody_contact_reference.cpp
   src/contact/smooth_contact.cpp
+  src/muscle/degroote2016.cpp
   src/contact/drag.cpp
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp

@@ -19,6 +19,7 @@ add_executable(sprintsim_unit_tests
   trial/test_filter.cpp
   trial/test_events_emg.cpp
   tools/test_demo_roundtrip.cpp
+  muscle/test_degroote2016.cpp
   contact/test_smooth_contact.cpp
   contact/test_drag_layout.cpp
   effects/test_effects.cpp

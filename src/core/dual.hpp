@@ -100,6 +100,15 @@ template <int N, class S> inline Dual<N, S> tanh(const Dual<N, S>& a) {
   const S t = tanh(a.v);
   return apply(a, [&](const S&) { return t; }, [&](const S&) { return 1.0 - t * t; });
 }
+template <int N, class S> inline Dual<N, S> exp(const Dual<N, S>& a) {
+  using std::exp;
+  const S e = exp(a.v);
+  return apply(a, [&](const S&) { return e; }, [&](const S&) { return e; });
+}
+template <int N, class S> inline Dual<N, S> log(const Dual<N, S>& a) {
+  using std::log;
+  return apply(a, [](const S& x) { return log(x); }, [](const S& x) { return 1.0 / x; });
+}
 template <int N, class S> inline Dual<N, S> pow(const Dual<N, S>& a, double e) {
   using std::pow;
   return apply(a, [&](const S& x) { return pow(x, e); }, [&](const S& x) { return e * pow(x, e - 1.0); });
