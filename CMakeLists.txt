@@ -44,6 +44,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/simbody_contact_reference.cpp
   src/contact/smooth_contact.cpp
   src/muscle/degroote2016.cpp
+  src/muscle/polynomial.cpp
   src/contact/drag.cpp
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp
@@ -61,6 +62,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/tools/ik_tool.cpp
   src/tools/demo.cpp
   src/tools/trial_builder.cpp
+  src/tools/muscle_polynomials.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
 )

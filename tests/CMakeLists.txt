@@ -20,6 +20,7 @@ add_executable(sprintsim_unit_tests
   trial/test_events_emg.cpp
   tools/test_demo_roundtrip.cpp
   muscle/test_degroote2016.cpp
+  muscle/test_polynomial.cpp
   contact/test_smooth_contact.cpp
   contact/test_drag_layout.cpp
   effects/test_effects.cpp
@@ -33,6 +34,7 @@ add_executable(sprintsim_data_tests
   tools/test_real_ik_id.cpp
   effects/test_real_effects.cpp
   tools/test_real_trial.cpp
+  muscle/test_real_polynomials.cpp
   support/data_main.cpp)
 target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)
 

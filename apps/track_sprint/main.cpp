@@ -18,6 +18,7 @@
 #include "sprintsim/tools/demo.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/muscle_polynomials.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -50,6 +51,11 @@ commands:
       threshold, default 20 N), the analysis window of the chosen foot's first
       stance that fits the data (K = 50 GRF frames before and after, snapped to
       the kinematics samples), sample counts and per-channel ranges.
+  fit-polynomials --model MODEL.osim --output POLYNOMIALS.txt [--report REPORT.txt]
+     [--samples N] [--validation-samples N] [--max-order K] [--seed S]
+      Fits an MTU length polynomial (moment arms = −∂L/∂q) to the exact path
+      geometry of every muscle, the order per MTU the lowest meeting 0.5 mm
+      RMS on lengths and moment arms; prints the fit report.
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
       trial made here, IK on its markers and ID with its GRF.
@@ -91,7 +97,7 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, trial-info, demo");
+                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, demo");
   }
   const auto& keys = it->second;
   static const std::vector<std::string> bool_flags{"json", "force"};
@@ -244,6 +250,27 @@ int cmd_trial_info(const Args& a) {
   return 0;
 }
 
+int cmd_fit_polynomials(const Args& a) {
+  const std::string model_path = a.need("model"), out = a.need("output");
+  check_output(out, {model_path});
+  model::Multibody mb(model::read_osim(model_path));
+  if (mb.spec().muscles.empty()) throw InputError(model_path + ": the model has no muscles to fit");
+  tools::PolynomialFitOptions o;
+  if (a.options.count("samples")) o.samples = static_cast<int>(text::parse_double(a.get("samples"), "--samples", "count"));
+  if (a.options.count("validation-samples"))
+    o.validation_samples = static_cast<int>(text::parse_double(a.get("validation-samples"), "--validation-samples", "count"));
+  if (a.options.count("max-order")) o.max_order = static_cast<int>(text::parse_double(a.get("max-order"), "--max-order", "order"));
+  if (a.options.count("seed")) o.seed = static_cast<unsigned>(text::parse_double(a.get("seed"), "--seed", "seed"));
+  std::cerr << "fit-polynomials: sampling " << o.samples + o.validation_samples << " poses of " << mb.spec().muscles.size()
+            << " muscles...\n";
+  const auto r = tools::fit_muscle_polynomials(mb, o);
+  muscle::write_polynomials(out, r.polynomials);
+  const std::string rep = a.get("report");
+  if (!rep.empty()) trial::write_file_atomic(rep, r.report);
+  std::cout << r.report << "written: " << out << "\n";
+  return 0;
+}
+
 int cmd_demo(const Args& a, const char* argv0) {
   const std::string dir = a.get("output", "demo_output");
   const std::string model_path = a.options.count("model") ? a.get("model") : find_bundled_model(argv0);
@@ -286,6 +313,7 @@ int main(int argc, char** argv) {
       {"ik", {"model", "markers", "output", "lock", "weights", "marker-errors", "start", "end", "json"}},
       {"id", {"model", "kinematics", "loads", "cutoff", "output", "json"}},
       {"trial-info", {"loads", "kinematics", "foot", "threshold", "search-frames", "json"}},
+      {"fit-polynomials", {"model", "output", "report", "samples", "validation-samples", "max-order", "seed"}},
       {"demo", {"output", "model", "force"}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;
@@ -306,6 +334,7 @@ int main(int argc, char** argv) {
     if (a.command == "ik") return cmd_ik(a);
     if (a.command == "id") return cmd_id(a);
     if (a.command == "trial-info") return cmd_trial_info(a);
+    if (a.command == "fit-polynomials") return cmd_fit_polynomials(a);
     if (a.command == "demo") return cmd_demo(a, argv[0]);
   } catch (const InputError& e) {
     std::cerr << "track_sprint: error: " << e.what() << "\n";

@@ -1,0 +1,43 @@
+#pragma once
+/// Fitting MTU polynomials to a model's exact path geometry: the sampling,
+/// the spanned-coordinate detection, the order search and the fit report
+/// (docs/theory.md section 10).
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/muscle/polynomial.hpp"
+
+namespace sprintsim::tools {
+
+struct PolynomialFitOptions {
+  int samples = 1500;             ///< training poses
+  int validation_samples = 500;   ///< held-out poses
+  int max_order = 8;
+  double length_tolerance = 0.5e-3;      ///< RMS [m] the chosen order must meet on training poses
+  double moment_arm_tolerance = 0.5e-3;  ///< RMS [m]
+  double span_threshold = 1e-4;  ///< a coordinate is spanned when some |r| exceeds this [m]
+  unsigned seed = 1;
+  /// Sampling range per coordinate [rad or m]; others use the defaults of
+  /// `default_sampling_ranges()` intersected with the model's ranges.
+  std::map<std::string, std::pair<double, double>> ranges;
+};
+
+/// The default sampling box: a wide sprint-oriented range per coordinate
+/// family (hip flexion −40..120°, knee −140..10°, ...), see theory.md.
+std::map<std::string, std::pair<double, double>> default_sampling_ranges(const model::ModelSpec& spec);
+
+struct PolynomialFitResult {
+  std::vector<muscle::MtuPolynomial> polynomials;
+  std::string report;  ///< one line per MTU: spanned coordinates, order, errors
+};
+
+PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& options = {});
+
+/// Sets coordinate_index of each polynomial from the model (InputError naming
+/// a coordinate the model lacks).
+void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec);
+
+}  // namespace sprintsim::tools

@@ -1,0 +1,259 @@
+#include "sprintsim/muscle/polynomial.hpp"
+
+#include <Eigen/Dense>
+#include <functional>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+
+namespace sprintsim::muscle {
+
+Eigen::MatrixXi polynomial_exponents(int n, int order) {
+  if (n < 1 || order < 0) throw InputError("polynomial with " + std::to_string(n) + " variables and order " + std::to_string(order));
+  std::vector<std::vector<int>> rows;
+  std::vector<int> e(static_cast<size_t>(n), 0);
+  // Recursive enumeration, variable 0 outermost (eq. 75).
+  std::function<void(int, int)> rec = [&](int var, int left) {
+    if (var == n) {
+      rows.push_back(e);
+      return;
+    }
+    for (int k = 0; k <= left; ++k) {
+      e[static_cast<size_t>(var)] = k;
+      rec(var + 1, left - k);
+    }
+    e[static_cast<size_t>(var)] = 0;
+  };
+  rec(0, order);
+  Eigen::MatrixXi E(static_cast<Eigen::Index>(rows.size()), n);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (int j = 0; j < n; ++j) E(static_cast<Eigen::Index>(r), j) = rows[r][static_cast<size_t>(j)];
+  return E;
+}
+
+namespace {
+// Powers q_j^k for k = 0..order.
+Eigen::MatrixXd powers(const Eigen::VectorXd& q, int order) {
+  Eigen::MatrixXd P(q.size(), order + 1);
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    P(j, 0) = 1.0;
+    for (int k = 1; k <= order; ++k) P(j, k) = P(j, k - 1) * q[j];
+  }
+  return P;
+}
+double pw(const Eigen::MatrixXd& P, Eigen::Index j, int e) { return e < 0 ? 0.0 : P(j, e); }
+
+// Row of the design matrix for L and for ∂L/∂q_j at one pose.
+void design_rows(const Eigen::MatrixXi& E, const Eigen::VectorXd& q, int order, Eigen::RowVectorXd& value,
+                 Eigen::MatrixXd& grad) {
+  const Eigen::Index T = E.rows(), n = E.cols();
+  const Eigen::MatrixXd P = powers(q, order);
+  value.resize(T);
+  grad.resize(n, T);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    double m = 1.0;
+    for (Eigen::Index j = 0; j < n; ++j) m *= P(j, E(t, j));
+    value[t] = m;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const int e = E(t, j);
+      if (e == 0) {
+        grad(j, t) = 0.0;
+        continue;
+      }
+      double d = e * pw(P, j, e - 1);  // (76)
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (k != j) d *= P(k, E(t, k));
+      grad(j, t) = d;
+    }
+  }
+}
+}  // namespace
+
+PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q, bool with_hessian) {
+  const Eigen::Index n = p.exponents.cols(), T = p.exponents.rows();
+  if (q.size() != n)
+    throw InputError("polynomial of " + p.muscle + " takes " + std::to_string(n) + " coordinates, got " + std::to_string(q.size()));
+  const Eigen::MatrixXd P = powers(q, p.order);
+  PolynomialValue v;
+  v.dlength = Eigen::VectorXd::Zero(n);
+  if (with_hessian) v.d2length = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index t = 0; t < T; ++t) {
+    const double c = p.coefficients[t];
+    double m = c;
+    for (Eigen::Index j = 0; j < n; ++j) m *= P(j, p.exponents(t, j));
+    v.length += m;  // (75)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const int ei = p.exponents(t, i);
+      if (ei == 0) continue;
+      double d = c * ei * pw(P, i, ei - 1);
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (k != i) d *= P(k, p.exponents(t, k));
+      v.dlength[i] += d;  // (76)
+      if (!with_hessian) continue;
+      for (Eigen::Index j = 0; j < n; ++j) {  // (77)
+        const int ej = p.exponents(t, j);
+        double h;
+        if (j == i) {
+          if (ei < 2) continue;
+          h = c * ei * (ei - 1) * pw(P, i, ei - 2);
+          for (Eigen::Index k = 0; k < n; ++k)
+            if (k != i) h *= P(k, p.exponents(t, k));
+        } else {
+          if (ej == 0) continue;
+          h = c * ei * pw(P, i, ei - 1) * ej * pw(P, j, ej - 1);
+          for (Eigen::Index k = 0; k < n; ++k)
+            if (k != i && k != j) h *= P(k, p.exponents(t, k));
+        }
+        v.d2length(i, j) += h;
+      }
+    }
+  }
+  return v;
+}
+
+void calc_polynomial_errors(const MtuPolynomial& p, const Eigen::MatrixXd& Q, const Eigen::VectorXd& L,
+                            const Eigen::MatrixXd& R, double& lrms, double& rrms, double* lmax, double* rmax) {
+  double sl = 0, sr = 0, ml = 0, mr = 0;
+  for (Eigen::Index s = 0; s < Q.rows(); ++s) {
+    const auto v = calc_polynomial(p, Q.row(s).transpose());
+    const double el = v.length - L[s];
+    sl += el * el;
+    ml = std::max(ml, std::abs(el));
+    for (Eigen::Index j = 0; j < Q.cols(); ++j) {
+      const double er = -v.dlength[j] - R(s, j);
+      sr += er * er;
+      mr = std::max(mr, std::abs(er));
+    }
+  }
+  lrms = std::sqrt(sl / static_cast<double>(Q.rows()));
+  rrms = std::sqrt(sr / static_cast<double>(Q.rows() * Q.cols()));
+  if (lmax) *lmax = ml;
+  if (rmax) *rmax = mr;
+}
+
+MtuPolynomial fit_polynomial(const std::string& muscle, const std::vector<std::string>& coords, const Eigen::MatrixXd& Q,
+                             const Eigen::VectorXd& L, const Eigen::MatrixXd& R, int order, double wr) {
+  const Eigen::Index n = Q.cols(), s = Q.rows();
+  MtuPolynomial p;
+  p.muscle = muscle;
+  p.coordinates = coords;
+  p.order = order;
+  p.exponents = polynomial_exponents(static_cast<int>(n), order);
+  const Eigen::Index T = p.exponents.rows();
+  // Least squares on the stacked system [L rows; √w·(−R) rows] (eq. 78), by a
+  // Householder QR with column scaling (normal equations lose too much at order 8).
+  const Eigen::Index rows = s * (1 + n);
+  Eigen::MatrixXd A(rows, T);
+  Eigen::VectorXd b(rows);
+  Eigen::RowVectorXd row;
+  Eigen::MatrixXd grad;
+  const double sw = std::sqrt(wr);
+  for (Eigen::Index k = 0; k < s; ++k) {
+    design_rows(p.exponents, Q.row(k).transpose(), order, row, grad);
+    A.row(k * (1 + n)) = row;
+    b[k * (1 + n)] = L[k];
+    A.middleRows(k * (1 + n) + 1, n) = sw * grad;
+    b.segment(k * (1 + n) + 1, n) = -sw * R.row(k).transpose();
+  }
+  Eigen::VectorXd scale = A.colwise().norm().transpose();
+  for (Eigen::Index t = 0; t < T; ++t) scale[t] = scale[t] > 0 ? 1.0 / scale[t] : 1.0;
+  A = A * scale.asDiagonal();
+  p.coefficients = scale.asDiagonal() * A.colPivHouseholderQr().solve(b);
+  p.samples = static_cast<int>(s);
+  calc_polynomial_errors(p, Q, L, R, p.length_rms, p.moment_arm_rms, &p.length_max, &p.moment_arm_max);
+  return p;
+}
+
+void write_polynomials(const std::string& path, const std::vector<MtuPolynomial>& polys) {
+  std::ostringstream o;
+  o << "# sprintsim MTU length polynomials, version 1\n"
+       "# L = sum_k c_k prod_j q_j^e_kj (q in radians or metres, L in metres); moment arm r_j = -dL/dq_j\n";
+  o << std::setprecision(17);
+  for (const auto& p : polys) {
+    o << "muscle " << p.muscle << "\ncoordinates";
+    for (const auto& c : p.coordinates) o << " " << c;
+    o << "\norder " << p.order << "\nsamples " << p.samples << "\nerrors " << p.length_rms << " " << p.length_max << " "
+      << p.moment_arm_rms << " " << p.moment_arm_max << " " << p.validation_length_rms << " "
+      << p.validation_moment_arm_rms << "\nterms " << p.exponents.rows() << "\n";
+    for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) {
+      for (Eigen::Index j = 0; j < p.exponents.cols(); ++j) o << p.exponents(t, j) << " ";
+      o << p.coefficients[t] << "\n";
+    }
+    o << "end\n";
+  }
+  text::write_file_atomic(path, o.str());
+}
+
+std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
+  std::istringstream in(text::read_file(path, "polynomial file"));
+  std::vector<MtuPolynomial> out;
+  std::string line;
+  int ln = 0;
+  MtuPolynomial cur;
+  bool open = false;
+  auto next = [&](std::vector<std::string>& tok) {
+    while (std::getline(in, line)) {
+      ++ln;
+      const auto h = line.find('#');
+      if (h != std::string::npos) line = line.substr(0, h);
+      tok = text::split_ws(line);
+      if (!tok.empty()) return true;
+    }
+    return false;
+  };
+  auto expect = [&](const std::vector<std::string>& tok, const char* key, size_t min_size) {
+    if (tok.empty() || tok[0] != key || tok.size() < min_size)
+      throw InputError(where(path, ln) + ": found '" + line + "', expected '" + key + " ...'");
+  };
+  std::vector<std::string> tok;
+  while (next(tok)) {
+    expect(tok, "muscle", 2);
+    cur = MtuPolynomial();
+    cur.muscle = tok[1];
+    open = true;
+    if (!next(tok)) break;
+    expect(tok, "coordinates", 2);
+    cur.coordinates.assign(tok.begin() + 1, tok.end());
+    if (!next(tok)) break;
+    expect(tok, "order", 2);
+    cur.order = static_cast<int>(text::parse_double(tok[1], where(path, ln), "order"));
+    if (!next(tok)) break;
+    expect(tok, "samples", 2);
+    cur.samples = static_cast<int>(text::parse_double(tok[1], where(path, ln), "samples"));
+    if (!next(tok)) break;
+    expect(tok, "errors", 7);
+    const auto e = text::parse_doubles(line.substr(line.find("errors") + 6), where(path, ln), "errors", 6);
+    cur.length_rms = e[0];
+    cur.length_max = e[1];
+    cur.moment_arm_rms = e[2];
+    cur.moment_arm_max = e[3];
+    cur.validation_length_rms = e[4];
+    cur.validation_moment_arm_rms = e[5];
+    if (!next(tok)) break;
+    expect(tok, "terms", 2);
+    const int T = static_cast<int>(text::parse_double(tok[1], where(path, ln), "terms"));
+    const auto n = static_cast<Eigen::Index>(cur.coordinates.size());
+    cur.exponents.resize(T, n);
+    cur.coefficients.resize(T);
+    for (int t = 0; t < T; ++t) {
+      if (!next(tok)) throw InputError(path + ": ends inside the terms of " + cur.muscle);
+      if (static_cast<Eigen::Index>(tok.size()) != n + 1)
+        throw InputError(where(path, ln) + ": term of " + cur.muscle + " has " + std::to_string(tok.size()) +
+                         " fields, expected " + std::to_string(n + 1) + " (exponents then coefficient)");
+      for (Eigen::Index j = 0; j < n; ++j) cur.exponents(t, j) = static_cast<int>(text::parse_double(tok[j], where(path, ln), "exponent"));
+      cur.coefficients[t] = text::parse_double(tok[n], where(path, ln), "coefficient");
+    }
+    if (!next(tok)) break;
+    expect(tok, "end", 1);
+    out.push_back(cur);
+    open = false;
+  }
+  if (open) throw InputError(path + ": ends inside the block of " + cur.muscle + ", expected 'end'");
+  if (out.empty()) throw InputError(path + ": no polynomials");
+  return out;
+}
+
+}  // namespace sprintsim::muscle

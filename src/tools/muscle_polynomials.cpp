@@ -1,0 +1,155 @@
+#include "sprintsim/tools/muscle_polynomials.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <random>
+#include <sstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/model/muscle_paths.hpp"
+
+namespace sprintsim::tools {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+std::string base_name(const std::string& n) {
+  if (ends_with(n, "_r") || ends_with(n, "_l")) return n.substr(0, n.size() - 2);
+  return n;
+}
+}  // namespace
+
+std::map<std::string, std::pair<double, double>> default_sampling_ranges(const model::ModelSpec& spec) {
+  static const std::map<std::string, std::pair<double, double>> deg{
+      {"hip_flexion", {-40, 120}},   {"hip_adduction", {-30, 30}},  {"hip_rotation", {-40, 40}},
+      {"knee_angle", {-140, 10}},    {"ankle_angle", {-50, 40}},    {"subtalar_angle", {-30, 30}},
+      {"mtp_angle", {-30, 60}},      {"lumbar_extension", {-60, 30}}, {"lumbar_bending", {-30, 30}},
+      {"lumbar_rotation", {-30, 30}}, {"arm_flex", {-90, 90}},     {"arm_add", {-90, 30}},
+      {"arm_rot", {-60, 60}},        {"elbow_flex", {0, 140}},     {"pro_sup", {0, 90}},
+      {"wrist_flex", {-60, 60}},     {"wrist_dev", {-20, 20}}};
+  std::map<std::string, std::pair<double, double>> out;
+  for (const auto& c : spec.coordinates) {
+    auto it = deg.find(base_name(c.name));
+    double lo = it != deg.end() ? it->second.first * kDeg : c.range_min;
+    double hi = it != deg.end() ? it->second.second * kDeg : c.range_max;
+    lo = std::max(lo, c.range_min);
+    hi = std::min(hi, c.range_max);
+    if (!(hi > lo)) lo = hi = c.default_value;
+    out[c.name] = {lo, hi};
+  }
+  return out;
+}
+
+void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec) {
+  for (auto& p : polys) {
+    p.coordinate_index.clear();
+    for (const auto& c : p.coordinates) {
+      const int i = spec.find_coordinate(c);
+      if (i < 0) throw InputError("polynomial of " + p.muscle + " uses coordinate '" + c + "', which model " + spec.file + " does not have");
+      p.coordinate_index.push_back(i);
+    }
+  }
+}
+
+PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& o) {
+  const auto& spec = model.spec();
+  model::check_muscle_parameters(spec);
+  auto ranges = default_sampling_ranges(spec);
+  for (const auto& [k, v] : o.ranges) {
+    if (spec.find_coordinate(k) < 0) throw InputError("sampling range for coordinate '" + k + "', which the model does not have");
+    ranges[k] = v;
+  }
+  const int n = model.nq();
+  const auto nm = static_cast<Eigen::Index>(spec.muscles.size());
+  // Which coordinates any muscle may span: only those are sampled.
+  std::vector<std::vector<int>> span(static_cast<size_t>(nm));
+  std::vector<bool> sampled(static_cast<size_t>(n), false);
+  for (Eigen::Index m = 0; m < nm; ++m) {
+    span[m] = model::find_spanned_coordinates(spec, static_cast<int>(m));
+    for (int c : span[m]) sampled[static_cast<size_t>(c)] = true;
+  }
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  auto sample = [&](int count, Eigen::MatrixXd& Q, std::vector<Eigen::VectorXd>& L, std::vector<Eigen::MatrixXd>& R) {
+    Q.resize(count, n);
+    for (int s = 0; s < count; ++s) {
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+      for (int c = 0; c < n; ++c) {
+        const auto& r = ranges[spec.coordinates[c].name];
+        q[c] = sampled[static_cast<size_t>(c)] ? r.first + (r.second - r.first) * U(rng) : 0.0;
+      }
+      Q.row(s) = q.transpose();
+      const auto g = model::calc_muscle_paths(model, q, Eigen::VectorXd());
+      L.push_back(g.length);
+      R.push_back(g.moment_arms);
+    }
+  };
+  Eigen::MatrixXd Qt, Qv;
+  std::vector<Eigen::VectorXd> Lt, Lv;
+  std::vector<Eigen::MatrixXd> Rt, Rv;
+  sample(o.samples, Qt, Lt, Rt);
+  sample(o.validation_samples, Qv, Lv, Rv);
+  PolynomialFitResult out;
+  std::ostringstream rep;
+  rep << std::fixed << std::setprecision(2);
+  rep << "MTU polynomial fit: " << o.samples << " training and " << o.validation_samples
+      << " validation poses sampled uniformly (seed " << o.seed << "); tolerance RMS length "
+      << 1000 * o.length_tolerance << " mm, moment arm " << 1000 * o.moment_arm_tolerance << " mm\n";
+  rep << "muscle                 order  train L rms/max [mm]  train r rms/max [mm]  valid L/r rms [mm]  coordinates\n";
+  for (Eigen::Index m = 0; m < nm; ++m) {
+    // Keep the coordinates whose moment arm is not negligible somewhere.
+    std::vector<int> use;
+    for (int c : span[m]) {
+      double mx = 0;
+      for (const auto& R : Rt) mx = std::max(mx, std::abs(R(m, c)));
+      if (mx > o.span_threshold) use.push_back(c);
+    }
+    std::vector<std::string> names;
+    for (int c : use) names.push_back(spec.coordinates[c].name);
+    const auto local = [&](const Eigen::MatrixXd& Q, const std::vector<Eigen::VectorXd>& L,
+                           const std::vector<Eigen::MatrixXd>& R, Eigen::MatrixXd& q, Eigen::VectorXd& l, Eigen::MatrixXd& r) {
+      const auto s = Q.rows();
+      q.resize(s, static_cast<Eigen::Index>(use.size()));
+      r.resize(s, static_cast<Eigen::Index>(use.size()));
+      l.resize(s);
+      for (Eigen::Index k = 0; k < s; ++k) {
+        l[k] = L[k][m];
+        for (size_t j = 0; j < use.size(); ++j) {
+          q(k, static_cast<Eigen::Index>(j)) = Q(k, use[j]);
+          r(k, static_cast<Eigen::Index>(j)) = R[k](m, use[j]);
+        }
+      }
+    };
+    Eigen::MatrixXd q, r, qv, rv;
+    Eigen::VectorXd l, lv;
+    muscle::MtuPolynomial best;
+    if (use.empty()) {
+      best.muscle = spec.muscles[m].name;
+      best.order = 0;
+      best.exponents = Eigen::MatrixXi::Zero(1, 0);
+      best.coefficients = Eigen::VectorXd::Constant(1, Lt[0][m]);
+    } else {
+      local(Qt, Lt, Rt, q, l, r);
+      local(Qv, Lv, Rv, qv, lv, rv);
+      for (int order = 1; order <= o.max_order; ++order) {
+        best = muscle::fit_polynomial(spec.muscles[m].name, names, q, l, r, order);
+        if (best.length_rms <= o.length_tolerance && best.moment_arm_rms <= o.moment_arm_tolerance) break;
+      }
+      muscle::calc_polynomial_errors(best, qv, lv, rv, best.validation_length_rms, best.validation_moment_arm_rms);
+    }
+    best.coordinate_index = use;
+    rep << std::left << std::setw(22) << best.muscle << std::right << std::setw(6) << best.order << std::setw(10)
+        << 1000 * best.length_rms << " /" << std::setw(7) << 1000 * best.length_max << std::setw(12)
+        << 1000 * best.moment_arm_rms << " /" << std::setw(7) << 1000 * best.moment_arm_max << std::setw(10)
+        << 1000 * best.validation_length_rms << " /" << std::setw(6) << 1000 * best.validation_moment_arm_rms << "   ";
+    for (const auto& nn : names) rep << nn << " ";
+    rep << "\n";
+    out.polynomials.push_back(std::move(best));
+  }
+  out.report = rep.str();
+  return out;
+}
+
+}  // namespace sprintsim::tools
