@@ -45,6 +45,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/contact/smooth_contact.cpp
   src/muscle/degroote2016.cpp
   src/muscle/polynomial.cpp
+  src/muscle/muscle_set.cpp
   src/contact/drag.cpp
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp

@@ -153,3 +153,32 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 }
 
 }  // namespace sprintsim::tools
+
+namespace sprintsim::tools {
+
+muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
+                                  double strength_scale, double vmax) {
+  model::check_muscle_parameters(spec);
+  bind_polynomials(polys, spec);
+  muscle::MuscleSet s;
+  s.nq = static_cast<int>(spec.coordinates.size());
+  for (auto& p : polys) {
+    int found = -1;
+    for (size_t m = 0; m < spec.muscles.size(); ++m)
+      if (spec.muscles[m].name == p.muscle) found = static_cast<int>(m);
+    if (found < 0) throw InputError("polynomial for muscle '" + p.muscle + "', which model " + spec.file + " does not have");
+    const auto& m = spec.muscles[static_cast<size_t>(found)];
+    muscle::MuscleParameters mp;
+    mp.max_isometric_force = strength_scale * m.max_isometric_force;
+    mp.optimal_fiber_length = m.optimal_fiber_length;
+    mp.tendon_slack_length = m.tendon_slack_length;
+    mp.pennation_at_optimal = m.pennation_angle;
+    mp.max_contraction_velocity = vmax;
+    s.names.push_back(m.name);
+    s.parameters.push_back(mp);
+    s.paths.push_back(std::move(p));
+  }
+  return s;
+}
+
+}  // namespace sprintsim::tools

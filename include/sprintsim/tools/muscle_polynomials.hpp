@@ -41,3 +41,15 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec);
 
 }  // namespace sprintsim::tools
+
+#include "sprintsim/muscle/muscle_set.hpp"
+
+namespace sprintsim::tools {
+
+/// A MuscleSet from a model and its fitted polynomials: De Groote parameters
+/// from the model's muscles with Fᴹ₀ × strength_scale (the paper uses 2) and
+/// vᴹmax = 12 lᴹ₀/s.
+muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
+                                  double strength_scale = 2.0, double max_contraction_velocity = 12.0);
+
+}  // namespace sprintsim::tools

@@ -1,0 +1,76 @@
+// All MTUs of a model at one collocation node: polynomial paths (value, first
+// and second derivatives), the Hill-equilibrium residual (first and second
+// derivatives) and the muscle moments with their derivatives.
+//   build/bench/bench_muscles [MODEL.osim] [repeats] [strength_scale]
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "sprintsim/muscle/muscle_set.hpp"
+#include "sprintsim/tools/muscle_polynomials.hpp"
+
+using namespace sprintsim;
+
+template <class F>
+double time_us(F&& f, int repeats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < repeats; ++i) f();
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / repeats;
+}
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : std::string(SPRINTSIM_BENCH_DEFAULT_MODEL);
+  const int repeats = argc > 2 ? std::stoi(argv[2]) : 200;
+  const double scale = argc > 3 ? std::stod(argv[3]) : 2.0 / 3.0;  // JA1 forces are 3× generic; the paper uses 2×
+  const auto spec = model::read_osim(path);
+  model::Multibody mb(spec);
+  const auto fit = tools::fit_muscle_polynomials(mb);
+  const auto set = tools::make_muscle_set(spec, fit.polynomials, scale);
+  const auto nm = static_cast<Eigen::Index>(set.names.size());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-0.3, 0.3), P(0.1, 0.9);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(mb.nq()), v(mb.nq()), a(nm), F(nm), dF(nm);
+  for (int i = 0; i < mb.nq(); ++i) {
+    q[i] = U(rng);
+    v[i] = 5 * U(rng);
+  }
+  for (Eigen::Index i = 0; i < nm; ++i) {
+    a[i] = P(rng);
+    F[i] = P(rng);
+    dF[i] = 10 * U(rng);
+  }
+  volatile double sink = 0;
+  const double t_all = time_us([&] { sink = sink + muscle::evaluate_muscles(set, q, v, a, F, dF).tau[0]; }, repeats);
+  const double t_poly = time_us(
+      [&] {
+        for (const auto& p : set.paths) {
+          Eigen::VectorXd x(static_cast<Eigen::Index>(p.coordinate_index.size()));
+          for (size_t j = 0; j < p.coordinate_index.size(); ++j) x[static_cast<Eigen::Index>(j)] = q[p.coordinate_index[j]];
+          sink = sink + muscle::calc_polynomial(p, x, true).length;
+        }
+      },
+      repeats);
+  const double t_eq1 = time_us(
+      [&] {
+        for (Eigen::Index i = 0; i < nm; ++i)
+          sink = sink + muscle::calc_equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1).residual;
+      },
+      repeats);
+  const double t_eq2 = time_us(
+      [&] {
+        for (Eigen::Index i = 0; i < nm; ++i)
+          sink = sink + muscle::calc_equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, true).residual;
+      },
+      repeats);
+  int terms = 0;
+  for (const auto& p : set.paths) terms += static_cast<int>(p.coefficients.size());
+  std::printf("model %s: %ld MTUs, %d polynomial terms in all\n", path.c_str(), static_cast<long>(nm), terms);
+  std::printf("%-62s %9.1f us\n", "polynomials: value, gradient, Hessian (all MTUs)", t_poly);
+  std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient (all MTUs)", t_eq1);
+  std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient + Hessian (all MTUs)", t_eq2);
+  std::printf("%-62s %9.1f us\n", "one node: evaluate_muscles (residuals, moments, 1st derivatives)", t_all);
+  std::printf("per-node total with second derivatives (poly Hessian + eq Hessian): %.1f us (target 20 us)\n",
+              t_poly + t_eq2);
+  return sink == 12345.0;
+}

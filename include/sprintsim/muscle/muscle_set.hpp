@@ -1,0 +1,46 @@
+#pragma once
+/// All MTUs of a model together: polynomial path geometry bound to the
+/// model's q, De Groote parameters, and the quantities the tracking problem
+/// needs at one node — Hill-equilibrium residuals and the joint moments
+/// τ_m(q, F̃ᵀ) = Σᵢ rᵢ(q) Fᴹ₀ᵢ F̃ᵀᵢ — with their derivatives (docs/theory.md
+/// eqs. 79–81).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "sprintsim/muscle/degroote2016.hpp"
+#include "sprintsim/muscle/polynomial.hpp"
+
+namespace sprintsim::muscle {
+
+struct MuscleSet {
+  std::vector<std::string> names;
+  std::vector<MuscleParameters> parameters;
+  std::vector<MtuPolynomial> paths;  ///< coordinate_index bound to the model's q
+  int nq = 0;
+};
+
+struct MuscleSetEvaluation {
+  Eigen::VectorXd length, speed;      ///< lᴹᵀ, vᴹᵀ (nm)
+  Eigen::MatrixXd moment_arms;        ///< nm × nq
+  Eigen::VectorXd residual;           ///< Hill equilibrium per MTU (nm)
+  // ∂residual_i/∂(a_i, F̃ᵀ_i, dF̃ᵀ_i/dt) (diagonal blocks) and ∂/∂q, ∂/∂v:
+  Eigen::VectorXd dres_da, dres_dF, dres_ddF;
+  Eigen::MatrixXd dres_dq, dres_dv;   ///< nm × nq
+  Eigen::VectorXd tau;                ///< Σ rᵢ Fᵀᵢ (nq) [N m]
+  Eigen::MatrixXd dtau_dq, dtau_dF;   ///< nq × nq, nq × nm
+};
+
+/// Evaluate at one node: q, v (nq), a, F̃ᵀ, dF̃ᵀ/dt (nm).
+MuscleSetEvaluation evaluate_muscles(const MuscleSet& set, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                     const Eigen::VectorXd& a, const Eigen::VectorXd& F, const Eigen::VectorXd& dF);
+
+/// Isometric (vᴹᵀ = 0, dF̃ᵀ/dt = 0) tendon force of every MTU at full
+/// activation, from the equilibrium solved by Newton on F̃ᵀ.
+Eigen::VectorXd calc_isometric_tendon_force(const MuscleSet& set, const Eigen::VectorXd& q, double activation = 1.0);
+
+/// Maximal isometric moment capacity of each coordinate at pose q: the sum of
+/// rᵢⱼ Fᵀᵢ over MTUs with positive (first) and negative (second) moment arms.
+Eigen::MatrixXd calc_moment_capacity(const MuscleSet& set, const Eigen::VectorXd& q);
+
+}  // namespace sprintsim::muscle
