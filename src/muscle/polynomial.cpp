@@ -76,38 +76,52 @@ PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q
   const Eigen::Index n = p.exponents.cols(), T = p.exponents.rows();
   if (q.size() != n)
     throw InputError("polynomial of " + p.muscle + " takes " + std::to_string(n) + " coordinates, got " + std::to_string(q.size()));
-  const Eigen::MatrixXd P = powers(q, p.order);
+  constexpr int kMaxVars = 8, kMaxOrder = 16;
+  if (n > kMaxVars || p.order > kMaxOrder)
+    throw InputError("polynomial of " + p.muscle + ": at most " + std::to_string(kMaxVars) + " coordinates and order " +
+                     std::to_string(kMaxOrder));
+  // Tables D0 = q^e, D1 = e q^(e−1), D2 = e (e−1) q^(e−2) per variable (eqs. 75–77).
+  double D0[kMaxVars][kMaxOrder + 1], D1[kMaxVars][kMaxOrder + 1], D2[kMaxVars][kMaxOrder + 1];
+  for (Eigen::Index j = 0; j < n; ++j) {
+    D0[j][0] = 1.0;
+    D1[j][0] = 0.0;
+    D2[j][0] = 0.0;
+    for (int e = 1; e <= p.order; ++e) {
+      D0[j][e] = D0[j][e - 1] * q[j];
+      D1[j][e] = e * D0[j][e - 1];
+      D2[j][e] = e * (e - 1) * (e >= 2 ? D0[j][e - 2] : 0.0);
+    }
+  }
   PolynomialValue v;
   v.dlength = Eigen::VectorXd::Zero(n);
   if (with_hessian) v.d2length = Eigen::MatrixXd::Zero(n, n);
+  double f[kMaxVars], g[kMaxVars], h[kMaxVars];
   for (Eigen::Index t = 0; t < T; ++t) {
     const double c = p.coefficients[t];
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const int e = p.exponents(t, j);
+      f[j] = D0[j][e];
+      g[j] = D1[j][e];
+      h[j] = D2[j][e];
+    }
     double m = c;
-    for (Eigen::Index j = 0; j < n; ++j) m *= P(j, p.exponents(t, j));
-    v.length += m;  // (75)
+    for (Eigen::Index j = 0; j < n; ++j) m *= f[j];
+    v.length += m;
     for (Eigen::Index i = 0; i < n; ++i) {
-      const int ei = p.exponents(t, i);
-      if (ei == 0) continue;
-      double d = c * ei * pw(P, i, ei - 1);
+      if (g[i] == 0.0 && h[i] == 0.0) continue;
+      double others = c;
       for (Eigen::Index k = 0; k < n; ++k)
-        if (k != i) d *= P(k, p.exponents(t, k));
-      v.dlength[i] += d;  // (76)
+        if (k != i) others *= f[k];
+      v.dlength[i] += g[i] * others;
       if (!with_hessian) continue;
-      for (Eigen::Index j = 0; j < n; ++j) {  // (77)
-        const int ej = p.exponents(t, j);
-        double h;
-        if (j == i) {
-          if (ei < 2) continue;
-          h = c * ei * (ei - 1) * pw(P, i, ei - 2);
-          for (Eigen::Index k = 0; k < n; ++k)
-            if (k != i) h *= P(k, p.exponents(t, k));
-        } else {
-          if (ej == 0) continue;
-          h = c * ei * pw(P, i, ei - 1) * ej * pw(P, j, ej - 1);
-          for (Eigen::Index k = 0; k < n; ++k)
-            if (k != i && k != j) h *= P(k, p.exponents(t, k));
-        }
-        v.d2length(i, j) += h;
+      v.d2length(i, i) += h[i] * others;
+      for (Eigen::Index j = i + 1; j < n; ++j) {
+        if (g[j] == 0.0) continue;
+        double rest = c * g[i] * g[j];
+        for (Eigen::Index k = 0; k < n; ++k)
+          if (k != i && k != j) rest *= f[k];
+        v.d2length(i, j) += rest;
+        v.d2length(j, i) += rest;
       }
     }
   }
