@@ -3,7 +3,7 @@
 // central-difference Jacobian in the same run. Ratios are what to read: the
 // machine is shared and noisy.
 //   build/bench/bench_inverse_dynamics [MODEL.osim] [repeats]
-#include <chrono>
+#include "bench_util.hpp"
 #include <cstdio>
 #include <random>
 #include <string>
@@ -14,12 +14,7 @@
 using namespace sprintsim;
 using Eigen::VectorXd;
 
-template <class F>
-double time_us(F&& f, int repeats) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < repeats; ++i) f();
-  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / repeats;
-}
+using bench::time_us;
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string(SPRINTSIM_BENCH_DEFAULT_MODEL);

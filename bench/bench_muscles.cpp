@@ -2,7 +2,7 @@
 // and second derivatives), the Hill-equilibrium residual (first and second
 // derivatives) and the muscle moments with their derivatives.
 //   build/bench/bench_muscles [MODEL.osim] [repeats] [strength_scale]
-#include <chrono>
+#include "bench_util.hpp"
 #include <cstdio>
 #include <random>
 #include <string>
@@ -12,12 +12,7 @@
 
 using namespace sprintsim;
 
-template <class F>
-double time_us(F&& f, int repeats) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < repeats; ++i) f();
-  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / repeats;
-}
+using bench::time_us;
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : std::string(SPRINTSIM_BENCH_DEFAULT_MODEL);

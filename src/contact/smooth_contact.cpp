@@ -97,10 +97,7 @@ ContactKernelResult calc_smooth_contact(const Eigen::Vector3d& p_C, const Eigen:
   if (!with_hessian) {
     using D = Dual<M>;
     D x[M];
-    for (int i = 0; i < M; ++i) {
-      x[i] = D(x0[i]);
-      x[i].d[i] = 1.0;
-    }
+    detail::seed_gradient<M>(x0, x);
     Vec3<D> f, pt;
     D ind;
     kernel<D>({x[0], x[1], x[2]}, {x[3], x[4], x[5]}, {x[6], x[7], x[8]}, x[9], x[10], P, f, pt, ind);
@@ -119,12 +116,7 @@ ContactKernelResult calc_smooth_contact(const Eigen::Vector3d& p_C, const Eigen:
   using D1 = Dual<M>;
   using D2 = Dual<M, D1>;
   D2 x[M];
-  for (int i = 0; i < M; ++i) {
-    D1 inner(x0[i]);
-    inner.d[i] = 1.0;
-    x[i] = D2(inner);
-    x[i].d[i] = D1(1.0);
-  }
+  detail::seed_hessian<M>(x0, x);
   Vec3<D2> f, pt;
   D2 ind;
   kernel<D2>({x[0], x[1], x[2]}, {x[3], x[4], x[5]}, {x[6], x[7], x[8]}, x[9], x[10], P, f, pt, ind);

@@ -114,6 +114,26 @@ template <int N, class S> inline Dual<N, S> pow(const Dual<N, S>& a, double e) {
   return apply(a, [&](const S& x) { return pow(x, e); }, [&](const S& x) { return e * pow(x, e - 1.0); });
 }
 
+/// x[i] = x0[i] with unit tangent i (first derivatives over M inputs).
+template <int M>
+inline void seed_gradient(const double* x0, Dual<M>* x) {
+  for (int i = 0; i < M; ++i) {
+    x[i] = Dual<M>(x0[i]);
+    x[i].d[i] = 1.0;
+  }
+}
+/// Hyper-dual seeding: both levels of Dual<M, Dual<M>> carry unit tangent i,
+/// so out.d[i].d[j] is ∂²out/∂x_i∂x_j and out.v.d[i] is ∂out/∂x_i.
+template <int M>
+inline void seed_hessian(const double* x0, Dual<M, Dual<M>>* x) {
+  for (int i = 0; i < M; ++i) {
+    Dual<M> inner(x0[i]);
+    inner.d[i] = 1.0;
+    x[i] = Dual<M, Dual<M>>(inner);
+    x[i].d[i] = Dual<M>(1.0);
+  }
+}
+
 inline double value_of(double x) { return x; }
 template <int N, class S> inline double value_of(const Dual<N, S>& x) { return value_of(x.v); }
 

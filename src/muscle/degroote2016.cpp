@@ -130,10 +130,7 @@ EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F
   if (!with_hessian) {
     using D = Dual<M>;
     D x[M];
-    for (int i = 0; i < M; ++i) {
-      x[i] = D(x0[i]);
-      x[i].d[i] = 1.0;
-    }
+    detail::seed_gradient<M>(x0, x);
     const D h = equilibrium<D>(p, x[0], x[1], x[2], x[3], x[4], &r.fiber_length_norm, &r.fiber_velocity_norm,
                                &r.cos_pennation, &r.tendon_length_norm);
     r.residual = h.v;
@@ -143,12 +140,7 @@ EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F
   using D1 = Dual<M>;
   using D2 = Dual<M, D1>;
   D2 x[M];
-  for (int i = 0; i < M; ++i) {
-    D1 inner(x0[i]);
-    inner.d[i] = 1.0;
-    x[i] = D2(inner);
-    x[i].d[i] = D1(1.0);
-  }
+  detail::seed_hessian<M>(x0, x);
   const D2 h = equilibrium<D2>(p, x[0], x[1], x[2], x[3], x[4], &r.fiber_length_norm, &r.fiber_velocity_norm,
                                &r.cos_pennation, &r.tendon_length_norm);
   r.residual = h.v.v;

@@ -44,12 +44,7 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
     rows.push_back(std::move(r));
   }
   if (rows.empty()) throw InputError(file + ": no EMG samples");
-  t.time.resize(static_cast<Eigen::Index>(rows.size()));
-  t.data.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(ncol - 1));
-  for (size_t i = 0; i < rows.size(); ++i) {
-    t.time[i] = rows[i][0];
-    for (size_t c = 1; c < ncol; ++c) t.data(i, c - 1) = rows[i][c];
-  }
+  fill_from_rows(t, rows);
   return t;
 }
 

@@ -8,11 +8,16 @@
 
 namespace sprintsim::trial {
 
-std::vector<Biquad> butterworth_lowpass(int order, double fc, double fs) {
+namespace {
+// Butterworth sections by the bilinear transform with pre-warping (eqs. 20–21):
+// the same denominators for low- and high-pass, numerators ω_a² (1 + z⁻¹)² or
+// K² (1 − z⁻¹)² (first-order section: ω_a (1 + z⁻¹) or K (1 − z⁻¹)).
+std::vector<Biquad> butterworth(int order, double fc, double fs, bool high) {
+  const char* kind = high ? "high-pass" : "low-pass";
   if (order < 1) throw InputError("Butterworth filter order " + std::to_string(order) + ", expected >= 1");
   if (!(fc > 0) || !(fc < fs / 2))
-    throw InputError("low-pass cut-off " + std::to_string(fc) + " Hz, expected 0 < fc < " + std::to_string(fs / 2) +
-                     " Hz (half the sampling rate)");
+    throw InputError(std::string(kind) + " cut-off " + std::to_string(fc) + " Hz, expected 0 < fc < " +
+                     std::to_string(fs / 2) + " Hz (half the sampling rate)");
   const double K = 2.0 * fs;
   const double wa = K * std::tan(M_PI * fc / fs);  // pre-warped analog cut-off (eq. 20)
   std::vector<Biquad> sos;
@@ -21,55 +26,30 @@ std::vector<Biquad> butterworth_lowpass(int order, double fc, double fs) {
     const double theta = M_PI * (2.0 * k + 1.0 + order) / (2.0 * order);
     const double re = wa * std::cos(theta), mag2 = wa * wa;
     const double a0 = K * K - 2.0 * re * K + mag2;
+    const double g = high ? K * K : mag2;
     Biquad b;
-    b.b0 = mag2 / a0;
-    b.b1 = 2.0 * mag2 / a0;
-    b.b2 = mag2 / a0;
+    b.b0 = g / a0;
+    b.b1 = (high ? -2.0 : 2.0) * g / a0;
+    b.b2 = g / a0;
     b.a1 = (2.0 * mag2 - 2.0 * K * K) / a0;
     b.a2 = (K * K + 2.0 * re * K + mag2) / a0;
     sos.push_back(b);
   }
   if (order % 2) {
     const double a0 = K + wa;
+    const double g = high ? K : wa;
     Biquad b;
-    b.b0 = wa / a0;
-    b.b1 = wa / a0;
+    b.b0 = g / a0;
+    b.b1 = (high ? -g : g) / a0;
     b.a1 = (wa - K) / a0;
     sos.push_back(b);
   }
   return sos;
 }
+}  // namespace
 
-std::vector<Biquad> butterworth_highpass(int order, double fc, double fs) {
-  if (order < 1) throw InputError("Butterworth filter order " + std::to_string(order) + ", expected >= 1");
-  if (!(fc > 0) || !(fc < fs / 2))
-    throw InputError("high-pass cut-off " + std::to_string(fc) + " Hz, expected 0 < fc < " + std::to_string(fs / 2) +
-                     " Hz (half the sampling rate)");
-  const double K = 2.0 * fs;
-  const double wa = K * std::tan(M_PI * fc / fs);
-  std::vector<Biquad> sos;
-  for (int k = 0; k < order / 2; ++k) {
-    const double theta = M_PI * (2.0 * k + 1.0 + order) / (2.0 * order);
-    const double re = wa * std::cos(theta), mag2 = wa * wa;
-    const double a0 = K * K - 2.0 * re * K + mag2;
-    Biquad b;  // s²/(s² − 2 Re(p) s + |p|²) through the bilinear transform
-    b.b0 = K * K / a0;
-    b.b1 = -2.0 * K * K / a0;
-    b.b2 = K * K / a0;
-    b.a1 = (2.0 * mag2 - 2.0 * K * K) / a0;
-    b.a2 = (K * K + 2.0 * re * K + mag2) / a0;
-    sos.push_back(b);
-  }
-  if (order % 2) {
-    const double a0 = K + wa;
-    Biquad b;
-    b.b0 = K / a0;
-    b.b1 = -K / a0;
-    b.a1 = (wa - K) / a0;
-    sos.push_back(b);
-  }
-  return sos;
-}
+std::vector<Biquad> butterworth_lowpass(int order, double fc, double fs) { return butterworth(order, fc, fs, false); }
+std::vector<Biquad> butterworth_highpass(int order, double fc, double fs) { return butterworth(order, fc, fs, true); }
 
 Eigen::VectorXd filter_causal(const std::vector<Biquad>& sos, const Eigen::VectorXd& x) {
   Eigen::VectorXd y = x;

@@ -27,6 +27,16 @@ int Table::require(const std::string& label) const {
   return i;
 }
 
+void fill_from_rows(Table& t, const std::vector<std::vector<double>>& rows) {
+  const size_t ncol = rows.empty() ? 1 : rows.front().size();
+  t.time.resize(static_cast<Eigen::Index>(rows.size()));
+  t.data.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(ncol - 1));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    t.time[static_cast<Eigen::Index>(i)] = rows[i][0];
+    for (size_t c = 1; c < ncol; ++c) t.data(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c - 1)) = rows[i][c];
+  }
+}
+
 Table read_storage_string(const std::string& content, const std::string& file) {
   Table t;
   t.file = file;
@@ -90,12 +100,7 @@ Table read_storage_string(const std::string& content, const std::string& file) {
     rows.push_back(std::move(r));
   }
   if (rows.empty()) throw InputError(file + ": no data rows, expected at least one");
-  t.time.resize(static_cast<Eigen::Index>(rows.size()));
-  t.data.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(ncol - 1));
-  for (size_t i = 0; i < rows.size(); ++i) {
-    t.time[i] = rows[i][0];
-    for (size_t c = 1; c < ncol; ++c) t.data(i, c - 1) = rows[i][c];
-  }
+  fill_from_rows(t, rows);
   return t;
 }
 

@@ -46,6 +46,13 @@ RandomState random_state(const Eigen::VectorXd& q0, std::mt19937& rng, double dq
   return s;
 }
 
+std::map<std::string, double> reference_ik_locks() {
+  std::map<std::string, double> m;
+  for (const char* c : {"mtp_angle_r", "mtp_angle_l", "wrist_flex_r", "wrist_flex_l", "wrist_dev_r", "wrist_dev_l"}) m[c] = 0.0;
+  m["pro_sup_r"] = m["pro_sup_l"] = 60.0 * M_PI / 180.0;
+  return m;
+}
+
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).cwiseAbs().maxCoeff() / std::max(1e-300, B.cwiseAbs().maxCoeff());
 }

@@ -3,6 +3,7 @@
 // random states, central differences with the step rule of STYLE.md.
 #include <Eigen/Core>
 #include <functional>
+#include <map>
 #include <random>
 #include <string>
 
@@ -24,6 +25,10 @@ struct RandomState {
   Eigen::VectorXd q, v, a;
 };
 RandomState random_state(const Eigen::VectorXd& q0, std::mt19937& rng, double dq, double dv, double da);
+
+/// The coordinates the reference IK of the Dorn sprint locked (mtp, wrist at 0;
+/// pro_sup at 60°), as name → value [rad].
+std::map<std::string, double> reference_ik_locks();
 
 /// max |A − B| / max(1e-300, max |B|).
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);

@@ -17,8 +17,7 @@ TEST_CASE("IK of the sprint matches OpenSim's IK", "[ik_id]") {
   const std::string d = test::data_path("dorn2012_sprint/");
   model::Multibody mb(model::read_osim(d + "model/JA1_SCALED_Osim40.osim"));
   tools::IkToolOptions o;
-  for (const char* c : {"mtp_angle_r", "mtp_angle_l", "wrist_flex_r", "wrist_flex_l", "wrist_dev_r", "wrist_dev_l"}) o.locks[c] = 0.0;
-  o.locks["pro_sup_r"] = o.locks["pro_sup_l"] = 60.0 * M_PI / 180.0;
+  o.locks = test::reference_ik_locks();
   o.start_time = 0.36;
   o.end_time = 0.82;
   const auto res = tools::run_inverse_kinematics(mb, trial::read_trc(d + "sprint/sprint.trc"), o);

@@ -30,6 +30,9 @@ struct Table {
 Table read_storage(const std::string& path);
 Table read_storage_string(const std::string& content, const std::string& file);
 
+/// Fills t.time and t.data from rows of [time, values...] (all the same width).
+void fill_from_rows(Table& t, const std::vector<std::vector<double>>& rows);
+
 /// Writes an OpenSim .mot/.sto atomically.
 void write_storage(const std::string& path, const Table& table);
 
