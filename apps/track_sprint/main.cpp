@@ -53,9 +53,12 @@ commands:
       the kinematics samples), sample counts and per-channel ranges.
   fit-polynomials --model MODEL.osim --output POLYNOMIALS.txt [--report REPORT.txt]
      [--samples N] [--validation-samples N] [--max-order K] [--seed S]
+     [--strength-scale S] [--pose NAME=DEGREES]...
       Fits an MTU length polynomial (moment arms = −∂L/∂q) to the exact path
       geometry of every muscle, the order per MTU the lowest meeting 0.5 mm
-      RMS on lengths and moment arms; prints the fit report.
+      RMS on lengths and moment arms; prints the fit report, then each
+      coordinate's maximal isometric moment capacity (full activation,
+      Fmax × S, default S = 2) at the pose given by --pose (others zero).
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
       trial made here, IK on its markers and ID with its GRF.
@@ -107,7 +110,7 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
       std::string k = s.substr(2), v;
       const auto eq = k.find('=');
       bool has_value = false;
-      if (eq != std::string::npos && k.rfind("lock", 0) != 0) {
+      if (eq != std::string::npos && k.rfind("lock", 0) != 0 && k.rfind("pose", 0) != 0) {
         v = k.substr(eq + 1);
         k = k.substr(0, eq);
         has_value = true;
@@ -268,6 +271,21 @@ int cmd_fit_polynomials(const Args& a) {
   const std::string rep = a.get("report");
   if (!rep.empty()) trial::write_file_atomic(rep, r.report);
   std::cout << r.report << "written: " << out << "\n";
+  const double scale = text::parse_double(a.get("strength-scale", "2"), "--strength-scale", "factor");
+  const auto set = tools::make_muscle_set(mb.spec(), r.polynomials, scale);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(mb.nq());
+  for (auto [it, end] = a.options.equal_range("pose"); it != end; ++it) {
+    const auto eq = it->second.find('=');
+    const int c = eq == std::string::npos ? -1 : mb.spec().find_coordinate(it->second.substr(0, eq));
+    if (c < 0) throw InputError("fit-polynomials: --pose " + it->second + ": expected NAME=DEGREES with a model coordinate");
+    const double v = text::parse_double(it->second.substr(eq + 1), "--pose " + it->second, "value");
+    q[c] = mb.spec().coordinates[c].motion == model::MotionType::Translational ? v : v * M_PI / 180.0;
+  }
+  const auto cap = muscle::calc_moment_capacity(set, q);
+  std::printf("maximal isometric moment capacity (a = 1, strength scale %.3g) [N m]:\n", scale);
+  for (int c = 0; c < mb.nq(); ++c)
+    if (cap(c, 0) != 0 || cap(c, 1) != 0)
+      std::printf("  %-20s %+9.1f  %+9.1f\n", mb.spec().coordinates[c].name.c_str(), cap(c, 0), cap(c, 1));
   return 0;
 }
 
@@ -313,7 +331,8 @@ int main(int argc, char** argv) {
       {"ik", {"model", "markers", "output", "lock", "weights", "marker-errors", "start", "end", "json"}},
       {"id", {"model", "kinematics", "loads", "cutoff", "output", "json"}},
       {"trial-info", {"loads", "kinematics", "foot", "threshold", "search-frames", "json"}},
-      {"fit-polynomials", {"model", "output", "report", "samples", "validation-samples", "max-order", "seed"}},
+      {"fit-polynomials",
+       {"model", "output", "report", "samples", "validation-samples", "max-order", "seed", "strength-scale", "pose"}},
       {"demo", {"output", "model", "force"}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;

@@ -32,3 +32,4 @@ expect(0 "\"stances\":[{\"foot\":\"r\",\"touchdown\":0.107" trial-info --loads d
 expect(0 "window for foot r: 0.055" trial-info --loads demo/demo_grf.xml --kinematics demo/demo_truth.mot)
 expect(2 "--foot x, expected r or l" trial-info --loads demo/demo_grf.xml --foot x)
 expect(2 "never rises through 90000 N" trial-info --loads demo/demo_grf.xml --threshold 90000)
+expect(2 "the model has no muscles to fit" fit-polynomials --model ${M} --output poly.txt)
