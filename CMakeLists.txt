@@ -46,6 +46,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/muscle/degroote2016.cpp
   src/muscle/polynomial.cpp
   src/muscle/muscle_set.cpp
+  src/transcription/radau.cpp
+  src/transcription/layout.cpp
   src/contact/drag.cpp
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp

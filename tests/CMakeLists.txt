@@ -20,6 +20,7 @@ add_executable(sprintsim_unit_tests
   trial/test_events_emg.cpp
   tools/test_demo_roundtrip.cpp
   muscle/test_degroote2016.cpp
+  transcription/test_radau_layout.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp
