@@ -20,6 +20,8 @@ include(CMakePackageConfigHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Simbody 3.7 REQUIRED CONFIG)
 find_package(tinyxml2 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 set(SPRINTSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(SPRINTSIM_SANITIZE)
@@ -48,6 +50,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/muscle/muscle_set.cpp
   src/transcription/radau.cpp
   src/transcription/layout.cpp
+  src/nlp/ipopt_solver.cpp
+  src/nlp/derivative_check.cpp
   src/contact/drag.cpp
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp
@@ -74,7 +78,7 @@ target_include_directories(sprintsim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sprintsim PUBLIC Eigen3::Eigen
-  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2)
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT)
 target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
 # Debian's Simbody is built without NDEBUG and its classes change layout with
 # that flag (BUILD_NOTES.md pitfall 1): every file that includes Simbody must

@@ -1,0 +1,88 @@
+#pragma once
+/// A sparse nonlinear program min f(x) s.t. g_l ≤ g(x) ≤ g_u, x_l ≤ x ≤ x_u,
+/// with exact sparse derivatives, and its solver (Ipopt behind one adapter,
+/// the only file that includes IpTNLP.hpp), plus a derivative checker users
+/// can run on any NLP (docs/nlp_layout.md).
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sprintsim::nlp {
+
+/// Triplet structure: entry k is at (rows[k], cols[k]); for the Hessian, the
+/// lower triangle only (row ≥ col).
+struct SparsityPattern {
+  std::vector<int> rows, cols;
+  size_t size() const { return rows.size(); }
+};
+
+class SparseNlp {
+public:
+  virtual ~SparseNlp() = default;
+  virtual int num_variables() const = 0;
+  virtual int num_constraints() const = 0;
+  virtual void bounds(Eigen::VectorXd& x_lower, Eigen::VectorXd& x_upper, Eigen::VectorXd& g_lower,
+                      Eigen::VectorXd& g_upper) const = 0;
+  virtual Eigen::VectorXd initial_guess() const = 0;
+  virtual double objective(const Eigen::VectorXd& x) const = 0;
+  virtual void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& grad) const = 0;
+  virtual void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g) const = 0;
+  virtual SparsityPattern jacobian_pattern() const = 0;
+  virtual void jacobian_values(const Eigen::VectorXd& x, Eigen::VectorXd& values) const = 0;
+  /// Exact Hessian of the Lagrangian σ ∇²f + Σ λᵢ ∇²gᵢ (lower triangle).
+  virtual bool has_hessian() const { return false; }
+  virtual SparsityPattern hessian_pattern() const { return {}; }
+  virtual void hessian_values(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda,
+                              Eigen::VectorXd& values) const {
+    (void)x, (void)sigma, (void)lambda, (void)values;
+  }
+};
+
+struct IterationInfo {
+  int iteration = 0;
+  double objective = 0, infeasibility = 0, dual_infeasibility = 0, mu = 0, elapsed_s = 0;
+};
+
+struct SolverOptions {
+  double tolerance = 1e-4;               ///< Ipopt `tol` (the paper's 1e-4)
+  std::string mu_strategy = "adaptive";  ///< the paper's adaptive barrier
+  std::string hessian = "exact";         ///< "exact" or "limited-memory"
+  int max_iterations = 3000;
+  int print_level = 0;
+  int mumps_pivot_order = 6;             ///< QAMD (BUILD_NOTES: 20–25× faster than the default here)
+  /// Any other Ipopt option, passed through as given ("name" → value; numbers
+  /// are recognised and set as such).
+  std::map<std::string, std::string> ipopt;
+  /// Called every iteration; return false to stop the solve.
+  std::function<bool(const IterationInfo&)> progress;
+};
+
+struct SolveResult {
+  Eigen::VectorXd x, lambda;   ///< solution and constraint multipliers
+  double objective = 0;
+  int iterations = 0;
+  bool converged = false;
+  std::string status;          ///< Ipopt's status in words
+  double elapsed_s = 0;
+};
+
+/// Solves with Ipopt. A numerical failure inside an evaluation (an exception)
+/// makes Ipopt back off; a logic error is kept and rethrown after the solve.
+SolveResult solve(const SparseNlp& nlp, const SolverOptions& options = {});
+
+struct DerivativeCheckResult {
+  double gradient_error = 0;   ///< max |analytic − central difference| / max(1, |value|)
+  double jacobian_error = 0;
+  double hessian_error = 0;    ///< of the Lagrangian, by differencing the analytic gradient/Jacobian
+  int structure_violations = 0;  ///< non-zero FD entries outside the declared patterns
+  std::string worst;           ///< where the largest error sits
+};
+
+/// Central differences (step ∛ε·max(1, |x|)) of the whole NLP at x, with the
+/// given multipliers for the Hessian check.
+DerivativeCheckResult check_derivatives(const SparseNlp& nlp, const Eigen::VectorXd& x, double sigma,
+                                        const Eigen::VectorXd& lambda);
+
+}  // namespace sprintsim::nlp

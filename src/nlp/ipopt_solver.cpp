@@ -1,0 +1,203 @@
+// The only translation unit that includes Ipopt: the TNLP adapter over SparseNlp.
+#include <IpIpoptApplication.hpp>
+#include <IpIpoptData.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <exception>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/nlp/sparse_nlp.hpp"
+
+namespace sprintsim::nlp {
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+class Adapter : public Ipopt::TNLP {
+public:
+  Adapter(const SparseNlp& nlp, const SolverOptions& o) : nlp_(nlp), o_(o) {
+    jac_ = nlp.jacobian_pattern();
+    if (nlp.has_hessian() && o.hessian == "exact") hes_ = nlp.hessian_pattern();
+    start_ = std::chrono::steady_clock::now();
+  }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
+    n = nlp_.num_variables();
+    m = nlp_.num_constraints();
+    nnz_jac = static_cast<Index>(jac_.size());
+    nnz_h = static_cast<Index>(hes_.size());
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index n, Number* xl, Number* xu, Index m, Number* gl, Number* gu) override {
+    Eigen::VectorXd a, b, c, d;
+    nlp_.bounds(a, b, c, d);
+    for (Index i = 0; i < n; ++i) {
+      xl[i] = a[i];
+      xu[i] = b[i];
+    }
+    for (Index i = 0; i < m; ++i) {
+      gl[i] = c[i];
+      gu[i] = d[i];
+    }
+    return true;
+  }
+  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    if (init_x) {
+      const Eigen::VectorXd x0 = nlp_.initial_guess();
+      for (Index i = 0; i < n; ++i) x[i] = x0[i];
+    }
+    return true;
+  }
+  template <class F>
+  bool guard(F&& f) {
+    try {
+      f();
+      return true;
+    } catch (const std::logic_error&) {
+      if (!bug_) bug_ = std::current_exception();
+      return false;
+    } catch (const std::exception&) {
+      return false;  // a numerical failure at this trial point: let Ipopt back off
+    }
+  }
+  bool eval_f(Index n, const Number* x, bool, Number& f) override {
+    return guard([&] { f = nlp_.objective(Eigen::Map<const Eigen::VectorXd>(x, n)); });
+  }
+  bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
+    return guard([&] {
+      Eigen::VectorXd grad(n);
+      nlp_.gradient(Eigen::Map<const Eigen::VectorXd>(x, n), grad);
+      Eigen::Map<Eigen::VectorXd>(g, n) = grad;
+    });
+  }
+  bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    return guard([&] {
+      Eigen::VectorXd c(m);
+      nlp_.constraints(Eigen::Map<const Eigen::VectorXd>(x, n), c);
+      Eigen::Map<Eigen::VectorXd>(g, m) = c;
+    });
+  }
+  bool eval_jac_g(Index n, const Number* x, bool, Index, Index nele, Index* iRow, Index* jCol, Number* values) override {
+    if (!values) {
+      for (Index k = 0; k < nele; ++k) {
+        iRow[k] = jac_.rows[static_cast<size_t>(k)];
+        jCol[k] = jac_.cols[static_cast<size_t>(k)];
+      }
+      return true;
+    }
+    return guard([&] {
+      Eigen::VectorXd v(nele);
+      nlp_.jacobian_values(Eigen::Map<const Eigen::VectorXd>(x, n), v);
+      Eigen::Map<Eigen::VectorXd>(values, nele) = v;
+    });
+  }
+  bool eval_h(Index n, const Number* x, bool, Number sigma, Index m, const Number* lambda, bool, Index nele, Index* iRow,
+              Index* jCol, Number* values) override {
+    if (!values) {
+      for (Index k = 0; k < nele; ++k) {
+        iRow[k] = hes_.rows[static_cast<size_t>(k)];
+        jCol[k] = hes_.cols[static_cast<size_t>(k)];
+      }
+      return true;
+    }
+    return guard([&] {
+      Eigen::VectorXd v(nele);
+      nlp_.hessian_values(Eigen::Map<const Eigen::VectorXd>(x, n), sigma, Eigen::Map<const Eigen::VectorXd>(lambda, m), v);
+      Eigen::Map<Eigen::VectorXd>(values, nele) = v;
+    });
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj, Number inf_pr, Number inf_du, Number mu,
+                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    iterations_ = iter;
+    if (!o_.progress) return true;
+    IterationInfo info;
+    info.iteration = iter;
+    info.objective = obj;
+    info.infeasibility = inf_pr;
+    info.dual_infeasibility = inf_du;
+    info.mu = mu;
+    info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return o_.progress(info);
+  }
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index m,
+                         const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    result.x = Eigen::Map<const Eigen::VectorXd>(x, n);
+    result.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
+    result.objective = obj;
+    result.converged = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    result.iterations = iterations_;
+  }
+
+  SolveResult result;
+  std::exception_ptr bug_;
+
+private:
+  const SparseNlp& nlp_;
+  const SolverOptions& o_;
+  SparsityPattern jac_, hes_;
+  int iterations_ = 0;
+  std::chrono::steady_clock::time_point start_;
+};
+
+const char* status_text(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "solved";
+    case Ipopt::Solved_To_Acceptable_Level: return "solved to acceptable level";
+    case Ipopt::Infeasible_Problem_Detected: return "infeasible problem detected";
+    case Ipopt::Maximum_Iterations_Exceeded: return "maximum iterations exceeded";
+    case Ipopt::User_Requested_Stop: return "stopped by the progress callback";
+    case Ipopt::Restoration_Failed: return "restoration failed";
+    case Ipopt::Error_In_Step_Computation: return "error in step computation";
+    case Ipopt::Invalid_Number_Detected: return "invalid number detected";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "maximum CPU time exceeded";
+    default: return "failed";
+  }
+}
+
+}  // namespace
+
+SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  auto& opt = *app->Options();
+  opt.SetNumericValue("tol", o.tolerance);
+  opt.SetStringValue("mu_strategy", o.mu_strategy);
+  opt.SetIntegerValue("max_iter", o.max_iterations);
+  opt.SetIntegerValue("print_level", o.print_level);
+  opt.SetStringValue("sb", "yes");
+  opt.SetIntegerValue("mumps_pivot_order", o.mumps_pivot_order);
+  if (o.hessian == "limited-memory" || !nlp.has_hessian()) opt.SetStringValue("hessian_approximation", "limited-memory");
+  else if (o.hessian != "exact")
+    throw InputError("solver option hessian = '" + o.hessian + "', expected 'exact' or 'limited-memory'");
+  for (const auto& [k, v] : o.ipopt) {
+    char* end = nullptr;
+    const long iv = std::strtol(v.c_str(), &end, 10);
+    bool ok;
+    if (end && *end == '\0' && !v.empty()) ok = opt.SetIntegerValue(k, static_cast<Index>(iv)) || opt.SetNumericValue(k, static_cast<double>(iv));
+    else {
+      const double dv = std::strtod(v.c_str(), &end);
+      ok = (end && *end == '\0' && !v.empty()) ? opt.SetNumericValue(k, dv) : opt.SetStringValue(k, v);
+    }
+    if (!ok) throw InputError("Ipopt option '" + k + "' = '" + v + "' was refused (unknown name or bad value)");
+  }
+  if (app->Initialize() != Ipopt::Solve_Succeeded) throw InputError("Ipopt could not be initialised with these options");
+  Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, o);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(adapter)));
+  if (adapter->bug_) std::rethrow_exception(adapter->bug_);
+  SolveResult r = adapter->result;
+  r.status = status_text(status);
+  r.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (Ipopt::IsValid(app->Statistics())) r.iterations = app->Statistics()->IterationCount();
+  return r;
+}
+
+}  // namespace sprintsim::nlp
