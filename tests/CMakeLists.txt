@@ -21,6 +21,7 @@ add_executable(sprintsim_unit_tests
   tools/test_demo_roundtrip.cpp
   muscle/test_degroote2016.cpp
   transcription/test_radau_layout.cpp
+  transcription/test_double_integrator.cpp
   nlp/test_ipopt.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
