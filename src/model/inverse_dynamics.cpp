@@ -58,20 +58,64 @@ Eigen::VectorXd Multibody::calc_inverse_dynamics(const Eigen::VectorXd& q, const
   return Eigen::Map<const Eigen::VectorXd>(tau.data(), static_cast<Eigen::Index>(tau.size()));
 }
 
+// Composite rigid-body algorithm in ground coordinates (theory.md eq. 13):
+// spatial inertias about the ground origin, summed over subtrees, projected on
+// the Plücker motion columns: M_ab = s_bᵀ I_sub s_a for b on the path of a.
 Eigen::MatrixXd Multibody::calc_mass_matrix(const Eigen::VectorXd& q) const {
   check_sizes(q, "q");
   const int n = nq();
-  Eigen::MatrixXd M(n, n);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
-  const auto qd = plain(q), vd = plain(zero);
-  // τ is linear in a with no velocity and no gravity: ∂τ/∂a = M (eq. 13).
-  for (int start = 0; start < n; start += kLanes) {
-    const int count = std::min(kLanes, n - start);
-    const auto ad = seeded(zero, start, count);
-    const auto pass = detail::forward_pass<D>(spec_, qd, vd, ad, true);
-    const auto tau = detail::backward_pass<D>(spec_, pass, Eigen::Vector3d::Zero(), {});
-    for (int i = 0; i < n; ++i)
-      for (int l = 0; l < count; ++l) M(i, start + l) = tau[i].d[l];
+  const auto z = std::vector<double>(n, 0.0);
+  const auto pass = detail::forward_pass<double>(spec_, std::vector<double>(q.data(), q.data() + n), z, z, false);
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  const size_t nb = spec_.bodies.size();
+  std::vector<Mat6> Ic(nb);
+  auto skew = [](const Eigen::Vector3d& c) {
+    Eigen::Matrix3d S;
+    S << 0, -c.z(), c.y(), c.z(), 0, -c.x(), -c.y(), c.x(), 0;
+    return S;
+  };
+  for (size_t b = 0; b < nb; ++b) {
+    const auto& s = pass.bodies[b];
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) R(r, k) = s.R.m[r][k];
+    const Eigen::Vector3d o(s.o.x, s.o.y, s.o.z);
+    const double m = spec_.bodies[b].mass;
+    const Eigen::Vector3d c = o + R * spec_.bodies[b].com;
+    const Eigen::Matrix3d C = skew(c);
+    // (ω, v_O) ↦ (M_O, F): F = m v_O − m [c]× ω, M_O = (I_C − m [c]×²) ω + m [c]× v_O.
+    Ic[b].topLeftCorner<3, 3>() = R * spec_.bodies[b].inertia * R.transpose() - m * C * C;
+    Ic[b].topRightCorner<3, 3>() = m * C;
+    Ic[b].bottomLeftCorner<3, 3>() = -m * C;
+    Ic[b].bottomRightCorner<3, 3>() = m * Eigen::Matrix3d::Identity();
+  }
+  for (size_t jj = spec_.joints.size(); jj-- > 0;) {
+    const Joint& jt = spec_.joints[jj];
+    if (jt.parent != kGround) Ic[jt.parent] += Ic[jt.child];
+  }
+  auto col6 = [](const detail::MotionColumn<double>& mc) {
+    Vec6 s;
+    s << mc.w.x, mc.w.y, mc.w.z, mc.vO.x, mc.vO.y, mc.vO.z;
+    return s;
+  };
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  for (size_t jj = 0; jj < spec_.joints.size(); ++jj) {
+    const Joint& jt = spec_.joints[jj];
+    for (const auto& ca : pass.columns[jj]) {
+      const Vec6 F = Ic[jt.child] * col6(ca);
+      for (const auto& cb : pass.columns[jj]) M(ca.coordinate, cb.coordinate) = col6(cb).dot(F);
+      int body = jt.parent;
+      while (body != kGround) {
+        const int k = spec_.bodies[body].joint;
+        for (const auto& cb : pass.columns[k]) {
+          const double v = col6(cb).dot(F);
+          M(ca.coordinate, cb.coordinate) = v;
+          M(cb.coordinate, ca.coordinate) = v;
+        }
+        body = spec_.joints[k].parent;
+      }
+    }
   }
   return M;
 }
