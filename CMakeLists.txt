@@ -72,6 +72,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/tools/muscle_polynomials.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
+  src/problem/skeletal_dynamics.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)
 target_include_directories(sprintsim PUBLIC

@@ -23,6 +23,7 @@ add_executable(sprintsim_unit_tests
   transcription/test_radau_layout.cpp
   transcription/test_double_integrator.cpp
   nlp/test_ipopt.cpp
+  problem/test_skeletal_dynamics.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp

@@ -150,6 +150,7 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   out.dtau_da = calc_mass_matrix(q);
   // ∂τ/∂F = −J_pᵀ at the application point, ∂τ/∂M = −J_ωᵀ (eq. 15).
   out.dtau_dloads = Eigen::MatrixXd::Zero(n, 6 * static_cast<Eigen::Index>(loads.size()));
+  out.dtau_dpoints = Eigen::MatrixXd::Zero(n, 3 * static_cast<Eigen::Index>(loads.size()));
   if (!loads.empty()) {
     const auto z = std::vector<double>(n, 0.0);
     const auto pass = detail::forward_pass<double>(spec_, std::vector<double>(q.data(), q.data() + n), z, z, false);
@@ -160,9 +161,12 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
         const int j = spec_.bodies[body].joint;
         for (const auto& c : pass.columns[j]) {
           const Vec3<double> vp_ = c.vO + detail::cross(c.w, p);
+          // τ_c −= (v_O,c + ω_c × p)·F, so ∂τ_c/∂p = −F × ω_c = ω_c × F (eq. 15b).
+          const Vec3<double> wxF = detail::cross(c.w, detail::to_vec<double>(loads[i].force_G));
           for (int k = 0; k < 3; ++k) {
             out.dtau_dloads(c.coordinate, 6 * i + k) -= vp_[k];
             out.dtau_dloads(c.coordinate, 6 * i + 3 + k) -= c.w[k];
+            out.dtau_dpoints(c.coordinate, 3 * i + k) += wxF[k];
           }
         }
         body = spec_.joints[j].parent;

@@ -91,6 +91,12 @@ TEST_CASE("inverse dynamics partials equal central differences of Simbody's ID (
     CHECK(test::relative_error(d.dtau_dv, test::central_difference(fv, s.v)) < 1e-6);
     CHECK(test::relative_error(d.dtau_da, test::central_difference(fa, s.a)) < 1e-6);
     CHECK(test::relative_error(d.dtau_dloads, test::central_difference(fl, F0)) < 1e-6);
+    const auto fp = [&](const VectorXd& P) -> VectorXd {
+      auto L = s.loads;
+      L[0].point_G = P;
+      return sb.calc_inverse_dynamics(s.q, s.v, s.a, L);
+    };
+    CHECK(test::relative_error(d.dtau_dpoints, test::central_difference(fp, s.loads[0].point_G)) < 1e-6);
     CHECK(test::relative_error(d.tau, sb.calc_inverse_dynamics(s.q, s.v, s.a, s.loads)) < 1e-10);
   }
 }

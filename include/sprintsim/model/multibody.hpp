@@ -35,6 +35,8 @@ struct StationKinematics {
 struct InverseDynamicsDerivatives {
   Eigen::VectorXd tau;
   Eigen::MatrixXd dtau_dq, dtau_dv, dtau_da, dtau_dloads;
+  /// ∂τ/∂p_G of each load's application point: 3 columns per load (eq. 15b).
+  Eigen::MatrixXd dtau_dpoints;
 };
 
 class Multibody {
