@@ -4,7 +4,11 @@
 #include <pybind11/stl.h>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/contact/drag.hpp"
+#include "sprintsim/contact/foot_layout.hpp"
+#include "sprintsim/contact/smooth_contact.hpp"
 #include "sprintsim/model/model.hpp"
+#include "sprintsim/muscle/degroote2016.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/model/muscle_paths.hpp"
@@ -126,6 +130,42 @@ PYBIND11_MODULE(_core, m) {
     return tools::trial_info(loads, kinematics, foot, true);
   }, py::arg("loads"), py::arg("kinematics") = "", py::arg("foot") = "r");
   m.def("read_emg_csv", [](const std::string& path) { return table_dict(trial::read_emg_csv(path)); });
+  m.def("smooth_contact",
+        [](const Eigen::Vector3d& p, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double stiffness,
+           double dissipation, double radius) {
+          contact::SmoothContactParameters P;
+          P.radius = radius;
+          const auto r = contact::calc_smooth_contact(p, v, w, stiffness, dissipation, P);
+          py::dict d;
+          d["force"] = r.force;
+          d["point"] = r.point;
+          d["indentation"] = r.indentation;
+          d["jacobian"] = Eigen::MatrixXd(r.jacobian);
+          return d;
+        },
+        py::arg("center"), py::arg("center_velocity"), py::arg("angular_velocity"), py::arg("stiffness") = 1e6,
+        py::arg("dissipation") = 0.5, py::arg("radius") = 0.02,
+        "Smooth sphere-half-space contact force on the sphere (floor y = 0), its point and Jacobian "
+        "with respect to [center, center_velocity, angular_velocity, stiffness, dissipation].");
+  m.def("drag_force",
+        [](double speed, double height, double mass, double wind, double temperature, double pressure, double cd) {
+          return contact::calc_drag(speed, wind, contact::frontal_area(height, mass), cd,
+                                    contact::air_density(temperature, pressure)).force;
+        },
+        py::arg("speed"), py::arg("height"), py::arg("mass"), py::arg("wind") = 0.0, py::arg("temperature") = 20.0,
+        py::arg("pressure") = 760.0, py::arg("drag_coefficient") = 0.9, "Samozino drag along the running direction [N].");
+  m.def("write_default_foot_layout", [](const std::string& path, const std::string& side) {
+    contact::write_foot_layout(path, contact::default_foot_layout(side));
+  }, py::arg("path"), py::arg("side") = "r");
+  m.def("muscle_curves", [](double fiber_length_norm, double fiber_velocity_norm, double tendon_length_norm) {
+    py::dict d;
+    d["active_force_length"] = muscle::calc_active_force_length(fiber_length_norm).f;
+    d["passive_force_length"] = muscle::calc_passive_force_length(fiber_length_norm).f;
+    d["force_velocity"] = muscle::calc_force_velocity(fiber_velocity_norm).f;
+    d["tendon_force_length"] = muscle::calc_tendon_force_length(tendon_length_norm).f;
+    return d;
+  }, py::arg("fiber_length_norm") = 1.0, py::arg("fiber_velocity_norm") = 0.0, py::arg("tendon_length_norm") = 1.0,
+  "De Groote et al. 2016 curves at the given normalised fibre length, velocity and tendon length.");
   m.def("read_storage", [](const std::string& path) { return table_dict(trial::read_storage(path)); });
   m.def("run_inverse_kinematics",
         [](const model::Multibody& mb, const std::string& trc, const std::map<std::string, double>& locks_deg) {

@@ -9,6 +9,7 @@ from ._core import ExternalLoad, InputError, Model  # noqa: E402
 from ._core import read_storage as _read_storage  # noqa: E402
 from ._core import filtfilt_butter, read_emg_csv, run_inverse_dynamics, run_inverse_kinematics  # noqa: E402
 from ._core import trial_info as _trial_info  # noqa: E402
+from ._core import drag_force, muscle_curves, smooth_contact, write_default_foot_layout  # noqa: E402
 
 __version__ = "0.1.0"
 
