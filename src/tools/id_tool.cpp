@@ -63,7 +63,14 @@ trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Ta
   const auto& spec = model.spec();
   const ProcessedKinematics pk = process_kinematics(spec, kinematics, options);
   std::vector<ResolvedForce> forces;
-  if (loads && grf) forces = resolve_external_loads(*loads, spec, *grf);
+  if (loads && grf) {
+    forces = resolve_external_loads(*loads, spec, *grf);
+    const double t0 = grf->time[0], t1 = grf->time[grf->time.size() - 1];
+    if (pk.time[0] < t0 - 1e-9 || pk.time[pk.time.size() - 1] > t1 + 1e-9)
+      throw InputError(kinematics.file + ": kinematics span " + std::to_string(pk.time[0]) + "–" +
+                       std::to_string(pk.time[pk.time.size() - 1]) + " s but the GRF in " + grf->file + " only " +
+                       std::to_string(t0) + "–" + std::to_string(t1) + " s; expected the GRF to cover the kinematics");
+  }
   trial::Table out;
   out.name = "Inverse Dynamics Generalized Forces";
   for (const auto& c : spec.coordinates)

@@ -33,3 +33,8 @@ expect(0 "window for foot r: 0.055" trial-info --loads demo/demo_grf.xml --kinem
 expect(2 "--foot x, expected r or l" trial-info --loads demo/demo_grf.xml --foot x)
 expect(2 "never rises through 90000 N" trial-info --loads demo/demo_grf.xml --threshold 90000)
 expect(2 "the model has no muscles to fit" fit-polynomials --model ${M} --output poly.txt)
+file(WRITE ${WORK_DIR}/short_grf.mot "grf\nendheader\ntime\tground_force_r_vx\tground_force_r_vy\tground_force_r_vz\tground_force_r_px\tground_force_r_py\tground_force_r_pz\tground_torque_r_x\tground_torque_r_y\tground_torque_r_z\n0\t0\t0\t0\t0\t0\t0\t0\t0\t0\n0.1\t0\t0\t0\t0\t0\t0\t0\t0\t0\n")
+file(READ ${WORK_DIR}/demo/demo_grf.xml xml)
+string(REPLACE "demo_grf.mot" "../short_grf.mot" xml "${xml}")
+file(WRITE ${WORK_DIR}/demo/short_grf.xml "${xml}")
+expect(2 "expected the GRF to cover the kinematics" id --model ${M} --kinematics ik.mot --loads demo/short_grf.xml --cutoff -1 --output short_id.sto)
