@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -73,6 +74,11 @@ void design_rows(const Eigen::MatrixXi& E, const Eigen::VectorXd& q, int order, 
 }  // namespace
 
 PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q, bool with_hessian) {
+  if (p.switch_variable >= 0) {
+    if (p.pieces.size() != 2 || q.size() <= p.switch_variable)
+      throw std::logic_error("piecewise polynomial of " + p.muscle + " needs two pieces and its switch variable");
+    return calc_polynomial(p.pieces[q[p.switch_variable] <= p.switch_value ? 0 : 1], q, with_hessian);
+  }
   const Eigen::Index n = p.exponents.cols(), T = p.exponents.rows();
   if (q.size() != n)
     throw InputError("polynomial of " + p.muscle + " takes " + std::to_string(n) + " coordinates, got " + std::to_string(q.size()));
@@ -181,20 +187,33 @@ MtuPolynomial fit_polynomial(const std::string& muscle, const std::vector<std::s
   return p;
 }
 
+namespace {
+void write_piece(std::ostringstream& o, const MtuPolynomial& p) {
+  o << "order " << p.order << "\nsamples " << p.samples << "\nerrors " << p.length_rms << " " << p.length_max << " "
+    << p.moment_arm_rms << " " << p.moment_arm_max << " " << p.validation_length_rms << " "
+    << p.validation_moment_arm_rms << "\nterms " << p.exponents.rows() << "\n";
+  for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) {
+    for (Eigen::Index j = 0; j < p.exponents.cols(); ++j) o << p.exponents(t, j) << " ";
+    o << p.coefficients[t] << "\n";
+  }
+}
+}  // namespace
+
 void write_polynomials(const std::string& path, const std::vector<MtuPolynomial>& polys) {
   std::ostringstream o;
   o << "# sprintsim MTU length polynomials, version 1\n"
-       "# L = sum_k c_k prod_j q_j^e_kj (q in radians or metres, L in metres); moment arm r_j = -dL/dq_j\n";
+       "# L = sum_k c_k prod_j q_j^e_kj (q in radians or metres, L in metres); moment arm r_j = -dL/dq_j\n"
+       "# a 'switch NAME VALUE' line splits an MTU into two pieces (NAME <= VALUE, then above)\n";
   o << std::setprecision(17);
   for (const auto& p : polys) {
     o << "muscle " << p.muscle << "\ncoordinates";
     for (const auto& c : p.coordinates) o << " " << c;
-    o << "\norder " << p.order << "\nsamples " << p.samples << "\nerrors " << p.length_rms << " " << p.length_max << " "
-      << p.moment_arm_rms << " " << p.moment_arm_max << " " << p.validation_length_rms << " "
-      << p.validation_moment_arm_rms << "\nterms " << p.exponents.rows() << "\n";
-    for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) {
-      for (Eigen::Index j = 0; j < p.exponents.cols(); ++j) o << p.exponents(t, j) << " ";
-      o << p.coefficients[t] << "\n";
+    o << "\n";
+    if (p.switch_variable >= 0) {
+      o << "switch " << p.coordinates[static_cast<size_t>(p.switch_variable)] << " " << p.switch_value << "\n";
+      for (const auto& piece : p.pieces) write_piece(o, piece);
+    } else {
+      write_piece(o, p);
     }
     o << "end\n";
   }
@@ -206,9 +225,8 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
   std::vector<MtuPolynomial> out;
   std::string line;
   int ln = 0;
-  MtuPolynomial cur;
-  bool open = false;
-  auto next = [&](std::vector<std::string>& tok) {
+  std::vector<std::string> tok;
+  auto next = [&]() {
     while (std::getline(in, line)) {
       ++ln;
       const auto h = line.find('#');
@@ -216,56 +234,77 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
       tok = text::split_ws(line);
       if (!tok.empty()) return true;
     }
+    tok.clear();
     return false;
   };
-  auto expect = [&](const std::vector<std::string>& tok, const char* key, size_t min_size) {
+  auto expect = [&](const char* key, size_t min_size) {
     if (tok.empty() || tok[0] != key || tok.size() < min_size)
-      throw InputError(where(path, ln) + ": found '" + line + "', expected '" + key + " ...'");
+      throw InputError(where(path, ln) + ": found '" + text::trim(line) + "', expected '" + key + " ...'");
   };
-  std::vector<std::string> tok;
-  while (next(tok)) {
-    expect(tok, "muscle", 2);
-    cur = MtuPolynomial();
-    cur.muscle = tok[1];
-    open = true;
-    if (!next(tok)) break;
-    expect(tok, "coordinates", 2);
-    cur.coordinates.assign(tok.begin() + 1, tok.end());
-    if (!next(tok)) break;
-    expect(tok, "order", 2);
-    cur.order = static_cast<int>(text::parse_double(tok[1], where(path, ln), "order"));
-    if (!next(tok)) break;
-    expect(tok, "samples", 2);
-    cur.samples = static_cast<int>(text::parse_double(tok[1], where(path, ln), "samples"));
-    if (!next(tok)) break;
-    expect(tok, "errors", 7);
+  auto need = [&](const std::string& muscle) {
+    if (!next()) throw InputError(path + ": ends inside the block of " + muscle + ", expected 'end'");
+  };
+  auto read_piece = [&](MtuPolynomial& p, const std::string& muscle, Eigen::Index n) {
+    expect("order", 2);
+    p.muscle = muscle;
+    p.order = static_cast<int>(text::parse_double(tok[1], where(path, ln), "order"));
+    need(muscle);
+    expect("samples", 2);
+    p.samples = static_cast<int>(text::parse_double(tok[1], where(path, ln), "samples"));
+    need(muscle);
+    expect("errors", 7);
     const auto e = text::parse_doubles(line.substr(line.find("errors") + 6), where(path, ln), "errors", 6);
-    cur.length_rms = e[0];
-    cur.length_max = e[1];
-    cur.moment_arm_rms = e[2];
-    cur.moment_arm_max = e[3];
-    cur.validation_length_rms = e[4];
-    cur.validation_moment_arm_rms = e[5];
-    if (!next(tok)) break;
-    expect(tok, "terms", 2);
+    p.length_rms = e[0];
+    p.length_max = e[1];
+    p.moment_arm_rms = e[2];
+    p.moment_arm_max = e[3];
+    p.validation_length_rms = e[4];
+    p.validation_moment_arm_rms = e[5];
+    need(muscle);
+    expect("terms", 2);
     const int T = static_cast<int>(text::parse_double(tok[1], where(path, ln), "terms"));
-    const auto n = static_cast<Eigen::Index>(cur.coordinates.size());
-    cur.exponents.resize(T, n);
-    cur.coefficients.resize(T);
+    p.exponents.resize(T, n);
+    p.coefficients.resize(T);
     for (int t = 0; t < T; ++t) {
-      if (!next(tok)) throw InputError(path + ": ends inside the terms of " + cur.muscle);
+      need(muscle);
       if (static_cast<Eigen::Index>(tok.size()) != n + 1)
-        throw InputError(where(path, ln) + ": term of " + cur.muscle + " has " + std::to_string(tok.size()) +
+        throw InputError(where(path, ln) + ": term of " + muscle + " has " + std::to_string(tok.size()) +
                          " fields, expected " + std::to_string(n + 1) + " (exponents then coefficient)");
-      for (Eigen::Index j = 0; j < n; ++j) cur.exponents(t, j) = static_cast<int>(text::parse_double(tok[j], where(path, ln), "exponent"));
-      cur.coefficients[t] = text::parse_double(tok[n], where(path, ln), "coefficient");
+      for (Eigen::Index j = 0; j < n; ++j) p.exponents(t, j) = static_cast<int>(text::parse_double(tok[j], where(path, ln), "exponent"));
+      p.coefficients[t] = text::parse_double(tok[n], where(path, ln), "coefficient");
     }
-    if (!next(tok)) break;
-    expect(tok, "end", 1);
-    out.push_back(cur);
-    open = false;
+  };
+  while (next()) {
+    expect("muscle", 2);
+    MtuPolynomial cur;
+    cur.muscle = tok[1];
+    need(cur.muscle);
+    expect("coordinates", 1);
+    cur.coordinates.assign(tok.begin() + 1, tok.end());
+    const auto n = static_cast<Eigen::Index>(cur.coordinates.size());
+    need(cur.muscle);
+    if (tok[0] == "switch") {
+      expect("switch", 3);
+      const auto it = std::find(cur.coordinates.begin(), cur.coordinates.end(), tok[1]);
+      if (it == cur.coordinates.end())
+        throw InputError(where(path, ln) + ": switch on '" + tok[1] + "', which is not among the coordinates of " + cur.muscle);
+      cur.switch_variable = static_cast<int>(it - cur.coordinates.begin());
+      cur.switch_value = text::parse_double(tok[2], where(path, ln), "switch value");
+      for (int k = 0; k < 2; ++k) {
+        need(cur.muscle);
+        MtuPolynomial piece;
+        piece.coordinates = cur.coordinates;
+        read_piece(piece, cur.muscle, n);
+        cur.pieces.push_back(std::move(piece));
+      }
+      cur.order = std::max(cur.pieces[0].order, cur.pieces[1].order);
+    } else {
+      read_piece(cur, cur.muscle, n);
+    }
+    need(cur.muscle);
+    expect("end", 1);
+    out.push_back(std::move(cur));
   }
-  if (open) throw InputError(path + ": ends inside the block of " + cur.muscle + ", expected 'end'");
   if (out.empty()) throw InputError(path + ": no polynomials");
   return out;
 }

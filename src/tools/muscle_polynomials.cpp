@@ -133,10 +133,65 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
     } else {
       local(Qt, Lt, Rt, q, l, r);
       local(Qv, Lv, Rv, qv, lv, rv);
-      for (int order = 1; order <= o.max_order; ++order) {
-        best = muscle::fit_polynomial(spec.muscles[m].name, names, q, l, r, order);
-        if (best.length_rms <= o.length_tolerance && best.moment_arm_rms <= o.moment_arm_tolerance) break;
+      auto search = [&](const Eigen::MatrixXd& qq, const Eigen::VectorXd& ll, const Eigen::MatrixXd& rr) {
+        muscle::MtuPolynomial b;
+        for (int order = 1; order <= o.max_order; ++order) {
+          b = muscle::fit_polynomial(spec.muscles[m].name, names, qq, ll, rr, order);
+          if (b.length_rms <= o.length_tolerance && b.moment_arm_rms <= o.moment_arm_tolerance) break;
+        }
+        return b;
+      };
+      // A ConditionalPathPoint switching inside the sampled range makes L jump there:
+      // fit one polynomial on each side of the (first such) switch.
+      int sv = -1;
+      double sval = 0;
+      for (const auto& pt : spec.muscles[m].path) {
+        if (pt.type != model::PathPoint::Type::Conditional || sv >= 0) continue;
+        for (size_t j = 0; j < use.size(); ++j) {
+          if (use[j] != pt.coordinate) continue;
+          const auto& rg = ranges[spec.coordinates[pt.coordinate].name];
+          for (double b : {pt.range_min, pt.range_max})
+            if (sv < 0 && b > rg.first && b < rg.second) {
+              sv = static_cast<int>(j);
+              sval = b;
+            }
+        }
       }
+      auto split = [&](const Eigen::MatrixXd& qq, const Eigen::VectorXd& ll, const Eigen::MatrixXd& rr, bool upper,
+                       Eigen::MatrixXd& qo, Eigen::VectorXd& lo, Eigen::MatrixXd& ro) {
+        std::vector<Eigen::Index> rows;
+        for (Eigen::Index k = 0; k < qq.rows(); ++k)
+          if ((qq(k, sv) > sval) == upper) rows.push_back(k);
+        qo.resize(static_cast<Eigen::Index>(rows.size()), qq.cols());
+        ro.resize(static_cast<Eigen::Index>(rows.size()), rr.cols());
+        lo.resize(static_cast<Eigen::Index>(rows.size()));
+        for (size_t k = 0; k < rows.size(); ++k) {
+          qo.row(static_cast<Eigen::Index>(k)) = qq.row(rows[k]);
+          ro.row(static_cast<Eigen::Index>(k)) = rr.row(rows[k]);
+          lo[static_cast<Eigen::Index>(k)] = ll[rows[k]];
+        }
+      };
+      bool piecewise = false;
+      if (sv >= 0) {
+        Eigen::MatrixXd q0, r0, q1, r1;
+        Eigen::VectorXd l0, l1;
+        split(q, l, r, false, q0, l0, r0);
+        split(q, l, r, true, q1, l1, r1);
+        if (q0.rows() > 50 && q1.rows() > 50) {
+          piecewise = true;
+          best = muscle::MtuPolynomial();
+          best.muscle = spec.muscles[m].name;
+          best.coordinates = names;
+          best.switch_variable = sv;
+          best.switch_value = sval;
+          best.pieces = {search(q0, l0, r0), search(q1, l1, r1)};
+          best.order = std::max(best.pieces[0].order, best.pieces[1].order);
+          best.samples = static_cast<int>(q.rows());
+          muscle::calc_polynomial_errors(best, q, l, r, best.length_rms, best.moment_arm_rms, &best.length_max,
+                                         &best.moment_arm_max);
+        }
+      }
+      if (!piecewise) best = search(q, l, r);
       muscle::calc_polynomial_errors(best, qv, lv, rv, best.validation_length_rms, best.validation_moment_arm_rms);
     }
     best.coordinate_index = use;
@@ -145,6 +200,8 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
         << 1000 * best.moment_arm_rms << " /" << std::setw(7) << 1000 * best.moment_arm_max << std::setw(10)
         << 1000 * best.validation_length_rms << " /" << std::setw(6) << 1000 * best.validation_moment_arm_rms << "   ";
     for (const auto& nn : names) rep << nn << " ";
+    if (best.switch_variable >= 0)
+      rep << " (two pieces, split at " << names[static_cast<size_t>(best.switch_variable)] << " = " << best.switch_value << ")";
     rep << "\n";
     out.polynomials.push_back(std::move(best));
   }

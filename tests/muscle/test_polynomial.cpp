@@ -84,3 +84,31 @@ TEST_CASE("a polynomial fit recovers a polynomial and round-trips through its fi
   std::remove("poly_rt.txt");
   std::remove("poly_bad.txt");
 }
+
+TEST_CASE("a piecewise polynomial dispatches on its switch and round-trips", "[unit]") {
+  muscle::MtuPolynomial lo, hi, p;
+  for (auto* q : {&lo, &hi}) {
+    q->muscle = "pw";
+    q->coordinates = {"a"};
+    q->order = 1;
+    q->exponents = muscle::polynomial_exponents(1, 1);
+  }
+  lo.coefficients = Eigen::Vector2d(0.30, 0.01);
+  hi.coefficients = Eigen::Vector2d(0.29, 0.02);
+  p.muscle = "pw";
+  p.coordinates = {"a"};
+  p.switch_variable = 0;
+  p.switch_value = 0.5;
+  p.pieces = {lo, hi};
+  p.order = 1;
+  CHECK(muscle::calc_polynomial(p, Eigen::VectorXd::Constant(1, 0.4)).length == Approx(0.304));
+  CHECK(muscle::calc_polynomial(p, Eigen::VectorXd::Constant(1, 0.6)).length == Approx(0.302));
+  CHECK(muscle::calc_polynomial(p, Eigen::VectorXd::Constant(1, 0.6)).dlength[0] == Approx(0.02));
+  muscle::write_polynomials("pw.txt", {p});
+  const auto back = muscle::read_polynomials("pw.txt");
+  REQUIRE(back.size() == 1);
+  CHECK(back[0].switch_variable == 0);
+  CHECK(back[0].switch_value == 0.5);
+  CHECK(muscle::calc_polynomial(back[0], Eigen::VectorXd::Constant(1, 0.6)).length == Approx(0.302));
+  std::remove("pw.txt");
+}

@@ -18,12 +18,18 @@ TEST_CASE("JA1: polynomials reproduce the exact geometry on held-out poses", "[m
     const bool ok = p.validation_length_rms <= 1e-3 && p.validation_moment_arm_rms <= 1e-3;
     within += ok;
     if (!ok) {
-      // Known misses (issue 3 stays open for them): glut_max1-3, iliacus and psoas, whose paths
-      // switch a ConditionalPathPoint inside the sampled hip range or bend sharply at 120° flexion.
-      CHECK(p.validation_length_rms <= 2e-3);
-      CHECK(p.validation_moment_arm_rms <= 3e-3);
+      // Known misses (issue 3 stays open for them): glut_max1 and glut_max2 of both legs, whose
+      // straight-segment paths have a sharp corner in the sampled hip range (moment-arm error up to
+      // 20 mm there); their lengths stay within 0.25 mm RMS.
+      CHECK(p.muscle.rfind("glut_max", 0) == 0);
+      CHECK(p.validation_length_rms <= 0.5e-3);
+      CHECK(p.validation_moment_arm_rms <= 2.5e-3);
     }
   }
-  CHECK(within >= 82);
+  CHECK(within >= 88);
+  // MTUs whose conditional points switch inside the sampled range are fitted in two pieces.
+  int piecewise = 0;
+  for (const auto& p : fit.polynomials) piecewise += p.switch_variable >= 0;
+  CHECK(piecewise >= 6);
   WARN(within << " of 92 MTUs within 1 mm RMS (length and moment arm) on held-out poses");
 }

@@ -25,6 +25,13 @@ struct MtuPolynomial {
   double length_rms = 0, length_max = 0, moment_arm_rms = 0, moment_arm_max = 0;
   double validation_length_rms = 0, validation_moment_arm_rms = 0;
   int samples = 0;
+  /// Piecewise MTUs (a ConditionalPathPoint switching inside the sampled
+  /// range makes L jump): when switch_variable ≥ 0, pieces[0] holds for
+  /// q[switch_variable] ≤ switch_value and pieces[1] above; the errors above
+  /// are then those of the two pieces together.
+  int switch_variable = -1;
+  double switch_value = 0;
+  std::vector<MtuPolynomial> pieces;
 };
 
 struct PolynomialValue {
