@@ -73,6 +73,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/effects/effect.cpp
   src/effects/builtin.cpp
   src/problem/skeletal_dynamics.cpp
+  src/problem/torque_tracking.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)
 target_include_directories(sprintsim PUBLIC

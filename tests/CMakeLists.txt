@@ -24,6 +24,7 @@ add_executable(sprintsim_unit_tests
   transcription/test_double_integrator.cpp
   nlp/test_ipopt.cpp
   problem/test_skeletal_dynamics.cpp
+  problem/test_torque_tracking.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp

@@ -23,9 +23,8 @@ DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string&
   md.units = "mm";
   for (const auto& m : spec.markers) md.names.push_back(m.name);
   const double speed = 6.0;  // forward running speed [m/s]
-  for (int i = 0; i < n; ++i) {
-    const double t = i / rate;
-    truth.time[i] = t;
+  // The known motion, as a function of time.
+  auto pose = [&](double t) {
     Eigen::VectorXd q = model.default_q();
     for (int c = 0; c < model.nq(); ++c) {
       const auto& co = spec.coordinates[c];
@@ -41,8 +40,15 @@ DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string&
         q[c] = off + amp * std::sin(phase + side + 0.1 * c);
         if (co.clamped) q[c] = std::min(std::max(q[c], co.range_min + 1e-3), co.range_max - 1e-3);
       }
-      truth.data(i, c) = co.motion == model::MotionType::Translational ? q[c] : q[c] * 180.0 / M_PI;
     }
+    return q;
+  };
+  for (int i = 0; i < n; ++i) {
+    const double t = i / rate;
+    truth.time[i] = t;
+    const Eigen::VectorXd q = pose(t);
+    for (int c = 0; c < model.nq(); ++c)
+      truth.data(i, c) = spec.coordinates[c].motion == model::MotionType::Translational ? q[c] : q[c] * 180.0 / M_PI;
     md.frames.push_back(model.calc_marker_positions(q));
   }
   md.time = truth.time;
@@ -70,8 +76,10 @@ DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string&
       const double s = std::sin(M_PI * (t - 0.1) / 0.2);
       grf.data(i, 1) = 2.5 * mg * s * s;
       grf.data(i, 0) = 0.2 * mg * std::sin(2.0 * M_PI * (t - 0.1) / 0.2);
-      grf.data(i, 3) = speed * 0.2;  // centre of pressure fixed on the floor
-      grf.data(i, 5) = 0.1;
+      // Centre of pressure on the floor under the foot (10 cm ahead of its origin).
+      const Eigen::Vector3d under = model.calc_station_position(pose(t), foot, Eigen::Vector3d(0.1, 0.0, 0.0));
+      grf.data(i, 3) = under.x();
+      grf.data(i, 5) = under.z();
     }
   }
   DemoTrialFiles f;
