@@ -4,3 +4,6 @@ target_compile_definitions(bench_inverse_dynamics PRIVATE SPRINTSIM_BENCH_DEFAUL
 add_executable(bench_muscles bench_muscles.cpp)
 target_link_libraries(bench_muscles PRIVATE sprintsim::sprintsim)
 target_compile_definitions(bench_muscles PRIVATE SPRINTSIM_BENCH_DEFAULT_MODEL="${CMAKE_SOURCE_DIR}/../shared/data/dorn2012_sprint/model/JA1_SCALED.osim")
+add_executable(experiment_fd_hessian experiment_fd_hessian.cpp)
+target_link_libraries(experiment_fd_hessian PRIVATE sprintsim::sprintsim)
+target_compile_definitions(experiment_fd_hessian PRIVATE SPRINTSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
