@@ -140,14 +140,14 @@ int main(int argc, char** argv) {
   }
   problem::TorqueTrackingProblem p(mb, d);
   FdHessian fd(p, static_cast<int>(n) - 1, mb.nq());
-  for (const char* mode : {"limited-memory", "finite-difference Hessian"}) {
+  for (const std::string mode : {"limited-memory", "finite-difference Hessian", "exact Hessian"}) {
     nlp::SolverOptions o;
     o.max_iterations = max_iter;
-    o.hessian = std::string(mode) == "limited-memory" ? "limited-memory" : "exact";
+    o.hessian = mode == "limited-memory" ? "limited-memory" : "exact";
     const auto t0 = std::chrono::steady_clock::now();
-    const auto r = std::string(mode) == "limited-memory" ? nlp::solve(p, o) : nlp::solve(fd, o);
+    const auto r = mode == "finite-difference Hessian" ? nlp::solve(fd, o) : nlp::solve(p, o);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%-26s %-32s %4d iterations  J %.5g  max pelvis residual %.3g N  %.1f s\n", mode, r.status.c_str(),
+    std::printf("%-26s %-32s %4d iterations  J %.5g  max pelvis residual %.3g N  %.1f s\n", mode.c_str(), r.status.c_str(),
                 r.iterations, r.objective, p.max_root_residual(r.x), s);
   }
   return 0;

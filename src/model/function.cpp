@@ -137,8 +137,9 @@ FunctionValue Function::calc(double x) const {
       break;
     case Kind::Polynomial: {
       // Horner on the Taylor coefficients t_j = p^(j)/j! (theory.md eq. 3).
-      double t0 = 0, t1 = 0, t2 = 0, t3 = 0;
+      double t0 = 0, t1 = 0, t2 = 0, t3 = 0, t4 = 0;
       for (double a : y_) {
+        t4 = t4 * x + t3;
         t3 = t3 * x + t2;
         t2 = t2 * x + t1;
         t1 = t1 * x + t0;
@@ -148,6 +149,7 @@ FunctionValue Function::calc(double x) const {
       v.df = t1;
       v.d2f = 2.0 * t2;
       v.d3f = 6.0 * t3;
+      v.d4f = 24.0 * t4;
       break;
     }
     case Kind::Multiplier: {
@@ -156,6 +158,7 @@ FunctionValue Function::calc(double x) const {
       v.df *= scale_;
       v.d2f *= scale_;
       v.d3f *= scale_;
+      v.d4f *= scale_;
       break;
     }
     case Kind::SimmSpline: {

@@ -176,6 +176,48 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   return out;
 }
 
+Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                         const Eigen::VectorXd& a, const Eigen::VectorXd& w,
+                                                         const std::vector<ExternalLoad>& loads) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  check_sizes(a, "a");
+  check_sizes(w, "w");
+  const int n = nq(), nz = 3 * n;
+  using D1 = Dual<kLanes>;
+  using D2 = Dual<kLanes, D1>;
+  const auto loads2 = convert_loads<D2>(spec_, loads);
+  Eigen::VectorXd z(nz);
+  z << q, v, a;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nz, nz);
+  for (int I = 0; I < nz; I += kLanes) {
+    const int nI = std::min(kLanes, nz - I);
+    for (int J = 0; J <= I; J += kLanes) {
+      const int nJ = std::min(kLanes, nz - J);
+      // Hyper-dual seeding: outer lanes for block I, inner lanes for block J.
+      std::vector<D2> zz(static_cast<size_t>(nz));
+      for (int k = 0; k < nz; ++k) {
+        D1 inner(z[k]);
+        if (k >= J && k < J + nJ) inner.d[k - J] = 1.0;
+        zz[static_cast<size_t>(k)] = D2(inner);
+        if (k >= I && k < I + nI) zz[static_cast<size_t>(k)].d[k - I] = D1(1.0);
+      }
+      const std::vector<D2> qd(zz.begin(), zz.begin() + n), vd(zz.begin() + n, zz.begin() + 2 * n),
+          ad(zz.begin() + 2 * n, zz.end());
+      const auto pass = detail::forward_pass<D2>(spec_, qd, vd, ad, true);
+      const auto tau = detail::backward_pass<D2>(spec_, pass, spec_.gravity, loads2);
+      D2 s(0.0);
+      for (int r = 0; r < n; ++r) s += w[r] * tau[static_cast<size_t>(r)];
+      for (int i = 0; i < nI; ++i)
+        for (int j = 0; j < nJ; ++j) {
+          H(I + i, J + j) = s.d[i].d[j];
+          H(J + j, I + i) = s.d[i].d[j];
+        }
+    }
+  }
+  return H;
+}
+
 StationKinematics Multibody::calc_station_kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v, int body,
                                                      const Eigen::Vector3d& p_B) const {
   check_sizes(q, "q");

@@ -62,25 +62,30 @@ inline Mat3<T> axis_rotation(const Eigen::Vector3d& a, const T& theta) {
   return R;
 }
 
-/// f(x), f'(x), f''(x) for a scalar argument of type T (chain rule for duals
-/// uses the next derivative of the function).
-inline void eval_function(const Function& f, double x, double& f0, double& f1, double& f2) {
+/// out[k] = f^(k)(x) for k < count (count ≤ 5 at double), for x a double or a
+/// (nested) dual number: f^(k)(v + ε d) = f^(k)(v) + f^(k+1)(v) d ε.
+inline void eval_derivatives(const Function& f, double x, int count, double* out) {
   const FunctionValue fv = f.calc(x);
-  f0 = fv.f;
-  f1 = fv.df;
-  f2 = fv.d2f;
+  const double all[5] = {fv.f, fv.df, fv.d2f, fv.d3f, fv.d4f};
+  for (int k = 0; k < count; ++k) out[k] = all[k];
 }
-template <int N>
-inline void eval_function(const Function& f, const Dual<N>& x, Dual<N>& f0, Dual<N>& f1, Dual<N>& f2) {
-  const FunctionValue fv = f.calc(x.v);
-  f0 = Dual<N>(fv.f);
-  f1 = Dual<N>(fv.df);
-  f2 = Dual<N>(fv.d2f);
-  for (int i = 0; i < N; ++i) {
-    f0.d[i] = fv.df * x.d[i];
-    f1.d[i] = fv.d2f * x.d[i];
-    f2.d[i] = fv.d3f * x.d[i];
+template <int N, class S>
+inline void eval_derivatives(const Function& f, const Dual<N, S>& x, int count, Dual<N, S>* out) {
+  S inner[6];
+  eval_derivatives(f, x.v, count + 1, inner);
+  for (int k = 0; k < count; ++k) {
+    out[k].v = inner[k];
+    for (int i = 0; i < N; ++i) out[k].d[i] = inner[k + 1] * x.d[i];
   }
+}
+/// f, f', f'' at x (the three the kinematics use).
+template <class T>
+inline void eval_function(const Function& f, const T& x, T& f0, T& f1, T& f2) {
+  T out[3];
+  eval_derivatives(f, x, 3, out);
+  f0 = out[0];
+  f1 = out[1];
+  f2 = out[2];
 }
 
 template <class T>

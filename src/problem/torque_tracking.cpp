@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 #include "sprintsim/core/error.hpp"
 
@@ -58,6 +59,7 @@ TorqueTrackingProblem::TorqueTrackingProblem(const model::Multibody& model, Trac
           for (int k = 0; k < 4; ++k) add(row, block == 0 ? qi(3 * i + k, c) : vi(3 * i + k, c), rc_.D(j, k));
           add(row, block == 0 ? vi(3 * i + j + 1, c) : ai(i, c), -h_);  // (93)
         }
+  dyn_row0_ = row;
   for (int i = 0; i < N_; ++i) {
     dyn_entry_.push_back(static_cast<int>(jac_.size()));
     for (int r = 0; r < n_; ++r, ++row) {
@@ -67,6 +69,66 @@ TorqueTrackingProblem::TorqueTrackingProblem(const model::Multibody& model, Trac
       const auto it = std::find(actuated_.begin(), actuated_.end(), r);
       if (it != actuated_.end()) add(row, ti(i, static_cast<int>(it - actuated_.begin())), -1.0);
     }
+  }
+  build_hessian_pattern();
+}
+
+namespace {
+struct PairHash {
+  size_t operator()(const std::pair<int, int>& p) const { return std::hash<long long>()((static_cast<long long>(p.first) << 32) ^ p.second); }
+};
+}  // namespace
+
+void TorqueTrackingProblem::build_hessian_pattern() {
+  std::unordered_map<std::pair<int, int>, int, PairHash> slot;
+  auto at = [&](int r, int c) {
+    if (r < c) std::swap(r, c);
+    const auto key = std::make_pair(r, c);
+    auto it = slot.find(key);
+    if (it != slot.end()) return it->second;
+    const int k = static_cast<int>(hes_.size());
+    hes_.rows.push_back(r);
+    hes_.cols.push_back(c);
+    slot.emplace(key, k);
+    return k;
+  };
+  const double T = h_ * N_;
+  for (int i = 0; i < N_; ++i) {
+    std::vector<int> vars;
+    for (int c = 0; c < n_; ++c) vars.push_back(qi(3 * i, c));
+    for (int c = 0; c < n_; ++c) vars.push_back(vi(3 * i, c));
+    for (int c = 0; c < n_; ++c) vars.push_back(ai(i, c));
+    std::vector<int> slots;
+    for (size_t a = 0; a < vars.size(); ++a)
+      for (size_t b = 0; b <= a; ++b) slots.push_back(at(vars[a], vars[b]));
+    node_vars_.push_back(vars);
+    node_slot_.push_back(slots);
+    for (int j = 1; j <= 3; ++j)
+      for (int c = 0; c < n_; ++c) {
+        const int k = qi(3 * i + j, c);
+        objective_diag_.emplace_back(at(k, k), 2 * w_.tracking * h_ * rc_.weights[j - 1] / (scale_[c] * scale_[c]) / T);
+      }
+    for (int k = 0; k < na_; ++k) objective_diag_.emplace_back(at(ti(i, k), ti(i, k)), 2 * w_.torque / 1e4 * h_ / T);
+    for (int c = 0; c < n_; ++c) objective_diag_.emplace_back(at(ai(i, c), ai(i, c)), 2 * w_.acceleration / 1e4 * h_ / T);
+  }
+}
+
+void TorqueTrackingProblem::hessian_values(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda,
+                                           Eigen::VectorXd& values) const {
+  values = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(hes_.size()));
+  for (const auto& [k, v] : objective_diag_) values[k] += sigma * v;
+  for (int i = 0; i < N_; ++i) {
+    Eigen::VectorXd q(n_), v(n_), a(n_);
+    for (int c = 0; c < n_; ++c) {
+      q[c] = x[qi(3 * i, c)];
+      v[c] = x[vi(3 * i, c)];
+      a[c] = x[ai(i, c)];
+    }
+    const Eigen::VectorXd w = lambda.segment(dyn_row0_ + i * n_, n_) / weight_;
+    const Eigen::MatrixXd H = model_.calc_inverse_dynamics_hessian(q, v, a, w, data_.loads[i]);
+    size_t s = 0;
+    for (int aa = 0; aa < 3 * n_; ++aa)
+      for (int bb = 0; bb <= aa; ++bb) values[node_slot_[i][s++]] += H(aa, bb);
   }
 }
 

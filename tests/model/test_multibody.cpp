@@ -100,3 +100,25 @@ TEST_CASE("inverse dynamics partials equal central differences of Simbody's ID (
     CHECK(test::relative_error(d.tau, sb.calc_inverse_dynamics(s.q, s.v, s.a, s.loads)) < 1e-10);
   }
 }
+
+TEST_CASE("inverse dynamics Hessian equals differences of the exact Jacobian", "[derivative]") {
+  model::Multibody mb(demo_spec());
+  std::mt19937 rng(17);
+  const State s = random_state(mb, rng);
+  const int n = mb.nq();
+  VectorXd w(n);
+  for (int i = 0; i < n; ++i) w[i] = std::sin(1.0 + i);
+  const Eigen::MatrixXd H = mb.calc_inverse_dynamics_hessian(s.q, s.v, s.a, w, s.loads);
+  VectorXd z(3 * n);
+  z << s.q, s.v, s.a;
+  const auto grad = [&](const VectorXd& zz) -> VectorXd {
+    const auto d = mb.calc_inverse_dynamics_derivatives(zz.head(n), zz.segment(n, n), zz.tail(n), s.loads);
+    VectorXd g(3 * n);
+    g << d.dtau_dq.transpose() * w, d.dtau_dv.transpose() * w, d.dtau_da.transpose() * w;
+    return g;
+  };
+  CHECK(test::relative_error(H, test::central_difference(grad, z)) < 1e-6);
+  CHECK((H - H.transpose()).cwiseAbs().maxCoeff() < 1e-9 * H.cwiseAbs().maxCoeff());
+  // τ is linear in a: the (a, a) block vanishes.
+  CHECK(H.bottomRightCorner(n, n).cwiseAbs().maxCoeff() < 1e-12);
+}

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <random>
 
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/torque_tracking.hpp"
@@ -98,7 +99,48 @@ TEST_CASE("torque-driven tracking: dynamically consistent data are reproduced", 
     CHECK(r.converged);
     CHECK((p.mesh_q(r.x) - data.q).cwiseAbs().maxCoeff() < 5e-3);
   }
-  // Not tested yet: data perturbed by slow 1° sines. With the limited-memory Hessian Ipopt does not
-  // converge on that within 500 iterations (J stalls around 0.6–3); the exact Hessian (issue 6) is
-  // the expected remedy.
+  // Measurement errors as soft-tissue artefacts are: slow, here 1° (5 mm on translations) sines with
+  // a seeded phase per coordinate. With the exact Hessian the perturbed data are made consistent.
+  auto noisy = data;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0, 2 * M_PI);
+  const double T = data.time[data.time.size() - 1] - data.time[0];
+  for (int c = 0; c < mb.nq(); ++c) {
+    const double amp = mb.spec().coordinates[c].motion == model::MotionType::Translational ? 0.005 : M_PI / 180.0;
+    const double phase = U(rng);
+    for (Eigen::Index k = 0; k < noisy.q.rows(); ++k)
+      noisy.q(k, c) += amp * std::sin(2 * M_PI * (data.time[k] - data.time[0]) / T + phase);
+  }
+  problem::TorqueTrackingProblem p(mb, noisy);
+  nlp::SolverOptions exact;
+  exact.max_iterations = 200;
+  const auto r = nlp::solve(p, exact);
+  INFO(r.status << " after " << r.iterations << " iterations, J = " << r.objective);
+  REQUIRE(r.converged);
+  CHECK(p.max_root_residual(r.x) < 1e-3 * weight);
+  const Eigen::MatrixXd q = p.mesh_q(r.x);
+  for (int c = 0; c < mb.nq(); ++c) {
+    // Within the perturbation of the truth (RMS of a 1° sine is 0.7°).
+    const double tol = mb.spec().coordinates[c].motion == model::MotionType::Translational ? 0.01 : 2.0 * M_PI / 180.0;
+    const double rms = std::sqrt((q.col(c) - data.q.col(c)).squaredNorm() / static_cast<double>(q.rows()));
+    INFO(mb.spec().coordinates[c].name);
+    CHECK(rms < tol);
+  }
+}
+
+TEST_CASE("torque-driven tracking of the raw demo trial: exact Hessian converges, limited memory does not", "[unit]") {
+  model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
+  problem::TorqueTrackingProblem p(mb, demo_data(mb, 4, 100));
+  const double weight = mb.spec().total_mass() * 9.80665;
+  const double residual0 = p.max_root_residual(p.initial_guess());
+  nlp::SolverOptions o;
+  o.max_iterations = 100;
+  const auto r = nlp::solve(p, o);
+  INFO(r.status << " after " << r.iterations << " iterations, J = " << r.objective);
+  REQUIRE(r.converged);
+  CHECK(r.iterations < 60);
+  CHECK(residual0 > 0.05 * weight);                // the demo data are not dynamically consistent…
+  CHECK(p.max_root_residual(r.x) < 1e-4 * weight);  // …the simulation is
+  o.hessian = "limited-memory";
+  CHECK_FALSE(nlp::solve(p, o).converged);          // the measured reason for the exact Hessian
 }

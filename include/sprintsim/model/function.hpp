@@ -11,9 +11,9 @@
 
 namespace sprintsim::model {
 
-/// f(x) and its derivatives df/dx, d²f/dx², d³f/dx³ at one x.
+/// f(x) and its derivatives df/dx … d⁴f/dx⁴ at one x.
 struct FunctionValue {
-  double f = 0, df = 0, d2f = 0, d3f = 0;
+  double f = 0, df = 0, d2f = 0, d3f = 0, d4f = 0;
 };
 
 class Function {

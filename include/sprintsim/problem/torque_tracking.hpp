@@ -47,6 +47,12 @@ public:
   void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
   nlp::SparsityPattern jacobian_pattern() const override { return jac_; }
   void jacobian_values(const Eigen::VectorXd& x, Eigen::VectorXd& values) const override;
+  /// The exact Hessian of the Lagrangian: the objective's diagonal plus, per interval, the
+  /// inverse dynamics' second derivatives over (q, v, a) at its start weighted by the multipliers.
+  bool has_hessian() const override { return true; }
+  nlp::SparsityPattern hessian_pattern() const override { return hes_; }
+  void hessian_values(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda,
+                      Eigen::VectorXd& values) const override;
 
   const transcription::Layout& layout() const { return layout_; }
   /// q at the mesh points of a solution (rows = mesh points).
@@ -60,6 +66,7 @@ private:
   int ai(int interval, int c) const { return a0_ + interval * n_ + c; }
   int ti(int interval, int k) const { return t0_ + interval * na_ + k; }
   Eigen::VectorXd experimental_q(int point) const;
+  void build_hessian_pattern();
   void node_dynamics(const Eigen::VectorXd& x, int interval, model::InverseDynamicsDerivatives* d,
                      Eigen::VectorXd* tau) const;
 
@@ -77,6 +84,11 @@ private:
   nlp::SparsityPattern jac_;
   std::vector<double> jac_constant_;  ///< values of the linear defect entries
   std::vector<int> dyn_entry_;        ///< start of each interval's dynamics block in the value vector
+  nlp::SparsityPattern hes_;          ///< lower triangle, each entry once
+  std::vector<std::vector<int>> node_vars_;  ///< per interval: q(3i), v(3i), a_i variable indices
+  std::vector<std::vector<int>> node_slot_;  ///< per interval: slot of (a, b), a ≥ b, row-major lower
+  std::vector<std::pair<int, double>> objective_diag_;  ///< (slot, ∂²J/∂x²)
+  int dyn_row0_ = 0;                  ///< first dynamics constraint row
 };
 
 }  // namespace sprintsim::problem
