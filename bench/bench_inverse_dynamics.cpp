@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
   const double t_deriv = time_us([&] { sink = sink + mb.calc_inverse_dynamics_derivatives(q, v, a, L).dtau_dq(0, 0); },
                                  std::max(1, repeats / 10));
   const double t_mass = time_us([&] { sink = sink + mb.calc_mass_matrix(q)(0, 0); }, std::max(1, repeats / 10));
+  const Eigen::VectorXd wts = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  const double t_hess = time_us([&] { sink = sink + mb.calc_inverse_dynamics_hessian(q, v, a, wts, L)(0, 0); },
+                                std::max(1, repeats / 50));
   // Central differences of Simbody's ID over q, v and a (3n columns, 2 calls each).
   const auto fd = [&] {
     const double h = 6e-6;
@@ -59,6 +62,7 @@ int main(int argc, char** argv) {
   std::printf("%-52s %10.1f us\n", "mass matrix (sprintsim)", t_mass);
   std::printf("%-52s %10.1f us\n", "full derivative block dtau/d(q,v,a,loads) (sprintsim)", t_deriv);
   std::printf("%-52s %10.1f us\n", "central differences of Simbody ID over (q,v,a)", t_fd);
+  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (sprintsim, exact)", t_hess);
   std::printf("ratio central differences / exact derivative block: %.1f\n", t_fd / t_deriv);
   return sink == 12345.0;
 }
