@@ -83,7 +83,7 @@ void make_consistent(const model::Multibody& mb, problem::TrackingData& d) {
 }
 }  // namespace
 
-TEST_CASE("torque-driven tracking: dynamically consistent data are reproduced", "[unit]") {
+TEST_CASE("torque-driven tracking: dynamically consistent data are reproduced", "[unit][slow]") {
   model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
   auto data = demo_data(mb, 4, 100);
   make_consistent(mb, data);
@@ -128,7 +128,7 @@ TEST_CASE("torque-driven tracking: dynamically consistent data are reproduced", 
   }
 }
 
-TEST_CASE("torque-driven tracking of the raw demo trial: exact Hessian converges, limited memory does not", "[unit]") {
+TEST_CASE("torque-driven tracking of the raw demo trial: exact Hessian converges, limited memory does not", "[unit][slow]") {
   model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
   problem::TorqueTrackingProblem p(mb, demo_data(mb, 4, 100));
   const double weight = mb.spec().total_mass() * 9.80665;
