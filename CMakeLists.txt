@@ -22,6 +22,8 @@ find_package(Simbody 3.7 REQUIRED CONFIG)
 find_package(tinyxml2 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 set(SPRINTSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(SPRINTSIM_SANITIZE)
@@ -70,17 +72,21 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/tools/demo.cpp
   src/tools/trial_builder.cpp
   src/tools/muscle_polynomials.cpp
+  src/tools/tracking.cpp
+  src/tools/study.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
   src/problem/skeletal_dynamics.cpp
   src/problem/torque_tracking.cpp
+  src/problem/tracking_problem.cpp
+  src/nlp/scaled_nlp.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)
 target_include_directories(sprintsim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sprintsim PUBLIC Eigen3::Eigen
-  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT)
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT PkgConfig::TOMLPP OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
 # Debian's Simbody is built without NDEBUG and its classes change layout with
 # that flag (BUILD_NOTES.md pitfall 1): every file that includes Simbody must

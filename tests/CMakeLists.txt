@@ -25,6 +25,7 @@ add_executable(sprintsim_unit_tests
   nlp/test_ipopt.cpp
   problem/test_skeletal_dynamics.cpp
   problem/test_torque_tracking.cpp
+  problem/test_tracking_problem.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp

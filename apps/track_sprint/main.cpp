@@ -19,6 +19,7 @@
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/tools/study.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -59,13 +60,28 @@ commands:
       RMS on lengths and moment arms; prints the fit report, then each
       coordinate's maximal isometric moment capacity (full activation,
       Fmax × S, default S = 2) at the pose given by --pose (others zero).
+  track STUDY.toml [--output DIR] [--force] [--set KEY=VALUE]...
+      The paper's muscle-driven tracking of one trial (contact parameters
+      calibrated as contact.calibrate says). Writes the run folder: simulated
+      and experimental kinematics (.mot, degrees), GRF (.mot), joint moments,
+      activations, tendon forces, actuators (.sto), RMSD tables (CSV and
+      summary.json), parameters.toml, contact_layout.xml, solver logs.
+      Progress: one line every 10 iterations. --set overrides a study key
+      (TOML value), e.g. --set solver.max_iterations=50 --set trial.0.intervals=20.
+  calibrate STUDY.toml [--output DIR] [--force] [--set KEY=VALUE]...
+      Several trials at once with one shared set of contact parameters.
+  validate STUDY.toml --parameters RUN/parameters.toml [--output DIR] [--force]
+      Tracking with every parameter fixed at the calibration's values.
+  study-keys
+      Every study-file key with its default (docs/study.md).
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
       trial made here, IK on its markers and ID with its GRF.
 
 options common to all: --help, --version
 exit codes: 0 success, 1 computed but not converged (results written and
-marked), 2 bad input or usage.
+marked NOT CONVERGED, summary.json "converged": false), 2 bad input or usage
+(one message naming the file, line or key), 3 internal error.
 )";
 
 struct Args {
@@ -100,10 +116,14 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, demo");
+                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, study-keys, demo");
   }
   const auto& keys = it->second;
   static const std::vector<std::string> bool_flags{"json", "force"};
+  if (a.command == "track" || a.command == "calibrate" || a.command == "validate") {
+    if (argc < 3 || std::string(argv[2]).rfind("--", 0) == 0)
+      throw InputError(a.command + ": the study file is required: track_sprint " + a.command + " STUDY.toml");
+  }
   for (int i = 2; i < argc; ++i) {
     std::string s = argv[i];
     if (text::starts_with(s, "--")) {
@@ -323,6 +343,23 @@ int cmd_demo(const Args& a, const char* argv0) {
   return ik.frames_not_converged ? 1 : 0;
 }
 
+int cmd_study(const Args& a, tools::StudyMode mode) {
+  if (a.positional.size() != 1) throw InputError(a.command + ": expected one study file, got " + std::to_string(a.positional.size()));
+  std::vector<std::string> overrides;
+  for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) overrides.push_back(it->second);
+  const auto study = tools::read_study(a.positional[0], overrides);
+  tools::RunOptions ro;
+  ro.output = a.get("output");
+  ro.force = a.flag("force");
+  ro.parameters = a.get("parameters");
+  if (mode == tools::StudyMode::Validate && ro.parameters.empty())
+    throw InputError("validate: option --parameters CALIBRATION_RUN/parameters.toml is required");
+  ro.progress = &std::cerr;
+  const auto r = tools::run_study(study, mode, ro);
+  std::cout << r.summary_table;
+  return r.converged ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -333,7 +370,11 @@ int main(int argc, char** argv) {
       {"trial-info", {"loads", "kinematics", "foot", "threshold", "search-frames", "json"}},
       {"fit-polynomials",
        {"model", "output", "report", "samples", "validation-samples", "max-order", "seed", "strength-scale", "pose"}},
-      {"demo", {"output", "model", "force"}}};
+      {"demo", {"output", "model", "force"}},
+      {"track", {"output", "force", "set"}},
+      {"calibrate", {"output", "force", "set"}},
+      {"validate", {"output", "force", "set", "parameters"}},
+      {"study-keys", {}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;
     return 0;
@@ -355,6 +396,13 @@ int main(int argc, char** argv) {
     if (a.command == "trial-info") return cmd_trial_info(a);
     if (a.command == "fit-polynomials") return cmd_fit_polynomials(a);
     if (a.command == "demo") return cmd_demo(a, argv[0]);
+    if (a.command == "track") return cmd_study(a, tools::StudyMode::Track);
+    if (a.command == "calibrate") return cmd_study(a, tools::StudyMode::Calibrate);
+    if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);
+    if (a.command == "study-keys") {
+      std::cout << tools::study_keys_help();
+      return 0;
+    }
   } catch (const InputError& e) {
     std::cerr << "track_sprint: error: " << e.what() << "\n";
     return 2;

@@ -4,6 +4,8 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
+#include <dlfcn.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -164,7 +166,19 @@ const char* status_text(Ipopt::ApplicationReturnStatus s) {
 
 }  // namespace
 
+namespace {
+// The sequential MUMPS factorisations are small dense fronts: a multithreaded
+// OpenBLAS spends its time in sched_yield there (measured: a third of a
+// tracking solve). Set its thread count at run time when it is the BLAS in use.
+void set_blas_threads(int n) {
+  if (n <= 0) return;
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(n);
+}
+}  // namespace
+
 SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
+  set_blas_threads(o.blas_threads);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& opt = *app->Options();
   opt.SetNumericValue("tol", o.tolerance);

@@ -55,6 +55,9 @@ public:
   void set_value(const std::string& name, double value);
   void set_calibrate(const std::string& name, bool calibrate);
   int parameter_index(const std::string& name) const;
+  /// Set parameter `index` without the bounds check: for solvers, whose iterates
+  /// may lie a relaxation (Ipopt: 1e-8 relative) outside the bounds.
+  void assign(int index, double value) { parameters_.at(static_cast<size_t>(index)).value = value; }
 
 protected:
   Parameter& upd(const std::string& name);

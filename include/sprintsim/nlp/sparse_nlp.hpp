@@ -51,6 +51,7 @@ struct SolverOptions {
   std::string hessian = "exact";         ///< "exact" or "limited-memory"
   int max_iterations = 3000;
   int print_level = 0;
+  int blas_threads = 1;                  ///< OpenBLAS threads during the solve (≤ 0: leave as is)
   int mumps_pivot_order = 6;             ///< QAMD (BUILD_NOTES: 20–25× faster than the default here)
   /// Any other Ipopt option, passed through as given ("name" → value; numbers
   /// are recognised and set as such).

@@ -1,0 +1,160 @@
+#pragma once
+/// The seed paper's data-tracking optimal control problem (Haralabidis et al.
+/// 2021; DESIGN.md "The tracking problem"), transcribed by flipped Radau
+/// collocation of degree 3: muscle-driven lower limbs and trunk (De Groote
+/// 2016 MTUs with polynomial paths, reserves), torque-driven upper limbs,
+/// foot–ground contact forces as controls matched to the smooth contact
+/// model, pelvis residuals constrained to zero, effects (drag, MTP spring, ...)
+/// with calibratable parameters shared by all trials. One or several trials at
+/// once (simultaneous calibration). Equations: docs/theory.md section 14;
+/// variable and constraint layout: docs/nlp_layout.md.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sprintsim/effects/builtin.hpp"
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/muscle/muscle_set.hpp"
+#include "sprintsim/nlp/sparse_nlp.hpp"
+#include "sprintsim/transcription/layout.hpp"
+#include "sprintsim/transcription/radau.hpp"
+
+namespace sprintsim::problem {
+
+/// The experimental data of one trial, sampled at `time` (any rate that covers
+/// [t0, tf]; linearly interpolated onto the collocation points).
+struct TrackedTrial {
+  std::string name = "trial0";
+  double t0 = 0, tf = 0;
+  int intervals = 80;           ///< mesh intervals (the paper's 80)
+  Eigen::VectorXd time;
+  Eigen::MatrixXd q, v, a;      ///< model coordinate order [rad, m, /s, /s²]
+  /// Stance-foot GRF: force [N] and moment [N m] about `moment_point` (ground
+  /// frame), rows = time. Tracked components n = 1..6 of the paper.
+  Eigen::MatrixXd grf_force, grf_moment;
+  Eigen::Vector3d moment_point = Eigen::Vector3d::Zero();
+  Eigen::MatrixXd joint_moments;  ///< ID of the experimental data, model order [N m, N]
+  double touchdown = 0, takeoff = 0;  ///< for the phase tables and figures [s]
+};
+
+struct TrackingWeights {
+  /// w = [0.1, 0.01, 0.001, 0.01, 0.0001] of the paper: tracking of kinematics and
+  /// GRF, of joint moments, effort, reserves, implicit-dynamics controls.
+  double w[5] = {0.1, 0.01, 0.001, 0.01, 0.0001};
+};
+
+struct TrackingOptions {
+  TrackingWeights weights;
+  double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
+  double mtp_reserve_bound = 40;  ///< [N m]
+  double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
+  double activation_lower = 0.05, activation_upper = 1.0;
+  double tendon_force_upper = 5.0;
+  double tendon_force_rate_bound = 100;  ///< |dF̃ᵀ/dt| ≤ this [1/s] (Falisse et al. 2019a)
+  double tau_act = 0.015, tau_deact = 0.060;
+  double grf_bound_bw = 4.0;      ///< |u_GRF| per sphere ≤ this × body weight (vertical ≥ −0.05 BW)
+  double height = 1.80;           ///< [m], for the moment-row scaling BW × height
+};
+
+/// Per trial, the solution at the mesh points (rows = mesh points t₀ … t_N;
+/// controls and contact quantities at the interval starts, the last row
+/// repeating the last interval's).
+struct TrialSolution {
+  std::string name;
+  Eigen::VectorXd time;
+  Eigen::MatrixXd q, v, vdot;                  ///< model order
+  Eigen::MatrixXd activation, tendon_force;    ///< normalised F̃ᵀ
+  Eigen::MatrixXd reserves, torques;           ///< columns: reserve_coordinates(), torque_coordinates()
+  Eigen::MatrixXd grf_force, grf_moment;       ///< simulated (Σ u_GRF), moment about the trial's moment_point
+  Eigen::MatrixXd grf_force_model;             ///< the contact model's force at the solution (should equal grf_force)
+  Eigen::MatrixXd joint_moments;               ///< simulated net moments, model order (muscles + reserves + effects)
+  Eigen::MatrixXd pelvis_residuals;            ///< ID root rows [N, N m]
+  // Experimental, at the same times:
+  Eigen::MatrixXd q_exp, grf_force_exp, grf_moment_exp, joint_moments_exp;
+};
+
+class TrackingProblem : public nlp::SparseNlp {
+public:
+  /// `model` and `muscles` (may be null: then every non-root coordinate is
+  /// torque-driven) must outlive the problem. `contact`: the stance foot's
+  /// spheres (its parameters marked calibrate are shared NLP variables);
+  /// `effects`: further effects (drag, MTP spring, ...), the same rule.
+  TrackingProblem(const model::Multibody& model, const muscle::MuscleSet* muscles, effects::FootContact contact,
+                  std::vector<std::shared_ptr<effects::Effect>> effects, std::vector<TrackedTrial> trials,
+                  TrackingOptions options = {});
+  ~TrackingProblem() override;
+
+  int num_variables() const override { return layout_.num_variables(); }
+  int num_constraints() const override { return layout_.num_constraints(); }
+  void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl, Eigen::VectorXd& gu) const override;
+  Eigen::VectorXd initial_guess() const override;
+  double objective(const Eigen::VectorXd& x) const override;
+  void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
+  void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
+  nlp::SparsityPattern jacobian_pattern() const override { return jac_; }
+  void jacobian_values(const Eigen::VectorXd& x, Eigen::VectorXd& values) const override;
+
+  /// Row scales for nlp::ScaledNlp: body weight for forces, body weight × height
+  /// for moments, the variables' scales for the defects (docs/nlp_layout.md).
+  Eigen::VectorXd row_scale() const;
+  const transcription::Layout& layout() const { return layout_; }
+  /// The shared parameters: "effect.parameter" names and their values in x.
+  std::vector<std::string> parameter_names() const;
+  Eigen::VectorXd parameter_values(const Eigen::VectorXd& x) const;
+  /// Sets x's parameter block (a validation run with calibrated values keeps
+  /// them fixed by giving the parameters calibrate = false instead).
+  const std::vector<TrackedTrial>& trials() const { return trials_; }
+  std::vector<std::string> reserve_coordinates() const;
+  std::vector<std::string> torque_coordinates() const;
+  TrialSolution solution(const Eigen::VectorXd& x, int trial) const;
+  double body_weight() const { return weight_; }
+  /// The effects with the parameter values of x written into them.
+  const effects::FootContact& contact_with(const Eigen::VectorXd& x) const;
+  const std::vector<std::shared_ptr<effects::Effect>>& effects_with(const Eigen::VectorXd& x) const;
+
+private:
+  struct TrialBlock {
+    int N = 0;
+    double h = 0, T = 0;
+    int q0, v0, F0, act0, vd0, dF0, da0, res0, tq0, u0;  // variable offsets (node-major)
+    int rq0, rv0, rF0, ra0, rdyn0, req0, racts0, rcon0;   // constraint offsets
+    Eigen::MatrixXd q_pts;                 ///< experimental q at the 3N + 1 points
+    Eigen::MatrixXd q_mesh, v_mesh, a_mesh, f_mesh, m_mesh, tau_mesh;  ///< at mesh points
+    Eigen::VectorXd q_scale, a_scale, f_scale, m_scale, tau_scale;
+    Eigen::VectorXd q_lo, q_hi, v_lo, v_hi, a_lo, a_hi, torque_bound;
+    std::vector<int> jac_start;            ///< per interval: first Jacobian entry of the node block
+  };
+  struct NodeEval;  // defined in the .cpp
+  struct Cache;     // the node evaluations at the last x (Ipopt asks f, g, ∇f, J at one x)
+  const NodeEval& cached(const Eigen::VectorXd& x, int t, int i, bool derivatives) const;
+  mutable std::unique_ptr<Cache> cache_;
+  void node(const Eigen::VectorXd& x, int t, int i, bool derivatives, NodeEval& e) const;
+  void apply_parameters(const Eigen::VectorXd& x) const;
+  std::vector<int> node_columns(int t, int i) const;
+  double trial_objective(const Eigen::VectorXd& x, int t, Eigen::VectorXd* grad) const;
+
+  const model::Multibody& model_;
+  const muscle::MuscleSet* muscles_;
+  mutable effects::FootContact contact_;
+  std::vector<std::shared_ptr<effects::Effect>> effects_;
+  std::vector<TrackedTrial> trials_;
+  TrackingOptions o_;
+  transcription::RadauCollocation rc_;
+  transcription::Layout layout_;
+  int n_ = 0, nm_ = 0, ns_ = 0, np_ = 0;
+  std::vector<int> root_, reserve_, torque_, tracked_moment_;
+  std::vector<std::vector<int>> spanned_;          ///< per MTU: coordinates
+  std::vector<double> max_force_;                  ///< per MTU, for the effort weights
+  double weight_ = 0;
+  // Shared parameters: (effect index, parameter index); effect −1 = contact.
+  std::vector<std::pair<int, int>> param_;
+  int p0_ = 0, rplane0_ = -1;
+  std::vector<TrialBlock> blocks_;
+  nlp::SparsityPattern jac_;
+  std::vector<double> jac_constant_;
+  std::vector<std::vector<std::pair<int, int>>> node_pattern_;  ///< per trial: (local row, local col) of a node block
+  int plane_entry_ = -1;
+};
+
+}  // namespace sprintsim::problem

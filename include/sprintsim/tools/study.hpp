@@ -1,0 +1,82 @@
+#pragma once
+/// A study: one TOML file that describes a tracking run (model, trials and
+/// windows, weights, bounds, effects fixed / off / calibrated, solver options,
+/// output folder), its validation with errors naming the file, line, key and
+/// the nearest valid key, and the run itself: build the trials, solve, write
+/// the run folder (docs/study.md lists every key with its default).
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "sprintsim/nlp/sparse_nlp.hpp"
+#include "sprintsim/problem/tracking_problem.hpp"
+
+namespace sprintsim::tools {
+
+struct StudyTrial {
+  std::string name;
+  std::string kinematics;  ///< .mot of coordinates; or
+  std::string markers;     ///< .trc, inverse kinematics run first over the window ± 0.1 s
+  std::string loads;       ///< ExternalLoads .xml
+  std::string foot = "r";
+  int stance = 0;
+  int intervals = 80;
+  double kinematics_cutoff = 20, grf_cutoff = 20;
+  int filter_order = 4;
+  int search_frames = 50;
+  std::map<std::string, double> ik_locks;  ///< coordinate → value (degrees for rotations, m)
+  std::vector<std::string> emg;
+};
+
+struct Study {
+  std::string file, directory;  ///< the study file and the folder relative paths start from
+  std::string text;             ///< the file as read, with overrides appended as comments
+  // [model]
+  std::string model, polynomials;
+  bool muscles = true;
+  double strength_scale = 2.0, max_contraction_velocity = 12.0, height = 1.80;
+  // [contact]
+  std::string contact_layout;
+  std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
+  // [effects.*]
+  bool drag = false;
+  double drag_wind = 0, drag_coefficient = 0.9;
+  bool drag_calibrate = false;
+  bool mtp_spring = true;
+  double mtp_stiffness = 65;
+  bool mtp_calibrate = false;
+  std::vector<StudyTrial> trials;
+  problem::TrackingOptions options;
+  nlp::SolverOptions solver;
+  std::string output;
+};
+
+/// Reads and checks a study file. `overrides`: "key.path=value" (the value
+/// in TOML syntax, e.g. solver.max_iterations=50, trial.0.intervals=20).
+Study read_study(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Every key of a study file with its default and meaning (for --help and docs).
+std::string study_keys_help();
+
+enum class StudyMode { Track, Calibrate, Validate };
+
+struct RunOptions {
+  std::string output;          ///< overrides the study's output folder
+  bool force = false;          ///< replace an existing output folder's files
+  std::string parameters;      ///< validate: the calibration's parameters.toml
+  std::ostream* progress = nullptr;  ///< live progress (iteration, objective, infeasibility, time)
+};
+
+struct RunResult {
+  bool converged = false;
+  std::string status, output;
+  int iterations = 0;
+  double wall_seconds = 0, objective = 0, max_pelvis_residual_bw = 0;
+  std::string summary_table;  ///< the RMSD table as printed at the end
+};
+
+/// Runs a study and writes its run folder (docs/study.md, "Run folder").
+RunResult run_study(const Study& study, StudyMode mode, const RunOptions& options);
+
+}  // namespace sprintsim::tools

@@ -1,0 +1,813 @@
+#include "sprintsim/problem/tracking_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "sprintsim/core/error.hpp"
+
+namespace sprintsim::problem {
+
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+namespace {
+constexpr double kInf = 2e19;
+
+Eigen::Matrix3d skew(const Vector3d& w) {
+  Eigen::Matrix3d S;
+  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return S;
+}
+
+/// Linear interpolation of the rows of M (sampled at t) at time s (clamped).
+VectorXd interpolate(const VectorXd& t, const MatrixXd& M, double s) {
+  const Eigen::Index n = t.size();
+  if (s <= t[0]) return M.row(0).transpose();
+  if (s >= t[n - 1]) return M.row(n - 1).transpose();
+  const auto it = std::upper_bound(t.data(), t.data() + n, s);
+  const Eigen::Index k = std::max<Eigen::Index>(1, it - t.data());
+  const double w = (s - t[k - 1]) / (t[k] - t[k - 1]);
+  return ((1 - w) * M.row(k - 1) + w * M.row(k)).transpose();
+}
+
+double range_of(const MatrixXd& M, Eigen::Index c) { return M.col(c).maxCoeff() - M.col(c).minCoeff(); }
+}  // namespace
+
+/// Everything one path-constraint node computes: residuals, the dense local
+/// Jacobian over the node's columns (TrackingProblem::node_columns), and the
+/// simulated GRF and joint moments the objective tracks, with their partials.
+struct TrackingProblem::NodeEval {
+  VectorXd dyn, eq, con;  ///< n, nm, 3 ns
+  MatrixXd J;             ///< (n + nm + 3 ns) × columns
+  Vector3d force = Vector3d::Zero(), moment = Vector3d::Zero();
+  MatrixXd dgrf;          ///< 6 × columns (force rows, then moment rows)
+  VectorXd tau_sim;       ///< n (rows of the root: 0)
+  MatrixXd dtau_sim;      ///< n × columns
+  Eigen::Matrix<double, 3, Eigen::Dynamic> force_model;  ///< contact model force per sphere
+};
+
+struct TrackingProblem::Cache {
+  Eigen::VectorXd x;
+  bool derivatives = false;
+  std::vector<std::vector<NodeEval>> nodes;  ///< per trial, per interval
+};
+
+TrackingProblem::~TrackingProblem() = default;
+
+const TrackingProblem::NodeEval& TrackingProblem::cached(const VectorXd& x, int t, int i, bool derivatives) const {
+  if (!cache_) cache_ = std::make_unique<Cache>();
+  Cache& c = *cache_;
+  const bool same = c.x.size() == x.size() && c.x == x;
+  if (!same || (derivatives && !c.derivatives)) {
+    apply_parameters(x);
+    c.nodes.resize(blocks_.size());
+    std::vector<std::pair<int, int>> work;
+    for (size_t tt = 0; tt < blocks_.size(); ++tt) {
+      c.nodes[tt].resize(static_cast<size_t>(blocks_[tt].N));
+      for (int ii = 0; ii < blocks_[tt].N; ++ii) work.emplace_back(static_cast<int>(tt), ii);
+    }
+    // Nodes are independent: evaluated in parallel (the effects only read their parameters here).
+#pragma omp parallel for schedule(dynamic)
+    for (size_t k = 0; k < work.size(); ++k)
+      node(x, work[k].first, work[k].second, derivatives, c.nodes[static_cast<size_t>(work[k].first)][static_cast<size_t>(work[k].second)]);
+    c.x = x;
+    c.derivatives = derivatives;
+  }
+  return c.nodes[static_cast<size_t>(t)][static_cast<size_t>(i)];
+}
+
+TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::MuscleSet* muscles,
+                                 effects::FootContact contact, std::vector<std::shared_ptr<effects::Effect>> effects,
+                                 std::vector<TrackedTrial> trials, TrackingOptions options)
+    : model_(model),
+      muscles_(muscles),
+      contact_(std::move(contact)),
+      effects_(std::move(effects)),
+      trials_(std::move(trials)),
+      o_(options),
+      rc_(transcription::make_flipped_radau(3)) {
+  const auto& spec = model.spec();
+  n_ = model.nq();
+  nm_ = muscles_ ? static_cast<int>(muscles_->names.size()) : 0;
+  ns_ = static_cast<int>(contact_.layout().spheres.size());
+  weight_ = spec.total_mass() * spec.gravity.norm();
+  if (!(weight_ > 0)) throw InputError("tracking: the model " + spec.file + " has no weight (mass or gravity zero)");
+  if (trials_.empty()) throw InputError("tracking: no trials given");
+  if (muscles_ && muscles_->nq != n_) throw std::logic_error("tracking: muscle set bound to another model");
+  const auto names = spec.coordinate_names();
+
+  // Coordinates: root (pelvis residuals = 0), muscle-driven (reserves), torque-driven (upper limbs).
+  for (int c : spec.joints.front().coordinates) root_.push_back(c);
+  std::vector<bool> spanned(static_cast<size_t>(n_), false);
+  for (int k = 0; k < nm_; ++k) {
+    spanned_.push_back(muscles_->paths[static_cast<size_t>(k)].coordinate_index);
+    for (int c : spanned_.back()) {
+      if (c < 0 || c >= n_) throw std::logic_error("tracking: muscle polynomial not bound to the model");
+      spanned[static_cast<size_t>(c)] = true;
+    }
+    max_force_.push_back(muscles_->parameters[static_cast<size_t>(k)].max_isometric_force);
+  }
+  for (int c = 0; c < n_; ++c) {
+    if (std::find(root_.begin(), root_.end(), c) != root_.end()) continue;
+    (spanned[static_cast<size_t>(c)] ? reserve_ : torque_).push_back(c);
+    if (names[static_cast<size_t>(c)].find("mtp") == std::string::npos) tracked_moment_.push_back(c);
+  }
+
+  // Shared parameters: the calibrated ones of the contact, then of each effect.
+  for (size_t k = 0; k < contact_.parameters().size(); ++k)
+    if (contact_.parameters()[k].calibrate) param_.emplace_back(-1, static_cast<int>(k));
+  for (size_t e = 0; e < effects_.size(); ++e)
+    for (size_t k = 0; k < effects_[e]->parameters().size(); ++k)
+      if (effects_[e]->parameters()[k].calibrate && effects_[e]->enabled())
+        param_.emplace_back(static_cast<int>(e), static_cast<int>(k));
+  np_ = static_cast<int>(param_.size());
+
+  std::vector<std::string> mus = muscles_ ? muscles_->names : std::vector<std::string>{};
+  std::vector<std::string> res_names, tq_names, u_names;
+  for (int c : reserve_) res_names.push_back(names[static_cast<size_t>(c)]);
+  for (int c : torque_) tq_names.push_back(names[static_cast<size_t>(c)]);
+  for (const auto& s : contact_.layout().spheres)
+    for (const char* ax : {"_x", "_y", "_z"}) u_names.push_back(s.name + ax);
+  auto var = [&](const std::string& g, const std::vector<std::string>& e, const std::string& t, int nodes) {
+    const int off = layout_.num_variables();
+    if (!e.empty()) layout_.add_variables(g, e, t, nodes);
+    return off;
+  };
+  auto con = [&](const std::string& g, const std::vector<std::string>& e, const std::string& t, int nodes) {
+    const int off = layout_.num_constraints();
+    if (!e.empty()) layout_.add_constraints(g, e, t, nodes);
+    return off;
+  };
+  std::vector<std::string> act_rows;
+  for (const auto& m : mus) {
+    act_rows.push_back(m + ".deactivation");
+    act_rows.push_back(m + ".activation");
+  }
+  for (auto& tr : trials_) {
+    if (tr.intervals < 1) throw InputError("trial '" + tr.name + "': intervals must be ≥ 1");
+    if (!(tr.tf > tr.t0)) throw InputError("trial '" + tr.name + "': the window end must follow its start");
+    const auto nt = tr.time.size();
+    if (nt < 2 || tr.q.rows() != nt || tr.q.cols() != n_ || tr.v.rows() != nt || tr.a.rows() != nt ||
+        tr.grf_force.rows() != nt || tr.grf_moment.rows() != nt || tr.joint_moments.rows() != nt ||
+        tr.joint_moments.cols() != n_)
+      throw InputError("trial '" + tr.name + "': experimental tables must have one row per time and the model's " +
+                       std::to_string(n_) + " coordinates");
+    if (tr.time[0] > tr.t0 + 1e-9 || tr.time[nt - 1] < tr.tf - 1e-9)
+      throw InputError("trial '" + tr.name + "': the data (" + std::to_string(tr.time[0]) + "–" +
+                       std::to_string(tr.time[nt - 1]) + " s) do not cover the window " + std::to_string(tr.t0) + "–" +
+                       std::to_string(tr.tf) + " s");
+    TrialBlock b;
+    b.N = tr.intervals;
+    b.T = tr.tf - tr.t0;
+    b.h = b.T / b.N;
+    const int P = 3 * b.N + 1;
+    b.q0 = var("q", names, tr.name, P);
+    b.v0 = var("v", names, tr.name, P);
+    b.F0 = var("tendon_force", mus, tr.name, P);
+    b.act0 = var("activation", mus, tr.name, P);
+    b.vd0 = var("vdot", names, tr.name, b.N);
+    b.dF0 = var("tendon_force_rate", mus, tr.name, b.N);
+    b.da0 = var("activation_rate", mus, tr.name, b.N);
+    b.res0 = var("reserve", res_names, tr.name, b.N);
+    b.tq0 = var("torque", tq_names, tr.name, b.N);
+    b.u0 = var("grf", u_names, tr.name, b.N);
+    b.rq0 = con("defect_q", names, tr.name, 3 * b.N);
+    b.rv0 = con("defect_v", names, tr.name, 3 * b.N);
+    b.rF0 = con("defect_tendon_force", mus, tr.name, 3 * b.N);
+    b.ra0 = con("defect_activation", mus, tr.name, 3 * b.N);
+    b.rdyn0 = con("dynamics", names, tr.name, b.N);
+    b.req0 = con("equilibrium", mus, tr.name, b.N);
+    b.racts0 = con("activation_dynamics", act_rows, tr.name, b.N);
+    b.rcon0 = con("contact", u_names, tr.name, b.N);
+    // Experimental data on the grid, scales and bounds (DESIGN.md "Bounds").
+    b.q_pts.resize(P, n_);
+    for (int p = 0; p < P; ++p) {
+      const int i = std::min(p / 3, b.N - 1), j = p - 3 * i;
+      b.q_pts.row(p) = interpolate(tr.time, tr.q, tr.t0 + (i + rc_.tau[j]) * b.h).transpose();
+    }
+    b.q_mesh.resize(b.N + 1, n_);
+    b.v_mesh.resize(b.N + 1, n_);
+    b.a_mesh.resize(b.N + 1, n_);
+    b.f_mesh.resize(b.N + 1, 3);
+    b.m_mesh.resize(b.N + 1, 3);
+    b.tau_mesh.resize(b.N + 1, n_);
+    for (int i = 0; i <= b.N; ++i) {
+      const double t = tr.t0 + i * b.h;
+      b.q_mesh.row(i) = interpolate(tr.time, tr.q, t).transpose();
+      b.v_mesh.row(i) = interpolate(tr.time, tr.v, t).transpose();
+      b.a_mesh.row(i) = interpolate(tr.time, tr.a, t).transpose();
+      b.f_mesh.row(i) = interpolate(tr.time, tr.grf_force, t).transpose();
+      b.m_mesh.row(i) = interpolate(tr.time, tr.grf_moment, t).transpose();
+      b.tau_mesh.row(i) = interpolate(tr.time, tr.joint_moments, t).transpose();
+    }
+    b.q_scale.resize(n_);
+    b.a_scale.resize(n_);
+    b.tau_scale.resize(n_);
+    b.q_lo.resize(n_), b.q_hi.resize(n_), b.v_lo.resize(n_), b.v_hi.resize(n_), b.a_lo.resize(n_), b.a_hi.resize(n_);
+    for (int c = 0; c < n_; ++c) {
+      const bool tr_c = spec.coordinates[static_cast<size_t>(c)].motion == model::MotionType::Translational;
+      b.q_scale[c] = std::max(0.1 * range_of(b.q_pts, c), tr_c ? 1e-3 : 1.745e-2);
+      if (names[static_cast<size_t>(c)] == "pelvis_tx") b.q_scale[c] = 0.01;  // the paper's 0.01 m
+      b.a_scale[c] = std::max(0.1 * range_of(b.a_mesh, c), 1.0);
+      b.tau_scale[c] = std::max(0.1 * range_of(b.tau_mesh, c), 1.0);
+      auto box = [&](const MatrixXd& M, double floor, double& lo, double& hi) {
+        const double mn = M.col(c).minCoeff(), mx = M.col(c).maxCoeff(), pad = std::max(o_.bound_margin * (mx - mn), floor);
+        lo = mn - pad;
+        hi = mx + pad;
+      };
+      box(b.q_pts, tr_c ? 0.02 : 0.05, b.q_lo[c], b.q_hi[c]);
+      box(tr.v, tr_c ? 0.2 : 0.5, b.v_lo[c], b.v_hi[c]);
+      box(tr.a, 5.0, b.a_lo[c], b.a_hi[c]);
+    }
+    b.f_scale.resize(3);
+    b.m_scale.resize(3);
+    for (int k = 0; k < 3; ++k) {
+      b.f_scale[k] = std::max(0.1 * range_of(b.f_mesh, k), 10.0);
+      b.m_scale[k] = std::max(0.1 * range_of(b.m_mesh, k), 1.0);
+    }
+    b.torque_bound.resize(static_cast<Eigen::Index>(torque_.size()));
+    for (size_t k = 0; k < torque_.size(); ++k)
+      b.torque_bound[static_cast<Eigen::Index>(k)] = 1.5 * tr.joint_moments.col(torque_[k]).cwiseAbs().maxCoeff() + 10.0;
+    blocks_.push_back(std::move(b));
+  }
+  std::vector<std::string> pnames = parameter_names();
+  p0_ = var("parameters", pnames, "", 1);
+  bool plane = false;
+  for (const auto& [e, k] : param_)
+    if (e < 0 && k < 3 * ns_) plane = true;
+  if (plane && ns_ > 1) {
+    std::vector<std::string> rows;
+    for (int i = 1; i < ns_; ++i) rows.push_back(contact_.layout().spheres[static_cast<size_t>(i)].name + "_plane");
+    rplane0_ = con("contact_plane", rows, "", 1);
+  }
+
+  // ---- Jacobian structure (docs/nlp_layout.md) ----
+  auto add = [&](int r, int c, double v) {
+    jac_.rows.push_back(r);
+    jac_.cols.push_back(c);
+    jac_constant_.push_back(v);
+  };
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  // Local columns of a node: q v vdot F act dF dact res torque u p.
+  const int cq = 0, cv = n_, cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cdA = cdF + nm_, cR = cdA + nm_,
+            cT = cR + nr, cU = cT + nt, cP = cU + 3 * ns_;
+  (void)cdA;
+  std::vector<std::pair<int, int>> pat;
+  for (int r = 0; r < n_; ++r) {
+    for (int c = 0; c < 3 * n_; ++c) pat.emplace_back(r, c);
+    for (int k = 0; k < nm_; ++k)
+      if (std::find(spanned_[static_cast<size_t>(k)].begin(), spanned_[static_cast<size_t>(k)].end(), r) !=
+          spanned_[static_cast<size_t>(k)].end())
+        pat.emplace_back(r, cF + k);
+    for (int k = 0; k < nr; ++k)
+      if (reserve_[static_cast<size_t>(k)] == r) pat.emplace_back(r, cR + k);
+    for (int k = 0; k < nt; ++k)
+      if (torque_[static_cast<size_t>(k)] == r) pat.emplace_back(r, cT + k);
+    for (int k = 0; k < 3 * ns_ + np_; ++k) pat.emplace_back(r, cU + k);
+  }
+  for (int k = 0; k < nm_; ++k) {
+    std::vector<int> sp = spanned_[static_cast<size_t>(k)];
+    std::sort(sp.begin(), sp.end());
+    for (int c : sp) pat.emplace_back(n_ + k, cq + c);
+    for (int c : sp) pat.emplace_back(n_ + k, cv + c);
+    pat.emplace_back(n_ + k, cF + k);
+    pat.emplace_back(n_ + k, cA + k);
+    pat.emplace_back(n_ + k, cdF + k);
+  }
+  for (int j = 0; j < 3 * ns_; ++j) {
+    for (int c = 0; c < 2 * n_; ++c) pat.emplace_back(n_ + nm_ + j, c);
+    pat.emplace_back(n_ + nm_ + j, cU + j);
+    for (int k = 0; k < np_; ++k) pat.emplace_back(n_ + nm_ + j, cP + k);
+  }
+  for (size_t t = 0; t < blocks_.size(); ++t) {
+    auto& b = blocks_[t];
+    // Collocation defects (eq. 93, divided by h): Σ_k D_jk x_k / h − u = 0, linear.
+    auto defects = [&](int row0, int x0, int u0, int width, bool u_at_point) {
+      for (int i = 0; i < b.N; ++i)
+        for (int j = 0; j < 3; ++j)
+          for (int c = 0; c < width; ++c) {
+            const int row = row0 + (3 * i + j) * width + c;
+            for (int k = 0; k < 4; ++k) add(row, x0 + (3 * i + k) * width + c, rc_.D(j, k) / b.h);
+            add(row, u_at_point ? u0 + (3 * i + j + 1) * width + c : u0 + i * width + c, -1.0);
+          }
+    };
+    defects(b.rq0, b.q0, b.v0, n_, true);
+    defects(b.rv0, b.v0, b.vd0, n_, false);
+    if (nm_ > 0) {
+      defects(b.rF0, b.F0, b.dF0, nm_, false);
+      defects(b.ra0, b.act0, b.da0, nm_, false);
+    }
+    // Activation dynamics (eqs. 70–71), linear: ȧ + a/τ_deact ≥ 0, ȧ − (1 − a)/τ_act ≤ 0.
+    for (int i = 0; i < b.N; ++i)
+      for (int k = 0; k < nm_; ++k) {
+        const int row = b.racts0 + i * 2 * nm_ + 2 * k;
+        add(row, b.act0 + 3 * i * nm_ + k, 1.0 / o_.tau_deact);
+        add(row, b.da0 + i * nm_ + k, 1.0);
+        add(row + 1, b.act0 + 3 * i * nm_ + k, 1.0 / o_.tau_act);
+        add(row + 1, b.da0 + i * nm_ + k, 1.0);
+      }
+    // Node blocks: dynamics, equilibrium, contact rows at each interval start.
+    for (int i = 0; i < b.N; ++i) {
+      b.jac_start.push_back(static_cast<int>(jac_.size()));
+      const auto cols = node_columns(static_cast<int>(t), i);
+      for (const auto& [r, c] : pat) {
+        const int row = r < n_ ? b.rdyn0 + i * n_ + r
+                        : r < n_ + nm_ ? b.req0 + i * nm_ + (r - n_)
+                                       : b.rcon0 + i * 3 * ns_ + (r - n_ - nm_);
+        add(row, cols[static_cast<size_t>(c)], 0.0);
+      }
+    }
+  }
+  node_pattern_.assign(1, pat);
+  if (rplane0_ >= 0) {
+    plane_entry_ = static_cast<int>(jac_.size());
+    for (int r = 0; r < ns_ - 1; ++r)
+      for (int k = 0; k < np_; ++k) add(rplane0_ + r, p0_ + k, 0.0);
+  }
+}
+
+std::vector<std::string> TrackingProblem::parameter_names() const {
+  std::vector<std::string> out;
+  for (const auto& [e, k] : param_) {
+    const effects::Effect& eff = e < 0 ? static_cast<const effects::Effect&>(contact_) : *effects_[static_cast<size_t>(e)];
+    out.push_back(eff.name() + "." + eff.parameters()[static_cast<size_t>(k)].name);
+  }
+  return out;
+}
+
+Eigen::VectorXd TrackingProblem::parameter_values(const VectorXd& x) const { return x.segment(p0_, np_); }
+
+std::vector<std::string> TrackingProblem::reserve_coordinates() const {
+  std::vector<std::string> out;
+  for (int c : reserve_) out.push_back(model_.spec().coordinates[static_cast<size_t>(c)].name);
+  return out;
+}
+
+std::vector<std::string> TrackingProblem::torque_coordinates() const {
+  std::vector<std::string> out;
+  for (int c : torque_) out.push_back(model_.spec().coordinates[static_cast<size_t>(c)].name);
+  return out;
+}
+
+void TrackingProblem::apply_parameters(const VectorXd& x) const {
+  for (int k = 0; k < np_; ++k) {
+    const auto [e, j] = param_[static_cast<size_t>(k)];
+    if (e < 0)
+      contact_.assign(j, x[p0_ + k]);
+    else
+      effects_[static_cast<size_t>(e)]->assign(j, x[p0_ + k]);
+  }
+}
+
+const effects::FootContact& TrackingProblem::contact_with(const VectorXd& x) const {
+  apply_parameters(x);
+  return contact_;
+}
+
+const std::vector<std::shared_ptr<effects::Effect>>& TrackingProblem::effects_with(const VectorXd& x) const {
+  apply_parameters(x);
+  return effects_;
+}
+
+std::vector<int> TrackingProblem::node_columns(int t, int i) const {
+  const auto& b = blocks_[static_cast<size_t>(t)];
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  std::vector<int> c;
+  c.reserve(static_cast<size_t>(3 * n_ + 4 * nm_ + nr + nt + 3 * ns_ + np_));
+  for (int k = 0; k < n_; ++k) c.push_back(b.q0 + 3 * i * n_ + k);
+  for (int k = 0; k < n_; ++k) c.push_back(b.v0 + 3 * i * n_ + k);
+  for (int k = 0; k < n_; ++k) c.push_back(b.vd0 + i * n_ + k);
+  for (int k = 0; k < nm_; ++k) c.push_back(b.F0 + 3 * i * nm_ + k);
+  for (int k = 0; k < nm_; ++k) c.push_back(b.act0 + 3 * i * nm_ + k);
+  for (int k = 0; k < nm_; ++k) c.push_back(b.dF0 + i * nm_ + k);
+  for (int k = 0; k < nm_; ++k) c.push_back(b.da0 + i * nm_ + k);
+  for (int k = 0; k < nr; ++k) c.push_back(b.res0 + i * nr + k);
+  for (int k = 0; k < nt; ++k) c.push_back(b.tq0 + i * nt + k);
+  for (int k = 0; k < 3 * ns_; ++k) c.push_back(b.u0 + i * 3 * ns_ + k);
+  for (int k = 0; k < np_; ++k) c.push_back(p0_ + k);
+  return c;
+}
+
+void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, NodeEval& e) const {
+  const auto cols = node_columns(t, i);
+  const int NC = static_cast<int>(cols.size());
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const int cq = 0, cv = n_, ca = 2 * n_, cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cR = cdF + 2 * nm_, cT = cR + nr,
+            cU = cT + nt, cP = cU + 3 * ns_;
+  auto seg = [&](int c0, int len) {
+    VectorXd s(len);
+    for (int k = 0; k < len; ++k) s[k] = x[cols[static_cast<size_t>(c0 + k)]];
+    return s;
+  };
+  const VectorXd q = seg(cq, n_), v = seg(cv, n_), vd = seg(ca, n_), F = seg(cF, nm_), A = seg(cA, nm_),
+                 dF = seg(cdF, nm_), u = seg(cU, 3 * ns_);
+  // Parameter columns of each effect's parameters (−1: fixed).
+  std::vector<int> cpar(contact_.parameters().size(), -1);
+  std::vector<std::vector<int>> epar(effects_.size());
+  for (size_t k = 0; k < effects_.size(); ++k) epar[k].assign(effects_[k]->parameters().size(), -1);
+  for (int k = 0; k < np_; ++k) {
+    const auto [ef, j] = param_[static_cast<size_t>(k)];
+    (ef < 0 ? cpar : epar[static_cast<size_t>(ef)])[static_cast<size_t>(j)] = cP + k;
+  }
+  const auto C = contact_.calc(model_, q, v);
+  std::vector<effects::EffectOutput> E;
+  for (const auto& eff : effects_) E.push_back(eff->calc(model_, q, v));
+  std::vector<model::ExternalLoad> loads;
+  for (int s = 0; s < ns_; ++s)
+    loads.push_back({C.loads[static_cast<size_t>(s)].body, C.loads[static_cast<size_t>(s)].point, u.segment<3>(3 * s),
+                     Vector3d::Zero()});
+  for (const auto& o : E)
+    for (const auto& L : o.loads) loads.push_back({L.body, L.point, L.force, Vector3d::Zero()});
+
+  const int rows = n_ + nm_ + 3 * ns_;
+  e.force_model.resize(3, ns_);
+  for (int s = 0; s < ns_; ++s) e.force_model.col(s) = C.loads[static_cast<size_t>(s)].force;
+  // Effects' generalized forces (the MTP spring) act on the applied side.
+  VectorXd tau_e = VectorXd::Zero(n_);
+  for (const auto& o : E) tau_e += o.tau;
+  muscle::MuscleSetEvaluation m;
+  if (nm_ > 0) m = muscle::evaluate_muscles(*muscles_, q, v, A, F, dF);
+  VectorXd tau_m = nm_ > 0 ? m.tau : VectorXd::Zero(n_);
+
+  model::InverseDynamicsDerivatives id;
+  if (derivatives)
+    id = model_.calc_inverse_dynamics_derivatives(q, v, vd, loads);
+  else
+    id.tau = model_.calc_inverse_dynamics(q, v, vd, loads);
+  // Dynamics rows (DESIGN.md): τ_ID − τ_m − reserves/torques − τ_effects = 0.
+  VectorXd act = VectorXd::Zero(n_);
+  for (int k = 0; k < nr; ++k) act[reserve_[static_cast<size_t>(k)]] = x[cols[static_cast<size_t>(cR + k)]];
+  for (int k = 0; k < nt; ++k) act[torque_[static_cast<size_t>(k)]] = x[cols[static_cast<size_t>(cT + k)]];
+  e.dyn = id.tau - tau_m - act - tau_e;
+  e.eq = nm_ > 0 ? m.residual : VectorXd();
+  e.con.resize(3 * ns_);
+  for (int s = 0; s < ns_; ++s) e.con.segment<3>(3 * s) = u.segment<3>(3 * s) - C.loads[static_cast<size_t>(s)].force;
+  // Simulated GRF of the foot: Σ u, and Σ (p − c) × u about the trial's moment point.
+  const Vector3d c0 = trials_[static_cast<size_t>(t)].moment_point;
+  e.force.setZero();
+  e.moment.setZero();
+  for (int s = 0; s < ns_; ++s) {
+    e.force += u.segment<3>(3 * s);
+    e.moment += (C.loads[static_cast<size_t>(s)].point - c0).cross(Vector3d(u.segment<3>(3 * s)));
+  }
+  e.tau_sim = tau_m + act + tau_e;
+  for (int c : root_) e.tau_sim[c] = 0;
+  if (!derivatives) return;
+
+  e.J.setZero(rows, NC);
+  e.dgrf.setZero(6, NC);
+  e.dtau_sim.setZero(n_, NC);
+  auto add_param_cols = [&](Eigen::Ref<MatrixXd> dst, const MatrixXd& src, const std::vector<int>& map, double sign) {
+    for (size_t j = 0; j < map.size(); ++j)
+      if (map[j] >= 0) dst.col(map[j]) += sign * src.col(static_cast<Eigen::Index>(j));
+  };
+  auto Jd = e.J.topRows(n_);
+  Jd.middleCols(cq, n_) = id.dtau_dq;
+  Jd.middleCols(cv, n_) = id.dtau_dv;
+  Jd.middleCols(ca, n_) = id.dtau_da;
+  int load = 0;
+  for (int s = 0; s < ns_; ++s, ++load) {
+    const auto& L = C.loads[static_cast<size_t>(s)];
+    const MatrixXd dP = id.dtau_dpoints.middleCols<3>(3 * load);
+    Jd.middleCols(cU + 3 * s, 3) = id.dtau_dloads.middleCols<3>(6 * load);
+    Jd.middleCols(cq, n_) += dP * L.dpoint_dq;
+    Jd.middleCols(cv, n_) += dP * L.dpoint_dv;
+    add_param_cols(Jd, dP * L.dpoint_dp, cpar, 1.0);
+  }
+  for (size_t k = 0; k < E.size(); ++k)
+    for (const auto& L : E[k].loads) {
+      const MatrixXd dP = id.dtau_dpoints.middleCols<3>(3 * load), dFo = id.dtau_dloads.middleCols<3>(6 * load);
+      ++load;
+      Jd.middleCols(cq, n_) += dP * L.dpoint_dq + dFo * L.dforce_dq;
+      Jd.middleCols(cv, n_) += dP * L.dpoint_dv + dFo * L.dforce_dv;
+      add_param_cols(Jd, dP * L.dpoint_dp + dFo * L.dforce_dp, epar[k], 1.0);
+    }
+  MatrixXd dtau_e_dq = MatrixXd::Zero(n_, n_), dtau_e_dv = MatrixXd::Zero(n_, n_);
+  for (size_t k = 0; k < E.size(); ++k) {
+    dtau_e_dq += E[k].dtau_dq;
+    dtau_e_dv += E[k].dtau_dv;
+    add_param_cols(Jd, E[k].dtau_dp, epar[k], -1.0);
+    add_param_cols(e.dtau_sim, E[k].dtau_dp, epar[k], 1.0);
+  }
+  Jd.middleCols(cq, n_) -= dtau_e_dq;
+  Jd.middleCols(cv, n_) -= dtau_e_dv;
+  e.dtau_sim.middleCols(cq, n_) += dtau_e_dq;
+  e.dtau_sim.middleCols(cv, n_) += dtau_e_dv;
+  if (nm_ > 0) {
+    Jd.middleCols(cq, n_) -= m.dtau_dq;
+    Jd.middleCols(cF, nm_) -= m.dtau_dF;
+    e.dtau_sim.middleCols(cq, n_) += m.dtau_dq;
+    e.dtau_sim.middleCols(cF, nm_) += m.dtau_dF;
+    auto Je = e.J.middleRows(n_, nm_);
+    Je.middleCols(cq, n_) = m.dres_dq;
+    Je.middleCols(cv, n_) = m.dres_dv;
+    Je.middleCols(cF, nm_).diagonal() = m.dres_dF;
+    Je.middleCols(cA, nm_).diagonal() = m.dres_da;
+    Je.middleCols(cdF, nm_).diagonal() = m.dres_ddF;
+  }
+  for (int k = 0; k < nr; ++k) {
+    Jd(reserve_[static_cast<size_t>(k)], cR + k) = -1;
+    e.dtau_sim(reserve_[static_cast<size_t>(k)], cR + k) = 1;
+  }
+  for (int k = 0; k < nt; ++k) {
+    Jd(torque_[static_cast<size_t>(k)], cT + k) = -1;
+    e.dtau_sim(torque_[static_cast<size_t>(k)], cT + k) = 1;
+  }
+  for (int c : root_) e.dtau_sim.row(c).setZero();
+  for (int s = 0; s < ns_; ++s) {
+    const auto& L = C.loads[static_cast<size_t>(s)];
+    auto Jc = e.J.middleRows(n_ + nm_ + 3 * s, 3);
+    Jc.middleCols(cU + 3 * s, 3).setIdentity();
+    Jc.middleCols(cq, n_) = -L.dforce_dq;
+    Jc.middleCols(cv, n_) = -L.dforce_dv;
+    add_param_cols(Jc, L.dforce_dp, cpar, -1.0);
+    const Vector3d us = u.segment<3>(3 * s);
+    e.dgrf.block(0, cU + 3 * s, 3, 3).setIdentity();
+    e.dgrf.block(3, cU + 3 * s, 3, 3) = skew(L.point - c0);
+    const Eigen::Matrix3d mu = -skew(us);  // ∂((p − c) × u)/∂p
+    e.dgrf.block(3, cq, 3, n_) += mu * L.dpoint_dq;
+    e.dgrf.block(3, cv, 3, n_) += mu * L.dpoint_dv;
+    add_param_cols(e.dgrf.middleRows(3, 3), mu * L.dpoint_dp, cpar, 1.0);
+  }
+}
+
+void TrackingProblem::bounds(VectorXd& xl, VectorXd& xu, VectorXd& gl, VectorXd& gu) const {
+  xl = VectorXd::Constant(num_variables(), -kInf);
+  xu = VectorXd::Constant(num_variables(), kInf);
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const auto& names = model_.spec().coordinates;
+  for (const auto& b : blocks_) {
+    const int P = 3 * b.N + 1;
+    for (int p = 0; p < P; ++p) {
+      xl.segment(b.q0 + p * n_, n_) = b.q_lo;
+      xu.segment(b.q0 + p * n_, n_) = b.q_hi;
+      xl.segment(b.v0 + p * n_, n_) = b.v_lo;
+      xu.segment(b.v0 + p * n_, n_) = b.v_hi;
+      xl.segment(b.F0 + p * nm_, nm_).setZero();
+      xu.segment(b.F0 + p * nm_, nm_).setConstant(o_.tendon_force_upper);
+      xl.segment(b.act0 + p * nm_, nm_).setConstant(o_.activation_lower);
+      xu.segment(b.act0 + p * nm_, nm_).setConstant(o_.activation_upper);
+    }
+    for (int i = 0; i < b.N; ++i) {
+      xl.segment(b.vd0 + i * n_, n_) = b.a_lo;
+      xu.segment(b.vd0 + i * n_, n_) = b.a_hi;
+      xl.segment(b.dF0 + i * nm_, nm_).setConstant(-o_.tendon_force_rate_bound);
+      xu.segment(b.dF0 + i * nm_, nm_).setConstant(o_.tendon_force_rate_bound);
+      xl.segment(b.da0 + i * nm_, nm_).setConstant(-1.0 / o_.tau_deact);
+      xu.segment(b.da0 + i * nm_, nm_).setConstant(1.0 / o_.tau_act);
+      for (int k = 0; k < nr; ++k) {
+        const bool mtp = names[static_cast<size_t>(reserve_[static_cast<size_t>(k)])].name.find("mtp") != std::string::npos;
+        const double bound = mtp ? o_.mtp_reserve_bound : o_.reserve_bound;
+        xl[b.res0 + i * nr + k] = -bound;
+        xu[b.res0 + i * nr + k] = bound;
+      }
+      for (int k = 0; k < nt; ++k) {
+        xl[b.tq0 + i * nt + k] = -b.torque_bound[k];
+        xu[b.tq0 + i * nt + k] = b.torque_bound[k];
+      }
+      for (int s = 0; s < ns_; ++s)
+        for (int k = 0; k < 3; ++k) {
+          const int j = b.u0 + i * 3 * ns_ + 3 * s + k;
+          xl[j] = k == 1 ? -0.05 * weight_ : -o_.grf_bound_bw * weight_;
+          xu[j] = o_.grf_bound_bw * weight_;
+        }
+    }
+  }
+  for (int k = 0; k < np_; ++k) {
+    const auto [e, j] = param_[static_cast<size_t>(k)];
+    const auto& par = (e < 0 ? contact_.parameters() : effects_[static_cast<size_t>(e)]->parameters())[static_cast<size_t>(j)];
+    xl[p0_ + k] = par.lower;
+    xu[p0_ + k] = par.upper;
+  }
+  gl = VectorXd::Zero(num_constraints());
+  gu = VectorXd::Zero(num_constraints());
+  for (const auto& b : blocks_)
+    for (int i = 0; i < b.N; ++i)
+      for (int k = 0; k < nm_; ++k) {
+        gu[b.racts0 + i * 2 * nm_ + 2 * k] = kInf;       // ȧ + a/τ_deact ≥ 0
+        gl[b.racts0 + i * 2 * nm_ + 2 * k + 1] = -kInf;  // ȧ − (1 − a)/τ_act ≤ 0 (its constant moves to the bound)
+        gu[b.racts0 + i * 2 * nm_ + 2 * k + 1] = 1.0 / o_.tau_act;
+      }
+}
+
+Eigen::VectorXd TrackingProblem::row_scale() const {
+  VectorXd r = VectorXd::Ones(num_constraints());
+  const double bwh = weight_ * o_.height;
+  const auto& coords = model_.spec().coordinates;
+  for (const auto& b : blocks_) {
+    for (int p = 0; p < 3 * b.N; ++p)
+      for (int c = 0; c < n_; ++c) {
+        r[b.rq0 + p * n_ + c] = 2.0 / (b.v_hi[c] - b.v_lo[c]);
+        r[b.rv0 + p * n_ + c] = 2.0 / (b.a_hi[c] - b.a_lo[c]);
+      }
+    for (int p = 0; p < 3 * b.N * nm_; ++p) {
+      r[b.rF0 + p] = 1.0 / o_.tendon_force_rate_bound;
+      r[b.ra0 + p] = o_.tau_act;
+    }
+    for (int i = 0; i < b.N; ++i) {
+      for (int c = 0; c < n_; ++c)
+        r[b.rdyn0 + i * n_ + c] =
+            coords[static_cast<size_t>(c)].motion == model::MotionType::Translational ? 1.0 / weight_ : 1.0 / bwh;
+      for (int k = 0; k < 2 * nm_; ++k) r[b.racts0 + i * 2 * nm_ + k] = o_.tau_act;
+      for (int k = 0; k < 3 * ns_; ++k) r[b.rcon0 + i * 3 * ns_ + k] = 1.0 / weight_;
+    }
+  }
+  if (rplane0_ >= 0)
+    for (int k = 0; k < ns_ - 1; ++k) r[rplane0_ + k] = 100.0;  // per cm
+  return r;
+}
+
+Eigen::VectorXd TrackingProblem::initial_guess() const {
+  VectorXd x = VectorXd::Zero(num_variables());
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  (void)nr;
+  for (size_t t = 0; t < blocks_.size(); ++t) {
+    const auto& b = blocks_[t];
+    const auto& tr = trials_[t];
+    for (int p = 0; p <= 3 * b.N; ++p) {
+      const int i = std::min(p / 3, b.N - 1), j = p - 3 * i;
+      const double time = tr.t0 + (i + rc_.tau[j]) * b.h;
+      x.segment(b.q0 + p * n_, n_) = b.q_pts.row(p).transpose();
+      x.segment(b.v0 + p * n_, n_) = interpolate(tr.time, tr.v, time);
+      x.segment(b.F0 + p * nm_, nm_).setConstant(0.1);  // Falisse et al. 2019a
+      x.segment(b.act0 + p * nm_, nm_).setConstant(0.1);
+    }
+    for (int i = 0; i < b.N; ++i) {
+      x.segment(b.vd0 + i * n_, n_) = b.a_mesh.row(i).transpose();
+      x.segment(b.dF0 + i * nm_, nm_).setConstant(0.01);
+      x.segment(b.da0 + i * nm_, nm_).setConstant(0.01);
+      for (int k = 0; k < nt; ++k) x[b.tq0 + i * nt + k] = b.tau_mesh(i, torque_[static_cast<size_t>(k)]);
+    }
+  }
+  for (int k = 0; k < np_; ++k) {
+    const auto [e, j] = param_[static_cast<size_t>(k)];
+    x[p0_ + k] = (e < 0 ? contact_.parameters() : effects_[static_cast<size_t>(e)]->parameters())[static_cast<size_t>(j)].value;
+  }
+  return x;
+}
+
+double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad) const {
+  const auto& b = blocks_[static_cast<size_t>(t)];
+  const double* w = o_.weights.w;
+  const int nr = static_cast<int>(reserve_.size());
+  const double Fsum = std::accumulate(max_force_.begin(), max_force_.end(), 0.0);
+  const auto& coords = model_.spec().coordinates;
+  double J = 0;
+  const double k = 1.0 / b.T;  // every integral is a time average over the window
+  for (int i = 0; i < b.N; ++i) {
+    // States at the collocation points, Radau quadrature (eq. 94).
+    for (int j = 1; j <= 3; ++j) {
+      const int p = 3 * i + j;
+      const double wq = k * b.h * rc_.weights[j - 1];
+      for (int c = 0; c < n_; ++c) {
+        const double d = (x[b.q0 + p * n_ + c] - b.q_pts(p, c)) / b.q_scale[c];
+        J += wq * w[0] * d * d;
+        if (grad) (*grad)[b.q0 + p * n_ + c] += wq * w[0] * 2 * d / b.q_scale[c];
+      }
+      for (int m = 0; m < nm_; ++m) {
+        const double a = x[b.act0 + p * nm_ + m];
+        J += wq * w[2] * max_force_[static_cast<size_t>(m)] * a * a / Fsum;
+        if (grad) (*grad)[b.act0 + p * nm_ + m] += wq * w[2] * max_force_[static_cast<size_t>(m)] * 2 * a / Fsum;
+      }
+    }
+    // Controls and the contact and moment tracking at the interval start (rectangle rule).
+    const double wc = k * b.h;
+    auto sq = [&](int idx, double scale, double weight) {
+      const double d = x[idx] / scale;
+      J += wc * weight * d * d;
+      if (grad) (*grad)[idx] += wc * weight * 2 * d / scale;
+    };
+    for (int r = 0; r < nr; ++r) {
+      const bool mtp = coords[static_cast<size_t>(reserve_[static_cast<size_t>(r)])].name.find("mtp") != std::string::npos;
+      sq(b.res0 + i * nr + r, mtp ? o_.mtp_reserve_bound : o_.reserve_bound, w[3]);
+    }
+    for (int c = 0; c < n_; ++c) sq(b.vd0 + i * n_ + c, b.a_scale[c], w[4]);
+    for (int m = 0; m < nm_; ++m) {
+      sq(b.dF0 + i * nm_ + m, o_.tendon_force_rate_bound, w[4]);
+      sq(b.da0 + i * nm_ + m, 1.0 / o_.tau_act, w[4]);
+    }
+    const NodeEval& e = cached(x, t, i, grad != nullptr);
+    const auto cols = node_columns(t, i);
+    auto track = [&](double sim, double exp, double scale, double weight, const auto& drow) {
+      const double d = (sim - exp) / scale;
+      J += wc * weight * d * d;
+      if (grad)
+        for (size_t c = 0; c < cols.size(); ++c)
+          if (drow[static_cast<Eigen::Index>(c)] != 0) (*grad)[cols[c]] += wc * weight * 2 * d / scale * drow[static_cast<Eigen::Index>(c)];
+    };
+    static const Eigen::RowVectorXd none;
+    for (int a = 0; a < 3; ++a) {
+      track(e.force[a], b.f_mesh(i, a), b.f_scale[a], w[0], grad ? Eigen::RowVectorXd(e.dgrf.row(a)) : none);
+      track(e.moment[a], b.m_mesh(i, a), b.m_scale[a], w[0], grad ? Eigen::RowVectorXd(e.dgrf.row(3 + a)) : none);
+    }
+    for (int c : tracked_moment_)
+      track(e.tau_sim[c], b.tau_mesh(i, c), b.tau_scale[c], w[1], grad ? Eigen::RowVectorXd(e.dtau_sim.row(c)) : none);
+  }
+  return J;
+}
+
+double TrackingProblem::objective(const VectorXd& x) const {
+  apply_parameters(x);
+  double J = 0;
+  for (int t = 0; t < static_cast<int>(blocks_.size()); ++t) J += trial_objective(x, t, nullptr);
+  return J;
+}
+
+void TrackingProblem::gradient(const VectorXd& x, VectorXd& g) const {
+  apply_parameters(x);
+  g = VectorXd::Zero(num_variables());
+  for (int t = 0; t < static_cast<int>(blocks_.size()); ++t) trial_objective(x, t, &g);
+}
+
+void TrackingProblem::constraints(const VectorXd& x, VectorXd& g) const {
+  apply_parameters(x);
+  g = VectorXd::Zero(num_constraints());
+  // Linear rows from the constant Jacobian entries (defects, activation dynamics).
+  for (size_t k = 0; k < jac_.size(); ++k)
+    if (jac_constant_[k] != 0) g[jac_.rows[k]] += jac_constant_[k] * x[jac_.cols[k]];
+  for (int t = 0; t < static_cast<int>(blocks_.size()); ++t) {
+    const auto& b = blocks_[static_cast<size_t>(t)];
+    for (int i = 0; i < b.N; ++i) {
+      const NodeEval& e = cached(x, t, i, false);
+      g.segment(b.rdyn0 + i * n_, n_) = e.dyn;
+      if (nm_ > 0) g.segment(b.req0 + i * nm_, nm_) = e.eq;
+      g.segment(b.rcon0 + i * 3 * ns_, 3 * ns_) = e.con;
+    }
+  }
+  if (rplane0_ >= 0) {
+    VectorXd r;
+    MatrixXd Jp;
+    contact_.calc_plane_constraint(model_, r, Jp);
+    g.segment(rplane0_, ns_ - 1) = r;
+  }
+}
+
+void TrackingProblem::jacobian_values(const VectorXd& x, VectorXd& values) const {
+  apply_parameters(x);
+  values = Eigen::Map<const VectorXd>(jac_constant_.data(), static_cast<Eigen::Index>(jac_constant_.size()));
+  const auto& pat = node_pattern_.front();
+  for (int t = 0; t < static_cast<int>(blocks_.size()); ++t) {
+    const auto& b = blocks_[static_cast<size_t>(t)];
+    for (int i = 0; i < b.N; ++i) {
+      const NodeEval& e = cached(x, t, i, true);
+      int k = b.jac_start[static_cast<size_t>(i)];
+      for (const auto& [r, c] : pat) values[k++] = e.J(r, c);
+    }
+  }
+  if (rplane0_ >= 0) {
+    VectorXd r;
+    MatrixXd Jp;
+    contact_.calc_plane_constraint(model_, r, Jp);
+    int k = plane_entry_;
+    for (int row = 0; row < ns_ - 1; ++row)
+      for (int j = 0; j < np_; ++j) {
+        const auto [ef, idx] = param_[static_cast<size_t>(j)];
+        values[k++] = ef < 0 ? Jp(row, idx) : 0.0;
+      }
+  }
+}
+
+TrialSolution TrackingProblem::solution(const VectorXd& x, int t) const {
+  apply_parameters(x);
+  const auto& b = blocks_[static_cast<size_t>(t)];
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  TrialSolution s;
+  s.name = trials_[static_cast<size_t>(t)].name;
+  const int M = b.N + 1;
+  s.time.resize(M);
+  for (auto* m : {&s.q, &s.v, &s.vdot, &s.joint_moments}) m->setZero(M, n_);
+  s.activation.setZero(M, nm_);
+  s.tendon_force.setZero(M, nm_);
+  s.reserves.setZero(M, nr);
+  s.torques.setZero(M, nt);
+  for (auto* m : {&s.grf_force, &s.grf_moment, &s.grf_force_model}) m->setZero(M, 3);
+  s.pelvis_residuals.setZero(M, static_cast<Eigen::Index>(root_.size()));
+  NodeEval e;
+  for (int i = 0; i < M; ++i) {
+    const int ii = std::min(i, b.N - 1);
+    s.time[i] = trials_[static_cast<size_t>(t)].t0 + i * b.h;
+    s.q.row(i) = x.segment(b.q0 + 3 * i * n_, n_).transpose();
+    s.v.row(i) = x.segment(b.v0 + 3 * i * n_, n_).transpose();
+    s.activation.row(i) = x.segment(b.act0 + 3 * i * nm_, nm_).transpose();
+    s.tendon_force.row(i) = x.segment(b.F0 + 3 * i * nm_, nm_).transpose();
+    s.vdot.row(i) = x.segment(b.vd0 + ii * n_, n_).transpose();
+    s.reserves.row(i) = x.segment(b.res0 + ii * nr, nr).transpose();
+    s.torques.row(i) = x.segment(b.tq0 + ii * nt, nt).transpose();
+    node(x, t, ii, false, e);
+    s.grf_force.row(i) = e.force.transpose();
+    s.grf_moment.row(i) = e.moment.transpose();
+    s.grf_force_model.row(i) = e.force_model.rowwise().sum().transpose();
+    s.joint_moments.row(i) = e.tau_sim.transpose();
+    for (size_t k = 0; k < root_.size(); ++k) s.pelvis_residuals(i, static_cast<Eigen::Index>(k)) = e.dyn[root_[k]];
+  }
+  s.q_exp = b.q_mesh;
+  s.grf_force_exp = b.f_mesh;
+  s.grf_moment_exp = b.m_mesh;
+  s.joint_moments_exp = b.tau_mesh;
+  return s;
+}
+
+}  // namespace sprintsim::problem

@@ -1,0 +1,823 @@
+#include "sprintsim/tools/study.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "sprintsim/contact/foot_layout.hpp"
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+#include "sprintsim/model/model.hpp"
+#include "sprintsim/muscle/polynomial.hpp"
+#include "sprintsim/nlp/scaled_nlp.hpp"
+#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/tools/tracking.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/trial/external_loads.hpp"
+#include "sprintsim/trial/storage.hpp"
+#include "sprintsim/trial/trc.hpp"
+
+namespace sprintsim::tools {
+
+namespace {
+
+// ---- the schema: every key, its default and meaning (docs/study.md) ----------
+struct KeyDoc {
+  const char* key;
+  const char* def;
+  const char* doc;
+};
+const std::vector<KeyDoc>& schema() {
+  static const std::vector<KeyDoc> k = {
+      {"model.file", "(required)", "OpenSim model (.osim, 3.x or 4.x)"},
+      {"model.polynomials", "\"\" (fit now)", "MTU polynomial file from `track_sprint fit-polynomials`"},
+      {"model.muscles", "true", "false: every non-pelvis coordinate torque-driven (no MTUs)"},
+      {"model.strength_scale", "2.0", "factor on every maximal isometric force (the paper's 2)"},
+      {"model.max_contraction_velocity", "12.0", "[optimal fibre lengths/s]"},
+      {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
+      {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
+      {"contact.calibrate", "[\"positions\", \"stiffness\", \"dissipation\"]",
+       "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"},
+      {"effects.drag.enabled", "false", "aerodynamic drag (Samozino et al. 2016) at the pelvis"},
+      {"effects.drag.wind", "0.0", "[m/s] tail wind positive"},
+      {"effects.drag.drag_coefficient", "0.9", "[-]"},
+      {"effects.drag.calibrate", "false", "calibrate the drag coefficient"},
+      {"effects.mtp_spring.enabled", "true", "linear MTP springs (the paper's 65 N m/rad)"},
+      {"effects.mtp_spring.stiffness", "65.0", "[N m/rad]"},
+      {"effects.mtp_spring.calibrate", "false", "calibrate the stiffness"},
+      {"trial.name", "trial<k>", "name used in files and tables (array of [[trial]] tables)"},
+      {"trial.kinematics", "\"\"", "coordinates .mot (IK result); or"},
+      {"trial.markers", "\"\"", "markers .trc: inverse kinematics is run first (over the whole file)"},
+      {"trial.loads", "(required)", "ExternalLoads .xml naming the GRF .mot"},
+      {"trial.foot", "\"r\"", "stance foot (contact spheres go on it)"},
+      {"trial.stance", "0", "which complete stance of that foot inside the kinematics"},
+      {"trial.intervals", "80", "mesh intervals over the window (the paper's 80)"},
+      {"trial.kinematics_cutoff", "20.0", "[Hz] zero-lag Butterworth; <= 0: none"},
+      {"trial.grf_cutoff", "20.0", "[Hz]"},
+      {"trial.filter_order", "4", "Butterworth order"},
+      {"trial.search_frames", "50", "GRF frames before touchdown and after take-off in the window"},
+      {"trial.ik_locks", "{}", "inline table coordinate = value (degrees or m) held during IK"},
+      {"trial.emg", "[]", "EMG CSV files (envelopes compared with activations)"},
+      {"weights.kinematics_grf", "0.1", "w1: tracking of coordinates and GRF"},
+      {"weights.joint_moments", "0.01", "w2: tracking of joint moments"},
+      {"weights.effort", "0.001", "w3: squared activations weighted by maximal isometric force"},
+      {"weights.reserves", "0.01", "w4: squared reserves / bound"},
+      {"weights.controls", "0.0001", "w5: implicit-dynamics controls"},
+      {"bounds.reserve", "10.0", "[N m] lower-limb and trunk reserves"},
+      {"bounds.mtp_reserve", "40.0", "[N m] MTP reserves"},
+      {"bounds.margin", "0.25", "skeletal bounds: fraction of the experimental range beyond min and max"},
+      {"bounds.tendon_force_rate", "100.0", "[1/s] |dF/dt| of normalised tendon force"},
+      {"bounds.grf_bw", "4.0", "[body weights] per sphere and component"},
+      {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
+      {"solver.max_iterations", "3000", "Ipopt max_iter"},
+      {"solver.hessian", "\"limited-memory\"", "\"limited-memory\" (only choice for this problem so far)"},
+      {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
+      {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
+      {"solver.ipopt", "{}", "any other Ipopt option: name = value"},
+      {"output.folder", "\"run\"", "run folder (relative to the study file); --output overrides"},
+  };
+  return k;
+}
+
+std::vector<std::string> keys_of(const std::string& section) {
+  std::vector<std::string> out;
+  for (const auto& k : schema()) {
+    const std::string s = k.key;
+    if (s.rfind(section + ".", 0) == 0 && s.find('.', section.size() + 1) == std::string::npos)
+      out.push_back(s.substr(section.size() + 1));
+  }
+  return out;
+}
+
+class Reader {
+public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+  [[noreturn]] void fail(const toml::node* n, const std::string& msg) const {
+    std::ostringstream m;
+    m << file_;
+    if (n && n->source().begin.line > 0) m << ":" << n->source().begin.line << ":" << n->source().begin.column;
+    m << ": " << msg;
+    throw InputError(m.str());
+  }
+  /// Unknown keys are errors naming the nearest valid key.
+  void check_keys(const toml::table& t, const std::string& section, const std::vector<std::string>& allowed) const {
+    for (auto&& [k, v] : t) {
+      const std::string key(k.str());
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      const std::string hint = text::nearest(key, allowed);
+      fail(&v, "unknown key '" + (section.empty() ? key : section + "." + key) + "'" +
+                   (hint.empty() ? std::string() : " (did you mean '" + (section.empty() ? hint : section + "." + hint) + "'?)"));
+    }
+  }
+  const toml::table* table(const toml::table& t, const std::string& key, const std::string& where) const {
+    const toml::node* n = t.get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(n, "'" + where + "' must be a table, found " + type_name(*n));
+    return n->as_table();
+  }
+  double number(const toml::table& t, const std::string& key, const std::string& where, double def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) return *v;
+    fail(n, "'" + where + "' must be a number, found " + type_name(*n));
+  }
+  int integer(const toml::table& t, const std::string& key, const std::string& where, int def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (n->is_integer()) return static_cast<int>(*n->value<int64_t>());
+    fail(n, "'" + where + "' must be an integer, found " + type_name(*n));
+  }
+  bool boolean(const toml::table& t, const std::string& key, const std::string& where, bool def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (n->is_boolean()) return *n->value<bool>();
+    fail(n, "'" + where + "' must be true or false, found " + type_name(*n));
+  }
+  std::string string(const toml::table& t, const std::string& key, const std::string& where, const std::string& def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (n->is_string()) return *n->value<std::string>();
+    fail(n, "'" + where + "' must be a string, found " + type_name(*n));
+  }
+  std::vector<std::string> strings(const toml::table& t, const std::string& key, const std::string& where,
+                                   const std::vector<std::string>& def) const {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    if (!n->is_array()) fail(n, "'" + where + "' must be an array of strings, found " + type_name(*n));
+    std::vector<std::string> out;
+    for (const auto& e : *n->as_array()) {
+      if (!e.is_string()) fail(&e, "'" + where + "' must hold strings, found " + type_name(e));
+      out.push_back(*e.value<std::string>());
+    }
+    return out;
+  }
+  static std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a number";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date/time";
+    }
+  }
+
+private:
+  std::string file_;
+};
+
+std::string resolve(const std::string& dir, const std::string& p) {
+  if (p.empty() || p[0] == '/') return p;
+  return dir + "/" + p;
+}
+
+bool exists(const std::string& p) {
+  struct stat s {};
+  return stat(p.c_str(), &s) == 0;
+}
+
+void apply_override(toml::table& root, const std::string& ov, const std::string& file) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("override '" + ov + "': expected KEY=VALUE (e.g. solver.max_iterations=50)");
+  const std::string path = text::trim(ov.substr(0, eq)), value = text::trim(ov.substr(eq + 1));
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    try {
+      parsed = toml::parse("v = \"" + value + "\"");  // a bare string
+    } catch (const toml::parse_error& e) {
+      throw InputError("override '" + ov + "': cannot read the value: " + std::string(e.description()));
+    }
+  }
+  const auto parts = text::split(path, '.');
+  toml::node* cur = &root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (auto* t = cur->as_table()) {
+      if (!t->get(parts[i])) t->insert(parts[i], toml::table{});
+      cur = t->get(parts[i]);
+    } else if (auto* a = cur->as_array()) {
+      char* end = nullptr;
+      const long k = std::strtol(parts[i].c_str(), &end, 10);
+      if (*end || k < 0 || static_cast<size_t>(k) >= a->size())
+        throw InputError("override '" + ov + "': '" + parts[i] + "' is not an index of the " + std::to_string(a->size()) +
+                         " entries of " + file);
+      cur = a->get(static_cast<size_t>(k));
+    } else {
+      throw InputError("override '" + ov + "': '" + parts[i] + "' is not a table");
+    }
+  }
+  auto* t = cur->as_table();
+  if (!t) throw InputError("override '" + ov + "': the key's parent is not a table");
+  t->insert_or_assign(parts.back(), *parsed.get("v"));
+}
+
+}  // namespace
+
+std::string study_keys_help() {
+  std::ostringstream s;
+  for (const auto& k : schema()) s << "  " << std::left << std::setw(34) << k.key << std::setw(24) << k.def << k.doc << "\n";
+  return s.str();
+}
+
+Study read_study(const std::string& path, const std::vector<std::string>& overrides) {
+  Study st;
+  st.file = path;
+  const auto slash = path.find_last_of('/');
+  st.directory = slash == std::string::npos ? "." : path.substr(0, slash);
+  st.text = text::read_file(path, "study file");
+  toml::table root;
+  try {
+    root = toml::parse(st.text, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw InputError(m.str());
+  }
+  for (const auto& o : overrides) {
+    apply_override(root, o, path);
+    st.text += "\n# override: " + o;
+  }
+  Reader R(path);
+  R.check_keys(root, "", {"model", "contact", "effects", "trial", "weights", "bounds", "solver", "output"});
+  // [model]
+  const toml::table* m = R.table(root, "model", "model");
+  if (!m) R.fail(nullptr, "missing table [model] (with file = \"MODEL.osim\")");
+  R.check_keys(*m, "model", keys_of("model"));
+  st.model = resolve(st.directory, R.string(*m, "file", "model.file", ""));
+  if (st.model.empty()) R.fail(m, "missing key 'model.file'");
+  st.polynomials = resolve(st.directory, R.string(*m, "polynomials", "model.polynomials", ""));
+  st.muscles = R.boolean(*m, "muscles", "model.muscles", true);
+  st.strength_scale = R.number(*m, "strength_scale", "model.strength_scale", 2.0);
+  st.max_contraction_velocity = R.number(*m, "max_contraction_velocity", "model.max_contraction_velocity", 12.0);
+  st.height = R.number(*m, "height", "model.height", 1.80);
+  if (!(st.strength_scale > 0)) R.fail(m->get("strength_scale"), "'model.strength_scale' must be > 0");
+  if (!(st.height > 0)) R.fail(m->get("height"), "'model.height' must be > 0");
+  // [contact]
+  if (const auto* c = R.table(root, "contact", "contact")) {
+    R.check_keys(*c, "contact", keys_of("contact"));
+    st.contact_layout = resolve(st.directory, R.string(*c, "layout", "contact.layout", ""));
+    st.contact_calibrate = R.strings(*c, "calibrate", "contact.calibrate", st.contact_calibrate);
+  }
+  // [effects.*]
+  if (const auto* e = R.table(root, "effects", "effects")) {
+    R.check_keys(*e, "effects", {"drag", "mtp_spring"});
+    if (const auto* d = R.table(*e, "drag", "effects.drag")) {
+      R.check_keys(*d, "effects.drag", keys_of("effects.drag"));
+      st.drag = R.boolean(*d, "enabled", "effects.drag.enabled", false);
+      st.drag_wind = R.number(*d, "wind", "effects.drag.wind", 0.0);
+      st.drag_coefficient = R.number(*d, "drag_coefficient", "effects.drag.drag_coefficient", 0.9);
+      st.drag_calibrate = R.boolean(*d, "calibrate", "effects.drag.calibrate", false);
+    }
+    if (const auto* s = R.table(*e, "mtp_spring", "effects.mtp_spring")) {
+      R.check_keys(*s, "effects.mtp_spring", keys_of("effects.mtp_spring"));
+      st.mtp_spring = R.boolean(*s, "enabled", "effects.mtp_spring.enabled", true);
+      st.mtp_stiffness = R.number(*s, "stiffness", "effects.mtp_spring.stiffness", 65.0);
+      st.mtp_calibrate = R.boolean(*s, "calibrate", "effects.mtp_spring.calibrate", false);
+    }
+  }
+  // [[trial]]
+  const toml::node* tn = root.get("trial");
+  if (!tn) R.fail(nullptr, "no trials: add at least one [[trial]] table with kinematics (or markers) and loads");
+  if (!tn->is_array_of_tables()) R.fail(tn, "'trial' must be an array of tables ([[trial]])");
+  int k = 0;
+  for (const auto& node : *tn->as_array()) {
+    const auto& t = *node.as_table();
+    const std::string w = "trial[" + std::to_string(k) + "]";
+    R.check_keys(t, w, keys_of("trial"));
+    StudyTrial s;
+    s.name = R.string(t, "name", w + ".name", "trial" + std::to_string(k));
+    s.kinematics = resolve(st.directory, R.string(t, "kinematics", w + ".kinematics", ""));
+    s.markers = resolve(st.directory, R.string(t, "markers", w + ".markers", ""));
+    s.loads = resolve(st.directory, R.string(t, "loads", w + ".loads", ""));
+    if (s.kinematics.empty() == s.markers.empty())
+      R.fail(&node, "'" + w + "' needs exactly one of 'kinematics' (.mot) and 'markers' (.trc)");
+    if (s.loads.empty()) R.fail(&node, "'" + w + "' needs 'loads' (an ExternalLoads .xml)");
+    s.foot = R.string(t, "foot", w + ".foot", "r");
+    if (s.foot != "r" && s.foot != "l") R.fail(t.get("foot"), "'" + w + ".foot' must be \"r\" or \"l\", found \"" + s.foot + "\"");
+    s.stance = R.integer(t, "stance", w + ".stance", 0);
+    s.intervals = R.integer(t, "intervals", w + ".intervals", 80);
+    if (s.intervals < 1) R.fail(t.get("intervals"), "'" + w + ".intervals' must be >= 1");
+    s.kinematics_cutoff = R.number(t, "kinematics_cutoff", w + ".kinematics_cutoff", 20.0);
+    s.grf_cutoff = R.number(t, "grf_cutoff", w + ".grf_cutoff", 20.0);
+    s.filter_order = R.integer(t, "filter_order", w + ".filter_order", 4);
+    s.search_frames = R.integer(t, "search_frames", w + ".search_frames", 50);
+    s.emg = R.strings(t, "emg", w + ".emg", {});
+    for (auto& f : s.emg) f = resolve(st.directory, f);
+    if (const auto* locks = R.table(t, "ik_locks", w + ".ik_locks"))
+      for (auto&& [key, v] : *locks) {
+        auto val = v.value<double>();
+        if (!val) R.fail(&v, "'" + w + ".ik_locks." + std::string(key.str()) + "' must be a number");
+        s.ik_locks[std::string(key.str())] = *val;
+      }
+    for (const auto& f : {s.kinematics, s.markers, s.loads})
+      if (!f.empty() && !exists(f)) R.fail(&node, "'" + w + "': file " + f + " does not exist");
+    st.trials.push_back(s);
+    ++k;
+  }
+  // [weights], [bounds]
+  if (const auto* w = R.table(root, "weights", "weights")) {
+    R.check_keys(*w, "weights", keys_of("weights"));
+    const char* names[5] = {"kinematics_grf", "joint_moments", "effort", "reserves", "controls"};
+    for (int i = 0; i < 5; ++i) {
+      st.options.weights.w[i] = R.number(*w, names[i], std::string("weights.") + names[i], st.options.weights.w[i]);
+      if (st.options.weights.w[i] < 0) R.fail(w->get(names[i]), std::string("'weights.") + names[i] + "' must be >= 0");
+    }
+  }
+  if (const auto* b = R.table(root, "bounds", "bounds")) {
+    R.check_keys(*b, "bounds", keys_of("bounds"));
+    st.options.reserve_bound = R.number(*b, "reserve", "bounds.reserve", 10.0);
+    st.options.mtp_reserve_bound = R.number(*b, "mtp_reserve", "bounds.mtp_reserve", 40.0);
+    st.options.bound_margin = R.number(*b, "margin", "bounds.margin", 0.25);
+    st.options.tendon_force_rate_bound = R.number(*b, "tendon_force_rate", "bounds.tendon_force_rate", 100.0);
+    st.options.grf_bound_bw = R.number(*b, "grf_bw", "bounds.grf_bw", 4.0);
+  }
+  st.options.height = st.height;
+  // [solver]
+  st.solver.hessian = "limited-memory";
+  st.solver.print_level = 5;
+  if (const auto* s = R.table(root, "solver", "solver")) {
+    R.check_keys(*s, "solver", keys_of("solver"));
+    st.solver.tolerance = R.number(*s, "tolerance", "solver.tolerance", 1e-4);
+    st.solver.max_iterations = R.integer(*s, "max_iterations", "solver.max_iterations", 3000);
+    st.solver.hessian = R.string(*s, "hessian", "solver.hessian", "limited-memory");
+    if (st.solver.hessian != "limited-memory")
+      R.fail(s->get("hessian"), "'solver.hessian' = \"" + st.solver.hessian +
+                                    "\": the muscle-driven problem offers \"limited-memory\" only so far");
+    st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
+    st.solver.print_level = R.integer(*s, "print_level", "solver.print_level", 5);
+    if (const auto* ip = R.table(*s, "ipopt", "solver.ipopt"))
+      for (auto&& [key, v] : *ip) {
+        std::ostringstream val;
+        if (v.is_string())
+          val << *v.value<std::string>();
+        else if (v.is_integer())
+          val << *v.value<int64_t>();
+        else if (v.is_floating_point())
+          val << std::setprecision(17) << *v.value<double>();
+        else
+          R.fail(&v, "'solver.ipopt." + std::string(key.str()) + "' must be a string or a number");
+        st.solver.ipopt[std::string(key.str())] = val.str();
+      }
+  }
+  // [output]
+  st.output = resolve(st.directory, "run");
+  if (const auto* o = R.table(root, "output", "output")) {
+    R.check_keys(*o, "output", keys_of("output"));
+    st.output = resolve(st.directory, R.string(*o, "folder", "output.folder", "run"));
+  }
+  std::set<std::string> names;
+  for (const auto& t : st.trials)
+    if (!names.insert(t.name).second) R.fail(tn, "two trials are named '" + t.name + "'");
+  return st;
+}
+
+// ---- the run -------------------------------------------------------------------
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+void make_output_folder(const std::string& dir, bool force) {
+  struct stat s {};
+  if (stat(dir.c_str(), &s) == 0) {
+    if (!S_ISDIR(s.st_mode)) throw InputError("output " + dir + " exists and is not a folder");
+    if (!force && exists(dir + "/summary.json"))
+      throw InputError("output folder " + dir + " already holds a run (summary.json); use --force to replace it");
+  } else {
+    std::string part;
+    for (const auto& p : text::split(dir, '/')) {
+      part += (part.empty() && dir[0] != '/' ? "" : "/") + p;
+      if (!p.empty()) mkdir(part.c_str(), 0755);
+    }
+    if (stat(dir.c_str(), &s) != 0) throw InputError("cannot create the output folder " + dir);
+  }
+  if (access(dir.c_str(), W_OK) != 0) throw InputError("output folder " + dir + " is not writable");
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o += c;
+  }
+  return o;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(8) << v;
+  return s.str();
+}
+
+trial::Table table(const std::string& name, const std::vector<std::string>& labels, const Eigen::VectorXd& t,
+                   const Eigen::MatrixXd& data, bool degrees) {
+  trial::Table T;
+  T.name = name;
+  T.labels = labels;
+  T.time = t;
+  T.data = data;
+  T.in_degrees = degrees;
+  return T;
+}
+
+struct Rmsd {
+  std::vector<std::pair<std::string, double>> entries;  ///< key → value
+  void add(const std::string& k, double v) { entries.emplace_back(k, v); }
+};
+
+double rms(const Eigen::VectorXd& d) { return std::sqrt(d.squaredNorm() / static_cast<double>(d.size())); }
+
+}  // namespace
+
+RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::ostream* log = ro.progress;
+  const std::string out = ro.output.empty() ? study.output : ro.output;
+  make_output_folder(out, ro.force);
+  if (mode == StudyMode::Validate && ro.parameters.empty())
+    throw InputError("validate needs --parameters CALIBRATION/parameters.toml");
+  if (mode == StudyMode::Track && study.trials.size() != 1)
+    throw InputError(study.file + ": 'track' solves one trial; this study has " + std::to_string(study.trials.size()) +
+                     " (use 'calibrate' for several)");
+  text::write_file_atomic(out + "/study.toml", study.text);
+
+  // Model and muscles.
+  model::Multibody mb(model::read_osim(study.model));
+  const auto& spec = mb.spec();
+  std::unique_ptr<muscle::MuscleSet> muscles;
+  if (study.muscles) {
+    std::vector<muscle::MtuPolynomial> polys;
+    if (!study.polynomials.empty()) {
+      polys = muscle::read_polynomials(study.polynomials);
+    } else {
+      if (log) *log << "fitting MTU polynomials of " << study.model << " ...\n";
+      auto fit = fit_muscle_polynomials(mb);
+      polys = fit.polynomials;
+      muscle::write_polynomials(out + "/polynomials.txt", polys);
+      text::write_file_atomic(out + "/polynomials_report.txt", fit.report);
+    }
+    if (polys.empty()) throw InputError(study.model + ": the model has no muscles; set model.muscles = false");
+    bind_polynomials(polys, spec);
+    muscles = std::make_unique<muscle::MuscleSet>(
+        make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity));
+  }
+
+  // Trials.
+  std::vector<problem::TrackedTrial> tracked;
+  std::vector<Trial> trials;
+  for (const auto& st : study.trials) {
+    std::string kin = st.kinematics;
+    if (!st.markers.empty()) {
+      if (log) *log << "trial " << st.name << ": inverse kinematics of " << st.markers << " ...\n";
+      IkToolOptions io;
+      for (const auto& [c, v] : st.ik_locks) {
+        const int ci = spec.find_coordinate(c);
+        if (ci < 0) throw InputError(study.file + ": trial '" + st.name + "': ik_locks names coordinate '" + c +
+                                     "', which " + study.model + " does not have");
+        io.locks[c] = spec.coordinates[static_cast<size_t>(ci)].motion == model::MotionType::Translational ? v : v / kDeg;
+      }
+      const auto ik = run_inverse_kinematics(mb, trial::read_trc(st.markers), io);
+      kin = out + "/" + st.name + "_ik.mot";
+      trial::write_storage(kin, ik.motion);
+    }
+    TrialOptions to;
+    to.foot = st.foot;
+    to.stance = st.stance;
+    to.kinematics_cutoff = st.kinematics_cutoff;
+    to.grf_cutoff = st.grf_cutoff;
+    to.filter_order = st.filter_order;
+    to.search_frames = st.search_frames;
+    to.emg_files = st.emg;
+    trials.push_back(make_trial(mb, kin, st.loads, to));
+    tracked.push_back(make_tracked_trial(trials.back(), st.intervals, st.name));
+    if (log)
+      *log << "trial " << st.name << ": window " << trials.back().window.start << "–" << trials.back().window.end
+           << " s, stance " << trials.back().stance.touchdown << "–" << trials.back().stance.takeoff << " s, "
+           << st.intervals << " intervals\n";
+    if (st.foot != study.trials.front().foot)
+      throw InputError(study.file + ": all trials must have the same stance foot (the contact spheres are shared)");
+  }
+
+  // Contact and effects.
+  auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
+                                             : contact::read_foot_layout(study.contact_layout);
+  effects::FootContact contact(spec, layout);
+  std::vector<std::shared_ptr<effects::Effect>> effects;
+  std::shared_ptr<effects::AerodynamicDrag> drag;
+  std::shared_ptr<effects::MtpSpring> spring;
+  if (study.drag) {
+    effects::AerodynamicDrag::Options d;
+    d.height = study.height;
+    d.wind = study.drag_wind;
+    d.drag_coefficient = study.drag_coefficient;
+    drag = std::make_shared<effects::AerodynamicDrag>(mb, d);
+    effects.push_back(drag);
+  }
+  if (study.mtp_spring) {
+    std::vector<std::string> mtp;
+    for (const char* c : {"mtp_angle_r", "mtp_angle_l"})
+      if (spec.find_coordinate(c) >= 0) mtp.push_back(c);
+    if (!mtp.empty()) {
+      spring = std::make_shared<effects::MtpSpring>(spec, mtp, study.mtp_stiffness);
+      effects.push_back(spring);
+    }
+  }
+  if (mode == StudyMode::Validate) {
+    toml::table pt;
+    try {
+      pt = toml::parse_file(ro.parameters);
+    } catch (const toml::parse_error& e) {
+      throw InputError(ro.parameters + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    }
+    std::vector<effects::Effect*> all = {&contact};
+    for (auto& e : effects) all.push_back(e.get());
+    for (auto&& [ename, node] : pt) {
+      effects::Effect* eff = nullptr;
+      std::vector<std::string> en;
+      for (auto* e : all) {
+        en.push_back(e->name());
+        if (e->name() == ename.str()) eff = e;
+      }
+      if (!eff)
+        throw InputError(ro.parameters + ": effect '" + std::string(ename.str()) + "' is not in this study (it has: " +
+                         [&] {
+                           std::string s;
+                           for (auto& n : en) s += (s.empty() ? "" : ", ") + n;
+                           return s;
+                         }() + ")");
+      if (!node.is_table()) throw InputError(ro.parameters + ": '" + std::string(ename.str()) + "' must be a table");
+      for (auto&& [pname, v] : *node.as_table()) {
+        auto val = v.value<double>();
+        if (!val) throw InputError(ro.parameters + ": '" + std::string(ename.str()) + "." + std::string(pname.str()) + "' must be a number");
+        eff->set_value(std::string(pname.str()), *val);
+      }
+    }
+  } else {
+    std::vector<std::string> pnames;
+    for (const auto& p : contact.parameters()) pnames.push_back(p.name);
+    for (const auto& c : study.contact_calibrate) {
+      if (c == "positions") {
+        for (const auto& p : contact.parameters())
+          if (p.name != "stiffness" && p.name != "dissipation") contact.set_calibrate(p.name, true);
+      } else {
+        contact.set_calibrate(c, true);  // names the nearest valid parameter when unknown
+      }
+    }
+    if (drag && study.drag_calibrate) drag->set_calibrate("drag_coefficient", true);
+    if (spring && study.mtp_calibrate) spring->set_calibrate("stiffness", true);
+  }
+
+  problem::TrackingProblem P(mb, muscles.get(), contact, effects, tracked, study.options);
+  const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
+  nlp::SolverOptions so = study.solver;
+  so.ipopt["output_file"] = out + "/ipopt_log.txt";
+  so.ipopt["file_print_level"] = std::to_string(std::max(0, so.print_level));
+  so.print_level = 0;
+  std::ostringstream progress_log;
+  auto line = [&](const nlp::IterationInfo& it) {
+    std::ostringstream s;
+    s << std::setw(5) << it.iteration << "  " << std::scientific << std::setprecision(4) << std::setw(11)
+      << it.objective << "  " << std::setw(9) << std::setprecision(2) << it.infeasibility << "  " << std::setw(9)
+      << it.dual_infeasibility << "  " << std::fixed << std::setprecision(1) << std::setw(7) << it.elapsed_s << " s";
+    return s.str();
+  };
+  const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
+  progress_log << header << "\n";
+  if (log) *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n"
+                << header << "\n";
+  so.progress = [&](const nlp::IterationInfo& it) {
+    const std::string l = line(it);
+    progress_log << l << "\n";
+    if (log && (it.iteration % 10 == 0 || it.iteration < 5)) *log << l << std::endl;
+    return true;
+  };
+  const auto res = nlp::solve(scaled, so);
+  const Eigen::VectorXd x = scaled.to_inner(res.x);
+  progress_log << "status: " << res.status << "\n";
+  text::write_file_atomic(out + "/solver_log.txt", progress_log.str());
+
+  // ---- results ----
+  RunResult rr;
+  rr.converged = res.converged;
+  rr.status = res.status;
+  rr.iterations = res.iterations;
+  rr.objective = res.objective;
+  rr.output = out;
+  const std::string mark = res.converged ? "" : " NOT CONVERGED";
+  const double BW = P.body_weight();
+  const auto names = spec.coordinate_names();
+  std::vector<std::string> deg_labels;
+  std::vector<bool> rot(names.size());
+  for (size_t c = 0; c < names.size(); ++c) rot[c] = spec.coordinates[c].motion != model::MotionType::Translational;
+  std::ostringstream json, table_txt;
+  double worst_force = 0, worst_moment = 0;
+  json << "{\n  \"converged\": " << (res.converged ? "true" : "false") << ",\n  \"status\": \"" << json_escape(res.status)
+       << "\",\n  \"mode\": \"" << (mode == StudyMode::Track ? "track" : mode == StudyMode::Calibrate ? "calibrate" : "validate")
+       << "\",\n  \"iterations\": " << res.iterations << ",\n  \"objective\": " << num(res.objective)
+       << ",\n  \"variables\": " << P.num_variables() << ",\n  \"constraints\": " << P.num_constraints()
+       << ",\n  \"body_weight_n\": " << num(BW) << ",\n  \"trials\": {";
+  std::map<std::string, std::vector<double>> categories;
+  for (int t = 0; t < static_cast<int>(tracked.size()); ++t) {
+    const auto s = P.solution(x, t);
+    const std::string base = out + "/" + s.name;
+    // Kinematics (.mot, degrees) and the experimental data they track.
+    Eigen::MatrixXd qd = s.q, qe = s.q_exp;
+    for (size_t c = 0; c < names.size(); ++c)
+      if (rot[c]) {
+        qd.col(static_cast<Eigen::Index>(c)) *= kDeg;
+        qe.col(static_cast<Eigen::Index>(c)) *= kDeg;
+      }
+    trial::write_storage(base + "_kinematics.mot", table("Coordinates (simulated)" + mark, names, s.time, qd, true));
+    trial::write_storage(base + "_kinematics_experimental.mot", table("Coordinates (experimental, tracked)", names, s.time, qe, true));
+    // GRF (.mot, OpenSim names) with the centre of pressure from force and moment.
+    const std::string f = study.trials[static_cast<size_t>(t)].foot;
+    std::vector<std::string> gl;
+    for (const char* k : {"vx", "vy", "vz", "px", "py", "pz"}) gl.push_back("ground_force_" + f + "_" + k);
+    for (const char* k : {"x", "y", "z"}) gl.push_back("ground_torque_" + f + "_" + k);
+    auto grf_table = [&](const Eigen::MatrixXd& F, const Eigen::MatrixXd& M) {
+      const Eigen::Vector3d c0 = tracked[static_cast<size_t>(t)].moment_point;
+      Eigen::MatrixXd G(F.rows(), 9);
+      for (Eigen::Index i = 0; i < F.rows(); ++i) {
+        const Eigen::Vector3d Fi = F.row(i).transpose(), Mi = M.row(i).transpose();
+        Eigen::Vector3d p = c0, T = Eigen::Vector3d::Zero();
+        if (Fi.y() > 20) {
+          p.x() += Mi.z() / Fi.y();
+          p.z() -= Mi.x() / Fi.y();
+          T.y() = Mi.y() - ((p - c0).cross(Fi)).y();
+        }
+        G.row(i) << Fi.transpose(), p.transpose(), T.transpose();
+      }
+      return G;
+    };
+    trial::write_storage(base + "_grf.mot", table("GRF (simulated)" + mark, gl, s.time, grf_table(s.grf_force, s.grf_moment), false));
+    trial::write_storage(base + "_grf_experimental.mot",
+                         table("GRF (experimental, tracked)", gl, s.time, grf_table(s.grf_force_exp, s.grf_moment_exp), false));
+    std::vector<std::string> ml;
+    for (size_t c = 0; c < names.size(); ++c) ml.push_back(names[c] + (rot[c] ? "_moment" : "_force"));
+    trial::write_storage(base + "_moments.sto", table("Joint moments (simulated)" + mark, ml, s.time, s.joint_moments, false));
+    trial::write_storage(base + "_moments_experimental.sto",
+                         table("Joint moments (inverse dynamics of the data)", ml, s.time, s.joint_moments_exp, false));
+    if (muscles) {
+      trial::write_storage(base + "_activations.sto", table("Activations" + mark, muscles->names, s.time, s.activation, false));
+      trial::write_storage(base + "_tendon_forces.sto",
+                           table("Normalised tendon forces" + mark, muscles->names, s.time, s.tendon_force, false));
+    }
+    std::vector<std::string> al;
+    for (const auto& c : P.reserve_coordinates()) al.push_back(c + "_reserve");
+    for (const auto& c : P.torque_coordinates()) al.push_back(c + "_actuator");
+    Eigen::MatrixXd A(s.time.size(), static_cast<Eigen::Index>(al.size()));
+    A << s.reserves, s.torques;
+    trial::write_storage(base + "_actuators.sto", table("Reserve and upper-limb actuators [N m]" + mark, al, s.time, A, false));
+    // RMSD (the paper's Tables 1–3).
+    Rmsd R;
+    const Eigen::Index N = s.time.size() - 1;  // interval starts 0..N−1 for controls
+    std::vector<double> pel_ang, pel_tr, ll_ang, trunk_ang, ul_ang, ll_mom;
+    for (size_t c = 0; c < names.size(); ++c) {
+      const auto ci = static_cast<Eigen::Index>(c);
+      const double e = rms(qd.col(ci) - qe.col(ci)) * (rot[c] ? 1.0 : 100.0);
+      R.add("q." + names[c] + (rot[c] ? "_deg" : "_cm"), e);
+      const std::string& n = names[c];
+      const bool pelvis = n.rfind("pelvis_", 0) == 0, lumbar = n.rfind("lumbar", 0) == 0;
+      const bool upper = n.find("arm") != std::string::npos || n.find("elbow") != std::string::npos ||
+                         n.find("pro_sup") != std::string::npos || n.find("wrist") != std::string::npos;
+      if (pelvis) (rot[c] ? pel_ang : pel_tr).push_back(e);
+      else if (lumbar) trunk_ang.push_back(e);
+      else if (upper) ul_ang.push_back(e);
+      else ll_ang.push_back(e);
+    }
+    const char* ax[3] = {"x", "y", "z"};
+    double grf_bw = 0, grf_pc = 0;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::VectorXd d = (s.grf_force.col(a) - s.grf_force_exp.col(a)).head(N);
+      const double peak = std::max(1e-9, s.grf_force_exp.col(a).head(N).cwiseAbs().maxCoeff());
+      R.add(std::string("grf.f") + ax[a] + "_bw", rms(d) / BW);
+      R.add(std::string("grf.f") + ax[a] + "_percent", 100 * rms(d) / peak);
+      grf_bw += rms(d) / BW / 3;
+      grf_pc += 100 * rms(d) / peak / 3;
+    }
+    for (int a = 0; a < 3; ++a)
+      R.add(std::string("grf.m") + ax[a] + "_nm", rms((s.grf_moment.col(a) - s.grf_moment_exp.col(a)).head(N)));
+    for (size_t c = 0; c < names.size(); ++c) {
+      const std::string& n = names[c];
+      if (n.rfind("pelvis_", 0) == 0 || n.find("mtp") != std::string::npos) continue;
+      const auto ci = static_cast<Eigen::Index>(c);
+      const double e = rms((s.joint_moments.col(ci) - s.joint_moments_exp.col(ci)).head(N));
+      R.add("moment." + n + "_nm", e);
+      const bool upper = n.find("arm") != std::string::npos || n.find("elbow") != std::string::npos ||
+                         n.find("pro_sup") != std::string::npos || n.find("wrist") != std::string::npos;
+      if (!upper && n.rfind("lumbar", 0) != 0) ll_mom.push_back(e);
+    }
+    auto mean = [](const std::vector<double>& v) {
+      return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    };
+    std::vector<std::pair<std::string, double>> cats = {
+        {"pelvis_angles_deg", mean(pel_ang)},        {"pelvis_translations_cm", mean(pel_tr)},
+        {"lower_limb_angles_deg", mean(ll_ang)},     {"trunk_angles_deg", mean(trunk_ang)},
+        {"upper_limb_angles_deg", mean(ul_ang)},     {"grf_bw", grf_bw},
+        {"grf_percent", grf_pc},                     {"lower_limb_moments_nm", mean(ll_mom)}};
+    // Dynamic consistency: the largest pelvis residual.
+    double wf = 0, wm = 0;
+    for (Eigen::Index i = 0; i < N; ++i)
+      for (Eigen::Index k = 0; k < s.pelvis_residuals.cols(); ++k) {
+        const int c = spec.joints.front().coordinates[static_cast<size_t>(k)];
+        (rot[static_cast<size_t>(c)] ? wm : wf) = std::max(rot[static_cast<size_t>(c)] ? wm : wf, std::abs(s.pelvis_residuals(i, k)));
+      }
+    worst_force = std::max(worst_force, wf);
+    worst_moment = std::max(worst_moment, wm);
+    const double vgrf = [&] {
+      for (const auto& [k, v] : R.entries)
+        if (k == "grf.fy_percent") return v;
+      return 0.0;
+    }();
+    std::ostringstream csv;
+    csv << "variable,rmsd\n";
+    for (const auto& [k, v] : R.entries) csv << k << "," << num(v) << "\n";
+    for (const auto& [k, v] : cats) csv << "category." << k << "," << num(v) << "\n";
+    text::write_file_atomic(base + "_rmsd.csv", csv.str());
+    json << (t ? "," : "") << "\n    \"" << json_escape(s.name) << "\": {\n      \"window_s\": [" << num(s.time[0]) << ", "
+         << num(s.time[N]) << "],\n      \"touchdown_s\": " << num(tracked[static_cast<size_t>(t)].touchdown)
+         << ",\n      \"takeoff_s\": " << num(tracked[static_cast<size_t>(t)].takeoff)
+         << ",\n      \"max_pelvis_residual_force_n\": " << num(wf) << ",\n      \"max_pelvis_residual_moment_nm\": " << num(wm)
+         << ",\n      \"rmsd\": {";
+    for (size_t k = 0; k < R.entries.size(); ++k)
+      json << (k ? "," : "") << "\n        \"" << R.entries[k].first << "\": " << num(R.entries[k].second);
+    json << "\n      },\n      \"categories\": {";
+    for (size_t k = 0; k < cats.size(); ++k) {
+      json << (k ? "," : "") << "\n        \"" << cats[k].first << "\": " << num(cats[k].second);
+      categories[cats[k].first].push_back(cats[k].second);
+    }
+    json << "\n      }\n    }";
+    table_txt << "trial " << s.name << ": pelvis angles " << std::fixed << std::setprecision(2) << cats[0].second
+              << " deg, pelvis translations " << cats[1].second << " cm, lower-limb angles " << cats[2].second
+              << " deg, GRF " << std::setprecision(3) << grf_bw << " BW (" << std::setprecision(1) << grf_pc
+              << " %; vertical " << vgrf << " %), lower-limb moments " << std::setprecision(1) << cats[7].second
+              << " N m, largest pelvis residual " << std::setprecision(4) << wf / BW << " BW\n";
+  }
+  const double height = study.height;
+  rr.max_pelvis_residual_bw = std::max(worst_force / BW, worst_moment / (BW * height));
+  json << "\n  },\n  \"max_pelvis_residual_bw\": " << num(rr.max_pelvis_residual_bw)
+       << ",\n  \"max_pelvis_residual_force_bw\": " << num(worst_force / BW)
+       << ",\n  \"max_pelvis_residual_moment_bw_height\": " << num(worst_moment / (BW * height)) << ",\n  \"rmsd\": {";
+  // The RMSD table keyed by variable name: the first trial's entries, plus category means over trials.
+  {
+    std::ifstream first(out + "/" + tracked.front().name + "_rmsd.csv");
+    std::string l;
+    std::getline(first, l);
+    bool comma = false;
+    while (std::getline(first, l)) {
+      const auto k = l.find(',');
+      if (l.rfind("category.", 0) == 0) continue;
+      json << (comma ? "," : "") << "\n    \"" << l.substr(0, k) << "\": " << l.substr(k + 1);
+      comma = true;
+    }
+    for (const auto& [k, v] : categories)
+      json << ",\n    \"" << k << "\": " << num(std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size()));
+  }
+  json << "\n  },\n  \"parameters\": {";
+  const auto pn = P.parameter_names();
+  const Eigen::VectorXd pv = P.parameter_values(x);
+  for (size_t k = 0; k < pn.size(); ++k) json << (k ? "," : "") << "\n    \"" << pn[k] << "\": " << num(pv[static_cast<Eigen::Index>(k)]);
+  // Calibrated parameters, read back by `validate`: every parameter of every effect at its value.
+  std::ostringstream params;
+  params << "# sprintsim calibrated parameters" << (res.converged ? "" : " (NOT CONVERGED)") << "\n";
+  const auto& c_sol = P.contact_with(x);
+  std::vector<const effects::Effect*> all = {&c_sol};
+  for (const auto& e : P.effects_with(x)) all.push_back(e.get());
+  for (const auto* e : all) {
+    params << "\n[" << e->name() << "]\n";
+    for (const auto& p : e->parameters()) params << p.name << " = " << std::setprecision(17) << p.value << "  # " << p.unit << "\n";
+  }
+  text::write_file_atomic(out + "/parameters.toml", params.str());
+  contact::write_foot_layout(out + "/contact_layout.xml", c_sol.layout());
+  rr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  json << "\n  },\n  \"solve_seconds\": " << num(res.elapsed_s) << ",\n  \"wall_seconds\": " << num(rr.wall_seconds) << "\n}\n";
+  text::write_file_atomic(out + "/summary.json", json.str());
+  std::ostringstream summary;
+  summary << (res.converged ? "converged" : "NOT CONVERGED") << " (" << res.status << ") in " << res.iterations
+          << " iterations, " << std::fixed << std::setprecision(1) << rr.wall_seconds << " s; objective "
+          << std::scientific << std::setprecision(4) << res.objective << "\n"
+          << table_txt.str() << "results: " << out << "\n";
+  rr.summary_table = summary.str();
+  return rr;
+}
+
+}  // namespace sprintsim::tools

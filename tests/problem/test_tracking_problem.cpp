@@ -1,0 +1,98 @@
+#include <catch2/catch.hpp>
+
+#include <sys/stat.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "sprintsim/nlp/scaled_nlp.hpp"
+#include "sprintsim/problem/tracking_problem.hpp"
+#include "sprintsim/tools/demo.hpp"
+#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/tools/tracking.hpp"
+#include "support/support.hpp"
+
+using namespace sprintsim;
+using Eigen::VectorXd;
+
+namespace {
+// The demo model with two right-leg muscles (a vastus and a hamstring-like biarticular unit).
+model::ModelSpec two_muscle_model() {
+  std::ifstream in(test::source_path("data/models/sprintsim_demo.osim"));
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string xml = s.str();
+  xml.insert(xml.find("<MarkerSet"), R"(<ForceSet><objects>
+<Thelen2003Muscle name="vas_r"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.09</optimal_fiber_length>
+<tendon_slack_length>0.16</tendon_slack_length><pennation_angle_at_optimal>0.05</pennation_angle_at_optimal>
+<GeometryPath><PathPointSet><objects>
+<PathPoint name="a"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.03 -0.2 0.02</location></PathPoint>
+<PathPoint name="b"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.045 -0.40 0.0</location></PathPoint>
+<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.04 -0.06 0.0</location></PathPoint>
+</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+<Thelen2003Muscle name="ham_r"><max_isometric_force>2000</max_isometric_force><optimal_fiber_length>0.10</optimal_fiber_length>
+<tendon_slack_length>0.32</tendon_slack_length><pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>
+<GeometryPath><PathPointSet><objects>
+<PathPoint name="a"><socket_parent_frame>/bodyset/pelvis</socket_parent_frame><location>-0.12 -0.10 0.07</location></PathPoint>
+<PathPoint name="b"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>-0.03 -0.05 0.0</location></PathPoint>
+</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+</objects></ForceSet>)");
+  return model::read_osim_string(xml, "two_muscles.osim");
+}
+
+struct Fixture {
+  model::Multibody mb;
+  muscle::MuscleSet muscles;
+  problem::TrackedTrial trial;
+  explicit Fixture(int intervals) : mb(two_muscle_model()) {
+    tools::PolynomialFitOptions fo;
+    fo.samples = 300;
+    fo.validation_samples = 50;
+    muscles = tools::make_muscle_set(mb.spec(), tools::fit_muscle_polynomials(mb, fo).polynomials, 1.0);
+    mkdir("tracking_fixture", 0755);
+    const auto files = tools::make_demo_trial(mb, "tracking_fixture");
+    trial = tools::make_tracked_trial(tools::make_trial(mb, files.truth_mot, files.grf_xml), intervals, "demo");
+  }
+  effects::FootContact contact(bool calibrate) const {
+    auto layout = contact::default_foot_layout("r");
+    layout.spheres.erase(layout.spheres.begin(), layout.spheres.begin() + 2);  // the demo foot has no toes
+    effects::FootContact fc(mb.spec(), layout);
+    if (calibrate)
+      for (const auto& p : fc.parameters()) fc.set_calibrate(p.name, true);
+    return fc;
+  }
+};
+}  // namespace
+
+TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal central differences", "[derivative]") {
+  Fixture f(3);
+  effects::AerodynamicDrag::Options d;
+  auto drag = std::make_shared<effects::AerodynamicDrag>(f.mb, d);
+  drag->set_calibrate("drag_coefficient", true);
+  auto spring = std::make_shared<effects::MtpSpring>(f.mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
+  spring->set_calibrate("stiffness", true);
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial});
+  REQUIRE(p.parameter_names().size() == 4 * 3 + 2 + 2);
+  CHECK(p.reserve_coordinates().size() >= 2);
+  // A point with real contact and activity: the initial guess with perturbed controls.
+  VectorXd x = p.initial_guess();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-3 * U(rng) * std::max(1.0, std::abs(x[k]));
+  for (int i = 0; i < 3; ++i)
+    for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[p.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
+  INFO(r.worst);
+  CHECK(r.gradient_error < 1e-6);
+  CHECK(r.jacobian_error < 1e-6);
+  CHECK(r.structure_violations == 0);
+  // The same through the [−1, 1] scaling the solver sees.
+  const auto s = nlp::ScaledNlp::from_bounds(p, p.row_scale());
+  const auto rs = nlp::check_derivatives(s, s.to_outer(x), 1.0, lambda);
+  INFO(rs.worst);
+  CHECK(rs.gradient_error < 1e-6);
+  CHECK(rs.jacobian_error < 1e-6);
+  CHECK(rs.structure_violations == 0);
+  CHECK(p.layout().variable_name(p.layout().variable("activation", "demo", 4, "ham_r")) == "activation[ham_r]@demo.node4");
+}
