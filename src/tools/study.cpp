@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <set>
@@ -520,6 +521,15 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   // Contact and effects.
   auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
                                              : contact::read_foot_layout(study.contact_layout);
+  if (study.contact_layout.empty()) {
+    // The default layout assumes rearfoot and forefoot segments; a model without toes keeps the rearfoot spheres.
+    auto& sp = layout.spheres;
+    const auto before = sp.size();
+    sp.erase(std::remove_if(sp.begin(), sp.end(), [&](const auto& s) { return spec.find_body(s.body) < 0; }), sp.end());
+    if (sp.empty()) throw InputError(study.model + ": no body of the default contact layout (calcn/toes) exists; give contact.layout");
+    if (log && sp.size() != before)
+      *log << "warning: " << before - sp.size() << " default contact spheres dropped: their body is not in " << study.model << "\n";
+  }
   effects::FootContact contact(spec, layout);
   std::vector<std::shared_ptr<effects::Effect>> effects;
   std::shared_ptr<effects::AerodynamicDrag> drag;
@@ -706,14 +716,21 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     }
     const char* ax[3] = {"x", "y", "z"};
     double grf_bw = 0, grf_pc = 0;
+    int n_pc = 0;
     for (int a = 0; a < 3; ++a) {
       const Eigen::VectorXd d = (s.grf_force.col(a) - s.grf_force_exp.col(a)).head(N);
-      const double peak = std::max(1e-9, s.grf_force_exp.col(a).head(N).cwiseAbs().maxCoeff());
+      // % of the component's largest |value|; undefined (null) for a component below 1 % of body weight.
+      const double peak = s.grf_force_exp.col(a).head(N).cwiseAbs().maxCoeff();
+      const double pc = peak > 0.01 * BW ? 100 * rms(d) / peak : std::numeric_limits<double>::quiet_NaN();
       R.add(std::string("grf.f") + ax[a] + "_bw", rms(d) / BW);
-      R.add(std::string("grf.f") + ax[a] + "_percent", 100 * rms(d) / peak);
+      R.add(std::string("grf.f") + ax[a] + "_percent", pc);
       grf_bw += rms(d) / BW / 3;
-      grf_pc += 100 * rms(d) / peak / 3;
+      if (std::isfinite(pc)) {
+        grf_pc += pc;
+        ++n_pc;
+      }
     }
+    grf_pc = n_pc ? grf_pc / n_pc : 0.0;
     for (int a = 0; a < 3; ++a)
       R.add(std::string("grf.m") + ax[a] + "_nm", rms((s.grf_moment.col(a) - s.grf_moment_exp.col(a)).head(N)));
     for (size_t c = 0; c < names.size(); ++c) {
