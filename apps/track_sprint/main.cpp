@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/muscle_polynomials.hpp"
 #include "sprintsim/tools/study.hpp"
+#include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -72,6 +74,14 @@ commands:
       Several trials at once with one shared set of contact parameters.
   validate STUDY.toml --parameters RUN/parameters.toml [--output DIR] [--force]
       Tracking with every parameter fixed at the calibration's values.
+  check-derivatives STUDY.toml [--output DIR] [--set KEY=VALUE]... [--entries]
+     [--directions K]
+      Checks the whole NLP's gradient, Jacobian and Hessian at the initial
+      guess against central differences (multipliers seeded in [-1, 1]), on
+      the scaled problem the solver sees: entry by entry with --entries (small
+      meshes, e.g. --set trial.0.intervals=2), else along K random directions
+      (default 3). Exit 0 when the gradient and Jacobian agree within 1e-5
+      and the Hessian within 1e-3 (relative), 1 otherwise.
   study-keys
       Every study-file key with its default (docs/study.md).
   demo [--output DIR] [--model MODEL.osim] [--force]
@@ -116,10 +126,10 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, study-keys, demo");
+                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, check-derivatives, study-keys, demo");
   }
   const auto& keys = it->second;
-  static const std::vector<std::string> bool_flags{"json", "force"};
+  static const std::vector<std::string> bool_flags{"json", "force", "entries"};
   if (a.command == "track" || a.command == "calibrate" || a.command == "validate") {
     if (argc < 3 || std::string(argv[2]).rfind("--", 0) == 0)
       throw InputError(a.command + ": the study file is required: track_sprint " + a.command + " STUDY.toml");
@@ -343,6 +353,56 @@ int cmd_demo(const Args& a, const char* argv0) {
   return ik.frames_not_converged ? 1 : 0;
 }
 
+int cmd_check_derivatives(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("check-derivatives: expected one study file");
+  std::vector<std::string> overrides;
+  for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) overrides.push_back(it->second);
+  const auto study = tools::read_study(a.positional[0], overrides);
+  tools::RunOptions ro;
+  ro.progress = &std::cerr;
+  const std::string out = a.get("output", study.output + "_check");
+  mkdir(out.c_str(), 0755);
+  const auto mode = study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track;
+  const auto ps = tools::prepare_study(study, mode, ro, out);
+  const auto& P = *ps.problem;
+  const auto S = nlp::ScaledNlp::from_bounds(P, P.row_scale());
+  const Eigen::VectorXd y = S.initial_guess();
+  Eigen::VectorXd lambda(P.num_constraints());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
+  std::printf("NLP: %d variables, %d constraints, %zu Jacobian and %zu Hessian entries\n", P.num_variables(),
+              P.num_constraints(), P.jacobian_pattern().size(), P.hessian_pattern().size());
+  double eg = 0, ej = 0, eh = 0;
+  if (a.flag("entries")) {
+    if (P.num_variables() > 20000)
+      throw InputError("check-derivatives --entries: " + std::to_string(P.num_variables()) +
+                       " variables is too many for the dense check; use fewer intervals (--set trial.0.intervals=2)");
+    const auto r = nlp::check_derivatives(S, y, 1.0, lambda);
+    eg = r.gradient_error, ej = r.jacobian_error, eh = r.hessian_error;
+    std::printf("entry by entry: gradient %.2e, Jacobian %.2e, Hessian %.2e, entries outside the patterns %d\n", eg, ej,
+                eh, r.structure_violations);
+    std::string w = r.worst;  // "jacobian(row,col)" / "hessian(i,j)" / "gradient[i]": name the indices
+    const auto o = w.find_first_of("(["), c = w.find(','), e = w.find_first_of(")]");
+    if (o != std::string::npos && e != std::string::npos) {
+      const int i = std::stoi(w.substr(o + 1));
+      const bool jac = w.rfind("jacobian", 0) == 0;
+      std::string name = jac ? P.layout().constraint_name(i) : P.layout().variable_name(i);
+      if (c != std::string::npos) name += " / " + P.layout().variable_name(std::stoi(w.substr(c + 1)));
+      std::printf("largest error at %s: %s\n", w.c_str(), name.c_str());
+    }
+    if (r.structure_violations > 0) ej = std::max(ej, 1.0);
+  } else {
+    const int k = std::stoi(a.get("directions", "3"));
+    const auto r = nlp::check_derivatives_directional(S, y, 1.0, lambda, k);
+    eg = r.gradient_error, ej = r.jacobian_error, eh = r.hessian_error;
+    std::printf("along %d random directions: gradient %.2e, Jacobian %.2e (worst row %s), Hessian %.2e (worst row %s)\n",
+                k, eg, ej, r.worst_jacobian_row >= 0 ? P.layout().constraint_name(r.worst_jacobian_row).c_str() : "-", eh,
+                r.worst_hessian_row >= 0 ? P.layout().variable_name(r.worst_hessian_row).c_str() : "-");
+  }
+  return eg <= 1e-5 && ej <= 1e-5 && eh <= 1e-3 ? 0 : 1;
+}
+
 int cmd_study(const Args& a, tools::StudyMode mode) {
   if (a.positional.size() != 1) throw InputError(a.command + ": expected one study file, got " + std::to_string(a.positional.size()));
   std::vector<std::string> overrides;
@@ -374,6 +434,7 @@ int main(int argc, char** argv) {
       {"track", {"output", "force", "set"}},
       {"calibrate", {"output", "force", "set"}},
       {"validate", {"output", "force", "set", "parameters"}},
+      {"check-derivatives", {"output", "set", "entries", "directions"}},
       {"study-keys", {}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;
@@ -399,6 +460,7 @@ int main(int argc, char** argv) {
     if (a.command == "track") return cmd_study(a, tools::StudyMode::Track);
     if (a.command == "calibrate") return cmd_study(a, tools::StudyMode::Calibrate);
     if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);
+    if (a.command == "check-derivatives") return cmd_check_derivatives(a);
     if (a.command == "study-keys") {
       std::cout << tools::study_keys_help();
       return 0;

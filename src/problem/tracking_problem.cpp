@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <set>
+#include <unordered_map>
 
 #include "sprintsim/core/error.hpp"
 
@@ -327,6 +329,7 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
     for (int r = 0; r < ns_ - 1; ++r)
       for (int k = 0; k < np_; ++k) add(rplane0_ + r, p0_ + k, 0.0);
   }
+  build_hessian_pattern();
 }
 
 std::vector<std::string> TrackingProblem::parameter_names() const {
@@ -808,6 +811,258 @@ TrialSolution TrackingProblem::solution(const VectorXd& x, int t) const {
   s.grf_moment_exp = b.m_mesh;
   s.joint_moments_exp = b.tau_mesh;
   return s;
+}
+
+}  // namespace sprintsim::problem
+
+// ---- Hessian of the Lagrangian (docs/theory.md section 14.6) ---------------------
+
+namespace sprintsim::problem {
+
+namespace {
+struct PairHash {
+  size_t operator()(const std::pair<int, int>& p) const {
+    return std::hash<long long>()((static_cast<long long>(p.first) << 32) ^ static_cast<long long>(p.second));
+  }
+};
+}  // namespace
+
+void TrackingProblem::build_hessian_pattern() {
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const int cq = 0, cv = n_, ca = 2 * n_, cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cR = cdF + 2 * nm_, cT = cR + nr,
+            cU = cT + nt, cP = cU + 3 * ns_;
+  (void)ca;
+  std::set<std::pair<int, int>> local;
+  auto pair = [&](int a, int b) { local.emplace(std::max(a, b), std::min(a, b)); };
+  for (int a = 0; a < 2 * n_; ++a) {
+    for (int b = 0; b < 2 * n_; ++b) pair(a, b);
+    for (int k = 0; k < 3 * ns_; ++k) pair(a, cU + k);
+    for (int k = 0; k < nr + nt; ++k) pair(a, cR + k);
+    for (int k = 0; k < np_; ++k) pair(a, cP + k);
+  }
+  for (int a = 0; a < n_; ++a)
+    for (int b = 0; b < n_; ++b) pair(cq + a, 2 * n_ + b);  // ∂M/∂q
+  for (int k = 0; k < 3 * ns_ + np_; ++k)
+    for (int j = 0; j < np_; ++j) pair(cU + k, cP + j);
+  for (int a = 0; a < 3 * ns_; ++a)
+    for (int b = 0; b < 3 * ns_; ++b) pair(cU + a, cU + b);
+  // Gauss–Newton terms of the moment tracking: actuators with themselves, actuators and
+  // muscle forces with the effects' parameters (τ_effects enters the simulated moment).
+  for (int k = 0; k < nr + nt; ++k) {
+    pair(cR + k, cR + k);
+    for (int j = 0; j < np_; ++j) pair(cR + k, cP + j);
+  }
+  for (int k = 0; k < nm_; ++k)
+    for (int j = 0; j < np_; ++j) pair(cF + k, cP + j);
+  // Muscles: own block, their coordinates (and, through the moment tracking's
+  // Gauss–Newton term, those of the muscles sharing a coordinate), their reserves.
+  std::vector<std::vector<int>> by_coord(static_cast<size_t>(n_));
+  for (int k = 0; k < nm_; ++k)
+    for (int c : spanned_[static_cast<size_t>(k)]) by_coord[static_cast<size_t>(c)].push_back(k);
+  for (int k = 0; k < nm_; ++k) {
+    const int f = cF + k, a = cA + k, d = cdF + k;
+    for (int x : {f, a, d})
+      for (int y : {f, a, d}) pair(x, y);
+    std::set<int> near;
+    for (int c : spanned_[static_cast<size_t>(k)]) {
+      for (int x : {f, a, d}) {
+        pair(cq + c, x);
+        pair(cv + c, x);
+      }
+      for (int l : by_coord[static_cast<size_t>(c)]) {
+        pair(f, cF + l);
+        for (int c2 : spanned_[static_cast<size_t>(l)]) near.insert(c2);
+      }
+      for (int r = 0; r < nr; ++r)
+        if (reserve_[static_cast<size_t>(r)] == c) pair(f, cR + r);
+    }
+    for (int c : near) pair(cq + c, f);
+  }
+  hes_local_.assign(local.begin(), local.end());
+  // Global slots: node pairs, then the diagonal of every variable.
+  std::unordered_map<std::pair<int, int>, int, PairHash> slot;
+  auto at = [&](int r, int c) {
+    if (r < c) std::swap(r, c);
+    const auto key = std::make_pair(r, c);
+    const auto it = slot.find(key);
+    if (it != slot.end()) return it->second;
+    const int k = static_cast<int>(hes_.size());
+    hes_.rows.push_back(r);
+    hes_.cols.push_back(c);
+    slot.emplace(key, k);
+    return k;
+  };
+  hes_slot_.resize(blocks_.size());
+  for (size_t t = 0; t < blocks_.size(); ++t)
+    for (int i = 0; i < blocks_[t].N; ++i) {
+      const auto cols = node_columns(static_cast<int>(t), i);
+      std::vector<int> s;
+      s.reserve(hes_local_.size());
+      for (const auto& [a, b] : hes_local_) s.push_back(at(cols[static_cast<size_t>(a)], cols[static_cast<size_t>(b)]));
+      hes_slot_[t].push_back(std::move(s));
+    }
+  // The separable quadratic terms of the objective (trial_objective): constant second derivatives.
+  const double* w = o_.weights.w;
+  const double Fsum = std::max(1e-300, std::accumulate(max_force_.begin(), max_force_.end(), 0.0));
+  const auto& coords = model_.spec().coordinates;
+  for (const auto& b : blocks_) {
+    const double k = 1.0 / b.T, wc = k * b.h;
+    for (int i = 0; i < b.N; ++i) {
+      for (int j = 1; j <= 3; ++j) {
+        const int p = 3 * i + j;
+        const double wq = k * b.h * rc_.weights[j - 1];
+        for (int c = 0; c < n_; ++c) hes_diag_.emplace_back(at(b.q0 + p * n_ + c, b.q0 + p * n_ + c), 2 * wq * w[0] / (b.q_scale[c] * b.q_scale[c]));
+        for (int m = 0; m < nm_; ++m)
+          hes_diag_.emplace_back(at(b.act0 + p * nm_ + m, b.act0 + p * nm_ + m), 2 * wq * w[2] * max_force_[static_cast<size_t>(m)] / Fsum);
+      }
+      for (int r = 0; r < nr; ++r) {
+        const bool mtp = coords[static_cast<size_t>(reserve_[static_cast<size_t>(r)])].name.find("mtp") != std::string::npos;
+        const double s = mtp ? o_.mtp_reserve_bound : o_.reserve_bound;
+        hes_diag_.emplace_back(at(b.res0 + i * nr + r, b.res0 + i * nr + r), 2 * wc * w[3] / (s * s));
+      }
+      for (int c = 0; c < n_; ++c) hes_diag_.emplace_back(at(b.vd0 + i * n_ + c, b.vd0 + i * n_ + c), 2 * wc * w[4] / (b.a_scale[c] * b.a_scale[c]));
+      for (int m = 0; m < nm_; ++m) {
+        const double s1 = o_.tendon_force_rate_bound, s2 = 1.0 / o_.tau_act;
+        hes_diag_.emplace_back(at(b.dF0 + i * nm_ + m, b.dF0 + i * nm_ + m), 2 * wc * w[4] / (s1 * s1));
+        hes_diag_.emplace_back(at(b.da0 + i * nm_ + m, b.da0 + i * nm_ + m), 2 * wc * w[4] / (s2 * s2));
+      }
+    }
+  }
+  for (int j = 0; j < num_variables(); ++j) at(j, j);  // every diagonal (Ipopt's regularisation lands there)
+}
+
+Eigen::VectorXd TrackingProblem::node_lagrangian_gradient(const NodeEval& e, const VectorXd& lambda_local,
+                                                          const VectorXd& mu_tau, const VectorXd& mu_grf) const {
+  VectorXd g = e.J.transpose() * lambda_local;
+  g.noalias() += e.dtau_sim.transpose() * mu_tau;
+  g.noalias() += e.dgrf.transpose() * mu_grf;
+  return g;
+}
+
+void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const VectorXd& lambda, VectorXd& values) const {
+  values = VectorXd::Zero(static_cast<Eigen::Index>(hes_.size()));
+  for (const auto& [k, v] : hes_diag_) values[k] += sigma * v;
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const int cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cR = cdF + 2 * nm_, cT = cR + nr, cU = cT + nt, cP = cU + 3 * ns_;
+  const double* w = o_.weights.w;
+  struct Task {
+    int t, i;
+    VectorXd lam, mu_tau, mu_grf, g0;
+    MatrixXd H;  ///< columns of the FD directions: q, v, p, then the F, A, dF groups (NC × (2n + np + 3))
+    std::vector<double> gn;  ///< Gauss–Newton value per local pair
+  };
+  std::vector<Task> tasks;
+  for (size_t t = 0; t < blocks_.size(); ++t)
+    for (int i = 0; i < blocks_[t].N; ++i) tasks.push_back({static_cast<int>(t), i, {}, {}, {}, {}, {}, {}});
+  apply_parameters(x);
+  const int ND = 2 * n_ + np_ + 3;
+  auto eps_of = [](double v) { return 1e-7 * std::max(1.0, std::abs(v)); };
+  // Base point: multipliers, fixed objective weights μ, base gradients, Gauss–Newton terms.
+#pragma omp parallel for schedule(dynamic)
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    Task& T = tasks[k];
+    const auto& b = blocks_[static_cast<size_t>(T.t)];
+    NodeEval e;
+    node(x, T.t, T.i, true, e);
+    const int rows = n_ + nm_ + 3 * ns_;
+    T.lam.resize(rows);
+    T.lam.head(n_) = lambda.segment(b.rdyn0 + T.i * n_, n_);
+    if (nm_ > 0) T.lam.segment(n_, nm_) = lambda.segment(b.req0 + T.i * nm_, nm_);
+    T.lam.tail(3 * ns_) = lambda.segment(b.rcon0 + T.i * 3 * ns_, 3 * ns_);
+    const double wc = b.h / b.T;
+    T.mu_tau = VectorXd::Zero(n_);
+    VectorXd gn_tau = VectorXd::Zero(n_);
+    for (int c : tracked_moment_) {
+      const double s = b.tau_scale[c];
+      T.mu_tau[c] = sigma * wc * w[1] * 2 * (e.tau_sim[c] - b.tau_mesh(T.i, c)) / (s * s);
+      gn_tau[c] = sigma * wc * w[1] * 2 / (s * s);
+    }
+    T.mu_grf.resize(6);
+    VectorXd gn_grf(6);
+    for (int a = 0; a < 3; ++a) {
+      T.mu_grf[a] = sigma * wc * w[0] * 2 * (e.force[a] - b.f_mesh(T.i, a)) / (b.f_scale[a] * b.f_scale[a]);
+      T.mu_grf[3 + a] = sigma * wc * w[0] * 2 * (e.moment[a] - b.m_mesh(T.i, a)) / (b.m_scale[a] * b.m_scale[a]);
+      gn_grf[a] = sigma * wc * w[0] * 2 / (b.f_scale[a] * b.f_scale[a]);
+      gn_grf[3 + a] = sigma * wc * w[0] * 2 / (b.m_scale[a] * b.m_scale[a]);
+    }
+    T.g0 = node_lagrangian_gradient(e, T.lam, T.mu_tau, T.mu_grf);
+    T.gn.assign(hes_local_.size(), 0.0);
+    for (size_t s = 0; s < hes_local_.size(); ++s) {
+      const auto [a, bb] = hes_local_[s];
+      double v = 0;
+      for (int c : tracked_moment_) v += gn_tau[c] * e.dtau_sim(c, a) * e.dtau_sim(c, bb);
+      for (int r = 0; r < 6; ++r) v += gn_grf[r] * e.dgrf(r, a) * e.dgrf(r, bb);
+      T.gn[s] = v;
+    }
+    T.H.setZero(static_cast<Eigen::Index>(T.g0.size()), ND);
+    // Directions in q and v (one each) and the three muscle groups, on a private copy of x.
+    VectorXd xt = x;
+    const auto cols = node_columns(T.t, T.i);
+    NodeEval ep;
+    auto column = [&](int d, const std::vector<std::pair<int, double>>& steps) {
+      for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] += h;
+      node(xt, T.t, T.i, true, ep);
+      for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] = x[cols[static_cast<size_t>(c)]];
+      T.H.col(d) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0;
+    };
+    for (int j = 0; j < 2 * n_; ++j) {
+      const double h = eps_of(x[cols[static_cast<size_t>(j)]]);
+      column(j, {{j, h}});
+      T.H.col(j) /= h;
+    }
+    for (int g = 0; g < 3 && nm_ > 0; ++g) {
+      const int c0 = g == 0 ? cF : g == 1 ? cA : cdF;
+      std::vector<std::pair<int, double>> steps;
+      for (int m = 0; m < nm_; ++m) steps.emplace_back(c0 + m, eps_of(x[cols[static_cast<size_t>(c0 + m)]]));
+      column(2 * n_ + np_ + g, steps);
+      // Row m of the group's difference belongs to muscle m's own column: divide by its step.
+      for (int m = 0; m < nm_; ++m)
+        for (int r : {cF + m, cA + m, cdF + m}) T.H(r, 2 * n_ + np_ + g) /= steps[static_cast<size_t>(m)].second;
+    }
+  }
+  // Parameter directions: the effects hold the parameters, so one direction at a time over all nodes.
+  for (int j = 0; j < np_; ++j) {
+    VectorXd xp = x;
+    const double h = eps_of(x[p0_ + j]);
+    xp[p0_ + j] += h;
+    apply_parameters(xp);
+#pragma omp parallel for schedule(dynamic)
+    for (size_t k = 0; k < tasks.size(); ++k) {
+      Task& T = tasks[k];
+      NodeEval ep;
+      node(xp, T.t, T.i, true, ep);
+      T.H.col(2 * n_ + j) = (node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0) / h;
+    }
+  }
+  apply_parameters(x);
+  // Scatter: a pair's value from the direction(s) that cover it (averaged when both do).
+  auto dir_of = [&](int c) -> int {
+    if (c < 2 * n_) return c;
+    if (c >= cP) return 2 * n_ + (c - cP);
+    if (c >= cF && c < cF + nm_) return -(1 + 0);
+    if (c >= cA && c < cA + nm_) return -(1 + 1);
+    if (c >= cdF && c < cdF + nm_) return -(1 + 2);
+    return -100;
+  };
+  auto muscle_of = [&](int c) { return c < cA ? c - cF : c < cdF ? c - cA : c - cdF; };
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    const Task& T = tasks[k];
+    const auto& slots = hes_slot_[static_cast<size_t>(T.t)][static_cast<size_t>(T.i)];
+    for (size_t s = 0; s < hes_local_.size(); ++s) {
+      const auto [a, b] = hes_local_[s];
+      const int da = dir_of(a), db = dir_of(b);
+      double v = 0;
+      int n = 0;
+      if (da >= 0) v += T.H(b, da), ++n;
+      if (db >= 0) v += T.H(a, db), ++n;
+      if (n == 0 && da > -100 && db > -100 && muscle_of(a) == muscle_of(b)) {  // within one muscle's block
+        v = 0.5 * (T.H(b, 2 * n_ + np_ - da - 1) + T.H(a, 2 * n_ + np_ - db - 1));
+        n = 1;
+      }
+      if (n > 0) values[slots[s]] += v / n;
+      values[slots[s]] += T.gn[s];
+    }
+  }
 }
 
 }  // namespace sprintsim::problem

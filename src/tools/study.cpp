@@ -82,7 +82,7 @@ const std::vector<KeyDoc>& schema() {
       {"bounds.grf_bw", "4.0", "[body weights] per sphere and component"},
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
       {"solver.max_iterations", "3000", "Ipopt max_iter"},
-      {"solver.hessian", "\"limited-memory\"", "\"limited-memory\" (only choice for this problem so far)"},
+      {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients) or \"limited-memory\""},
       {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
       {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
       {"solver.ipopt", "{}", "any other Ipopt option: name = value"},
@@ -348,16 +348,16 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
   }
   st.options.height = st.height;
   // [solver]
-  st.solver.hessian = "limited-memory";
+  st.solver.hessian = "exact";  // "differenced": the problem's own Hessian (TrackingProblem::hessian_values)
   st.solver.print_level = 5;
   if (const auto* s = R.table(root, "solver", "solver")) {
     R.check_keys(*s, "solver", keys_of("solver"));
     st.solver.tolerance = R.number(*s, "tolerance", "solver.tolerance", 1e-4);
     st.solver.max_iterations = R.integer(*s, "max_iterations", "solver.max_iterations", 3000);
-    st.solver.hessian = R.string(*s, "hessian", "solver.hessian", "limited-memory");
-    if (st.solver.hessian != "limited-memory")
-      R.fail(s->get("hessian"), "'solver.hessian' = \"" + st.solver.hessian +
-                                    "\": the muscle-driven problem offers \"limited-memory\" only so far");
+    const std::string h = R.string(*s, "hessian", "solver.hessian", "differenced");
+    if (h != "limited-memory" && h != "differenced")
+      R.fail(s->get("hessian"), "'solver.hessian' = \"" + h + "\": expected \"differenced\" or \"limited-memory\"");
+    st.solver.hessian = h == "differenced" ? "exact" : h;
     st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
     st.solver.print_level = R.integer(*s, "print_level", "solver.print_level", 5);
     if (const auto* ip = R.table(*s, "ipopt", "solver.ipopt"))
@@ -449,22 +449,20 @@ double rms(const Eigen::VectorXd& d) { return std::sqrt(d.squaredNorm() / static
 
 }  // namespace
 
-RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
-  const auto t_start = std::chrono::steady_clock::now();
+PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions& ro, const std::string& out) {
   std::ostream* log = ro.progress;
-  const std::string out = ro.output.empty() ? study.output : ro.output;
-  make_output_folder(out, ro.force);
+  PreparedStudy ps;
   if (mode == StudyMode::Validate && ro.parameters.empty())
     throw InputError("validate needs --parameters CALIBRATION/parameters.toml");
   if (mode == StudyMode::Track && study.trials.size() != 1)
     throw InputError(study.file + ": 'track' solves one trial; this study has " + std::to_string(study.trials.size()) +
                      " (use 'calibrate' for several)");
-  text::write_file_atomic(out + "/study.toml", study.text);
 
   // Model and muscles.
-  model::Multibody mb(model::read_osim(study.model));
+  ps.model = std::make_unique<model::Multibody>(model::read_osim(study.model));
+  const model::Multibody& mb = *ps.model;
   const auto& spec = mb.spec();
-  std::unique_ptr<muscle::MuscleSet> muscles;
+  auto& muscles = ps.muscles;
   if (study.muscles) {
     std::vector<muscle::MtuPolynomial> polys;
     if (!study.polynomials.empty()) {
@@ -483,8 +481,8 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   }
 
   // Trials.
-  std::vector<problem::TrackedTrial> tracked;
-  std::vector<Trial> trials;
+  auto& tracked = ps.tracked;
+  auto& trials = ps.trials;
   for (const auto& st : study.trials) {
     std::string kin = st.kinematics;
     if (!st.markers.empty()) {
@@ -596,7 +594,21 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     if (spring && study.mtp_calibrate) spring->set_calibrate("stiffness", true);
   }
 
-  problem::TrackingProblem P(mb, muscles.get(), contact, effects, tracked, study.options);
+  ps.problem = std::make_unique<problem::TrackingProblem>(mb, muscles.get(), contact, effects, tracked, study.options);
+  return ps;
+}
+
+RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::ostream* log = ro.progress;
+  const std::string out = ro.output.empty() ? study.output : ro.output;
+  make_output_folder(out, ro.force);
+  text::write_file_atomic(out + "/study.toml", study.text);
+  PreparedStudy ps = prepare_study(study, mode, ro, out);
+  const auto& P = *ps.problem;
+  const auto& spec = ps.model->spec();
+  const auto& tracked = ps.tracked;
+  const auto& muscles = ps.muscles;
   const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
   nlp::SolverOptions so = study.solver;
   so.ipopt["output_file"] = out + "/ipopt_log.txt";

@@ -84,8 +84,10 @@ TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal c
   const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
   const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
   INFO(r.worst);
+  INFO(p.layout().variable_name(499) << " " << p.layout().variable_name(553) << " " << p.layout().variable_name(483));
   CHECK(r.gradient_error < 1e-6);
   CHECK(r.jacobian_error < 1e-6);
+  CHECK(r.hessian_error < 1e-4);  // the Hessian is itself a forward difference of exact gradients
   CHECK(r.structure_violations == 0);
   // The same through the [−1, 1] scaling the solver sees.
   const auto s = nlp::ScaledNlp::from_bounds(p, p.row_scale());
@@ -93,6 +95,7 @@ TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal c
   INFO(rs.worst);
   CHECK(rs.gradient_error < 1e-6);
   CHECK(rs.jacobian_error < 1e-6);
+  CHECK(rs.hessian_error < 1e-4);
   CHECK(rs.structure_violations == 0);
   CHECK(p.layout().variable_name(p.layout().variable("activation", "demo", 4, "ham_r")) == "activation[ham_r]@demo.node4");
 }

@@ -86,4 +86,18 @@ struct DerivativeCheckResult {
 DerivativeCheckResult check_derivatives(const SparseNlp& nlp, const Eigen::VectorXd& x, double sigma,
                                         const Eigen::VectorXd& lambda);
 
+struct DirectionalCheckResult {
+  /// Worst over the directions of ‖analytic − central difference‖∞ / max(1, ‖analytic‖∞):
+  double gradient_error = 0, jacobian_error = 0, hessian_error = 0;
+  int worst_jacobian_row = -1, worst_hessian_row = -1;  ///< where the largest entry error of the worst direction sits
+};
+
+/// For NLPs too large for the entry-by-entry check: `directions` random
+/// directions d (seeded; entry j scaled by max(1, |x_j|)) compare ∇f·d, J·d
+/// and H·d with central differences of f, g and of the analytic Lagrangian
+/// gradient.
+DirectionalCheckResult check_derivatives_directional(const SparseNlp& nlp, const Eigen::VectorXd& x, double sigma,
+                                                     const Eigen::VectorXd& lambda, int directions = 3,
+                                                     unsigned seed = 1);
+
 }  // namespace sprintsim::nlp

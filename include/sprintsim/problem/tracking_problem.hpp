@@ -94,6 +94,14 @@ public:
   void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
   nlp::SparsityPattern jacobian_pattern() const override { return jac_; }
   void jacobian_values(const Eigen::VectorXd& x, Eigen::VectorXd& values) const override;
+  /// The Hessian of the Lagrangian from forward differences of the exact node
+  /// gradients (q, v and parameter directions one by one, the muscle variables
+  /// in three grouped directions), plus the exact Gauss–Newton and constant
+  /// parts of the objective (docs/theory.md section 14.6). Sparse, lower triangle.
+  bool has_hessian() const override { return true; }
+  nlp::SparsityPattern hessian_pattern() const override { return hes_; }
+  void hessian_values(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda,
+                      Eigen::VectorXd& values) const override;
 
   /// Row scales for nlp::ScaledNlp: body weight for forces, body weight × height
   /// for moments, the variables' scales for the defects (docs/nlp_layout.md).
@@ -155,6 +163,14 @@ private:
   std::vector<double> jac_constant_;
   std::vector<std::vector<std::pair<int, int>>> node_pattern_;  ///< per trial: (local row, local col) of a node block
   int plane_entry_ = -1;
+  // Hessian: local pairs (a ≥ b) of a node's columns, their slot per (trial, node), constant diagonal terms.
+  void build_hessian_pattern();
+  Eigen::VectorXd node_lagrangian_gradient(const NodeEval& e, const Eigen::VectorXd& lambda_local,
+                                           const Eigen::VectorXd& mu_tau, const Eigen::VectorXd& mu_grf) const;
+  nlp::SparsityPattern hes_;
+  std::vector<std::pair<int, int>> hes_local_;
+  std::vector<std::vector<std::vector<int>>> hes_slot_;
+  std::vector<std::pair<int, double>> hes_diag_;  ///< (slot, ∂²J/∂x² of the separable quadratic terms)
 };
 
 }  // namespace sprintsim::problem

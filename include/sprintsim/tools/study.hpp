@@ -5,12 +5,14 @@
 /// the nearest valid key, and the run itself: build the trials, solve, write
 /// the run folder (docs/study.md lists every key with its default).
 #include <map>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
 
 namespace sprintsim::tools {
 
@@ -75,6 +77,17 @@ struct RunResult {
   double wall_seconds = 0, objective = 0, max_pelvis_residual_bw = 0;
   std::string summary_table;  ///< the RMSD table as printed at the end
 };
+
+/// Everything a study builds before the solve (model, muscles, processed trials, the NLP).
+struct PreparedStudy {
+  std::unique_ptr<model::Multibody> model;
+  std::unique_ptr<muscle::MuscleSet> muscles;
+  std::vector<Trial> trials;
+  std::vector<problem::TrackedTrial> tracked;
+  std::unique_ptr<problem::TrackingProblem> problem;
+};
+/// `output`: where IK results and fitted polynomials go.
+PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions& options, const std::string& output);
 
 /// Runs a study and writes its run folder (docs/study.md, "Run folder").
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& options);
