@@ -82,7 +82,7 @@ commands:
       meshes, e.g. --set trial.0.intervals=2), else along K random directions
       (default 3). Exit 0 when the gradient and Jacobian agree within 1e-5
       and the Hessian within 1e-3 (relative), 1 otherwise.
-  study-keys
+  study-keys [--markdown]
       Every study-file key with its default (docs/study.md).
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
@@ -129,7 +129,7 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
                      "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, check-derivatives, study-keys, demo");
   }
   const auto& keys = it->second;
-  static const std::vector<std::string> bool_flags{"json", "force", "entries"};
+  static const std::vector<std::string> bool_flags{"json", "force", "entries", "markdown"};
   if (a.command == "track" || a.command == "calibrate" || a.command == "validate") {
     if (argc < 3 || std::string(argv[2]).rfind("--", 0) == 0)
       throw InputError(a.command + ": the study file is required: track_sprint " + a.command + " STUDY.toml");
@@ -373,6 +373,21 @@ int cmd_check_derivatives(const Args& a) {
   for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
   std::printf("NLP: %d variables, %d constraints, %zu Jacobian and %zu Hessian entries\n", P.num_variables(),
               P.num_constraints(), P.jacobian_pattern().size(), P.hessian_pattern().size());
+  {  // Where the initial guess is infeasible: the largest scaled violation per constraint group.
+    Eigen::VectorXd xl, xu, gl, gu, g;
+    S.bounds(xl, xu, gl, gu);
+    S.constraints(y, g);
+    std::map<std::string, std::pair<double, int>> worst;
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+      const double v = std::max({0.0, gl[i] - g[i], g[i] - gu[i]});
+      const std::string name = P.layout().constraint_name(static_cast<int>(i));
+      auto& w = worst[name.substr(0, name.find('['))];
+      if (v >= w.first) w = {v, static_cast<int>(i)};
+    }
+    std::printf("initial guess, largest scaled constraint violation per group:\n");
+    for (const auto& [grp, w] : worst)
+      std::printf("  %-24s %10.3e  at %s\n", grp.c_str(), w.first, P.layout().constraint_name(w.second).c_str());
+  }
   double eg = 0, ej = 0, eh = 0;
   if (a.flag("entries")) {
     if (P.num_variables() > 20000)
@@ -435,7 +450,7 @@ int main(int argc, char** argv) {
       {"calibrate", {"output", "force", "set"}},
       {"validate", {"output", "force", "set", "parameters"}},
       {"check-derivatives", {"output", "set", "entries", "directions"}},
-      {"study-keys", {}}};
+      {"study-keys", {"markdown"}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
     std::cout << kUsage;
     return 0;
@@ -462,7 +477,7 @@ int main(int argc, char** argv) {
     if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);
     if (a.command == "check-derivatives") return cmd_check_derivatives(a);
     if (a.command == "study-keys") {
-      std::cout << tools::study_keys_help();
+      std::cout << tools::study_keys_help(a.flag("markdown"));
       return 0;
     }
   } catch (const InputError& e) {

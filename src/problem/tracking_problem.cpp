@@ -649,6 +649,28 @@ Eigen::VectorXd TrackingProblem::initial_guess() const {
     const auto [e, j] = param_[static_cast<size_t>(k)];
     x[p0_ + k] = (e < 0 ? contact_.parameters() : effects_[static_cast<size_t>(e)]->parameters())[static_cast<size_t>(j)].value;
   }
+  if (o_.initial_guess == "consistent") {
+    apply_parameters(x);
+    VectorXd xl, xu, gl, gu;
+    bounds(xl, xu, gl, gu);
+    for (const auto& b : blocks_) {
+      for (int p = 0; p <= 3 * b.N; ++p)
+        if (nm_ > 0) {
+          const VectorXd F = muscle::calc_isometric_tendon_force(*muscles_, x.segment(b.q0 + p * n_, n_), 0.1);
+          x.segment(b.F0 + p * nm_, nm_) = F.cwiseMax(0.0).cwiseMin(o_.tendon_force_upper);
+        }
+      for (int i = 0; i < b.N; ++i) {
+        const auto C = contact_.calc(model_, x.segment(b.q0 + 3 * i * n_, n_), x.segment(b.v0 + 3 * i * n_, n_));
+        for (int s = 0; s < ns_; ++s)
+          for (int k = 0; k < 3; ++k) {
+            const int j = b.u0 + i * 3 * ns_ + 3 * s + k;
+            x[j] = std::min(xu[j], std::max(xl[j], C.loads[static_cast<size_t>(s)].force[k]));
+          }
+      }
+    }
+  } else if (o_.initial_guess != "paper") {
+    throw InputError("tracking: initial_guess '" + o_.initial_guess + "': expected \"paper\" or \"consistent\"");
+  }
   return x;
 }
 

@@ -80,6 +80,7 @@ const std::vector<KeyDoc>& schema() {
       {"bounds.margin", "0.25", "skeletal bounds: fraction of the experimental range beyond min and max"},
       {"bounds.tendon_force_rate", "100.0", "[1/s] |dF/dt| of normalised tendon force"},
       {"bounds.grf_bw", "4.0", "[body weights] per sphere and component"},
+      {"solver.initial_guess", "\"paper\"", "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"},
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
       {"solver.max_iterations", "3000", "Ipopt max_iter"},
       {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients) or \"limited-memory\""},
@@ -111,13 +112,21 @@ public:
     m << ": " << msg;
     throw InputError(m.str());
   }
+  [[noreturn]] void fail_at(const toml::source_region& r, const std::string& msg) const {
+    std::ostringstream m;
+    m << file_;
+    if (r.begin.line > 0) m << ":" << r.begin.line << ":" << r.begin.column;
+    m << ": " << msg;
+    throw InputError(m.str());
+  }
   /// Unknown keys are errors naming the nearest valid key.
   void check_keys(const toml::table& t, const std::string& section, const std::vector<std::string>& allowed) const {
     for (auto&& [k, v] : t) {
       const std::string key(k.str());
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       const std::string hint = text::nearest(key, allowed);
-      fail(&v, "unknown key '" + (section.empty() ? key : section + "." + key) + "'" +
+      (void)v;
+      fail_at(k.source(), "unknown key '" + (section.empty() ? key : section + "." + key) + "'" +
                    (hint.empty() ? std::string() : " (did you mean '" + (section.empty() ? hint : section + "." + hint) + "'?)"));
     }
   }
@@ -228,9 +237,14 @@ void apply_override(toml::table& root, const std::string& ov, const std::string&
 
 }  // namespace
 
-std::string study_keys_help() {
+std::string study_keys_help(bool markdown) {
   std::ostringstream s;
-  for (const auto& k : schema()) s << "  " << std::left << std::setw(34) << k.key << std::setw(24) << k.def << k.doc << "\n";
+  for (const auto& k : schema()) {
+    if (markdown)
+      s << "| `" << k.key << "` | `" << k.def << "` | " << k.doc << " |\n";
+    else
+      s << "  " << std::left << std::setw(34) << k.key << std::setw(24) << k.def << " " << k.doc << "\n";
+  }
   return s.str();
 }
 
@@ -290,6 +304,60 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
       st.mtp_calibrate = R.boolean(*s, "calibrate", "effects.mtp_spring.calibrate", false);
     }
   }
+  // [weights], [bounds]
+  if (const auto* w = R.table(root, "weights", "weights")) {
+    R.check_keys(*w, "weights", keys_of("weights"));
+    const char* names[5] = {"kinematics_grf", "joint_moments", "effort", "reserves", "controls"};
+    for (int i = 0; i < 5; ++i) {
+      st.options.weights.w[i] = R.number(*w, names[i], std::string("weights.") + names[i], st.options.weights.w[i]);
+      if (st.options.weights.w[i] < 0) R.fail(w->get(names[i]), std::string("'weights.") + names[i] + "' must be >= 0");
+    }
+  }
+  if (const auto* b = R.table(root, "bounds", "bounds")) {
+    R.check_keys(*b, "bounds", keys_of("bounds"));
+    st.options.reserve_bound = R.number(*b, "reserve", "bounds.reserve", 10.0);
+    st.options.mtp_reserve_bound = R.number(*b, "mtp_reserve", "bounds.mtp_reserve", 40.0);
+    st.options.bound_margin = R.number(*b, "margin", "bounds.margin", 0.25);
+    st.options.tendon_force_rate_bound = R.number(*b, "tendon_force_rate", "bounds.tendon_force_rate", 100.0);
+    st.options.grf_bound_bw = R.number(*b, "grf_bw", "bounds.grf_bw", 4.0);
+  }
+  st.options.height = st.height;
+  // [solver]
+  st.solver.hessian = "exact";  // "differenced": the problem's own Hessian (TrackingProblem::hessian_values)
+  st.solver.print_level = 5;
+  if (const auto* s = R.table(root, "solver", "solver")) {
+    R.check_keys(*s, "solver", keys_of("solver"));
+    st.solver.tolerance = R.number(*s, "tolerance", "solver.tolerance", 1e-4);
+    st.solver.max_iterations = R.integer(*s, "max_iterations", "solver.max_iterations", 3000);
+    const std::string h = R.string(*s, "hessian", "solver.hessian", "differenced");
+    if (h != "limited-memory" && h != "differenced")
+      R.fail(s->get("hessian"), "'solver.hessian' = \"" + h + "\": expected \"differenced\" or \"limited-memory\"");
+    st.solver.hessian = h == "differenced" ? "exact" : h;
+    st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
+    st.options.initial_guess = R.string(*s, "initial_guess", "solver.initial_guess", "paper");
+    if (st.options.initial_guess != "paper" && st.options.initial_guess != "consistent")
+      R.fail(s->get("initial_guess"), "'solver.initial_guess' = \"" + st.options.initial_guess + "\": expected \"paper\" or \"consistent\"");
+    st.solver.print_level = R.integer(*s, "print_level", "solver.print_level", 5);
+    if (const auto* ip = R.table(*s, "ipopt", "solver.ipopt"))
+      for (auto&& [key, v] : *ip) {
+        std::ostringstream val;
+        if (v.is_string())
+          val << *v.value<std::string>();
+        else if (v.is_integer())
+          val << *v.value<int64_t>();
+        else if (v.is_floating_point())
+          val << std::setprecision(17) << *v.value<double>();
+        else
+          R.fail(&v, "'solver.ipopt." + std::string(key.str()) + "' must be a string or a number");
+        st.solver.ipopt[std::string(key.str())] = val.str();
+      }
+  }
+  // [output]
+  st.output = resolve(st.directory, "run");
+  if (const auto* o = R.table(root, "output", "output")) {
+    R.check_keys(*o, "output", keys_of("output"));
+    st.output = resolve(st.directory, R.string(*o, "folder", "output.folder", "run"));
+  }
   // [[trial]]
   const toml::node* tn = root.get("trial");
   if (!tn) R.fail(nullptr, "no trials: add at least one [[trial]] table with kinematics (or markers) and loads");
@@ -328,57 +396,6 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
       if (!f.empty() && !exists(f)) R.fail(&node, "'" + w + "': file " + f + " does not exist");
     st.trials.push_back(s);
     ++k;
-  }
-  // [weights], [bounds]
-  if (const auto* w = R.table(root, "weights", "weights")) {
-    R.check_keys(*w, "weights", keys_of("weights"));
-    const char* names[5] = {"kinematics_grf", "joint_moments", "effort", "reserves", "controls"};
-    for (int i = 0; i < 5; ++i) {
-      st.options.weights.w[i] = R.number(*w, names[i], std::string("weights.") + names[i], st.options.weights.w[i]);
-      if (st.options.weights.w[i] < 0) R.fail(w->get(names[i]), std::string("'weights.") + names[i] + "' must be >= 0");
-    }
-  }
-  if (const auto* b = R.table(root, "bounds", "bounds")) {
-    R.check_keys(*b, "bounds", keys_of("bounds"));
-    st.options.reserve_bound = R.number(*b, "reserve", "bounds.reserve", 10.0);
-    st.options.mtp_reserve_bound = R.number(*b, "mtp_reserve", "bounds.mtp_reserve", 40.0);
-    st.options.bound_margin = R.number(*b, "margin", "bounds.margin", 0.25);
-    st.options.tendon_force_rate_bound = R.number(*b, "tendon_force_rate", "bounds.tendon_force_rate", 100.0);
-    st.options.grf_bound_bw = R.number(*b, "grf_bw", "bounds.grf_bw", 4.0);
-  }
-  st.options.height = st.height;
-  // [solver]
-  st.solver.hessian = "exact";  // "differenced": the problem's own Hessian (TrackingProblem::hessian_values)
-  st.solver.print_level = 5;
-  if (const auto* s = R.table(root, "solver", "solver")) {
-    R.check_keys(*s, "solver", keys_of("solver"));
-    st.solver.tolerance = R.number(*s, "tolerance", "solver.tolerance", 1e-4);
-    st.solver.max_iterations = R.integer(*s, "max_iterations", "solver.max_iterations", 3000);
-    const std::string h = R.string(*s, "hessian", "solver.hessian", "differenced");
-    if (h != "limited-memory" && h != "differenced")
-      R.fail(s->get("hessian"), "'solver.hessian' = \"" + h + "\": expected \"differenced\" or \"limited-memory\"");
-    st.solver.hessian = h == "differenced" ? "exact" : h;
-    st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
-    st.solver.print_level = R.integer(*s, "print_level", "solver.print_level", 5);
-    if (const auto* ip = R.table(*s, "ipopt", "solver.ipopt"))
-      for (auto&& [key, v] : *ip) {
-        std::ostringstream val;
-        if (v.is_string())
-          val << *v.value<std::string>();
-        else if (v.is_integer())
-          val << *v.value<int64_t>();
-        else if (v.is_floating_point())
-          val << std::setprecision(17) << *v.value<double>();
-        else
-          R.fail(&v, "'solver.ipopt." + std::string(key.str()) + "' must be a string or a number");
-        st.solver.ipopt[std::string(key.str())] = val.str();
-      }
-  }
-  // [output]
-  st.output = resolve(st.directory, "run");
-  if (const auto* o = R.table(root, "output", "output")) {
-    R.check_keys(*o, "output", keys_of("output"));
-    st.output = resolve(st.directory, R.string(*o, "folder", "output.folder", "run"));
   }
   std::set<std::string> names;
   for (const auto& t : st.trials)
@@ -527,6 +544,36 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     if (sp.empty()) throw InputError(study.model + ": no body of the default contact layout (calcn/toes) exists; give contact.layout");
     if (log && sp.size() != before)
       *log << "warning: " << before - sp.size() << " default contact spheres dropped: their body is not in " << study.model << "\n";
+  }
+  // Calibrated sphere heights start where each sphere just touches the ground (3 mm in) at its
+  // lowest point over the first trial's stance, within its bounds: the data put the foot where
+  // the default layout's spheres would otherwise sit centimetres deep in the floor.
+  const bool heights_free = mode != StudyMode::Validate &&
+                            std::find(study.contact_calibrate.begin(), study.contact_calibrate.end(), "positions") !=
+                                study.contact_calibrate.end();
+  if (heights_free) {
+    const auto& T0 = trials.front();
+    for (auto& sp : layout.spheres) {
+      const int body = spec.find_body(sp.body);
+      for (int pass = 0; pass < 3; ++pass) {
+        double lowest = 1e9;
+        Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
+        for (Eigen::Index k = 0; k < T0.time.size(); ++k) {
+          if (T0.time[k] < T0.stance.touchdown || T0.time[k] > T0.stance.takeoff) continue;
+          const Eigen::VectorXd q = T0.q.row(k).transpose();
+          const double y = mb.calc_station_position(q, body, sp.location).y();
+          if (y < lowest) {
+            lowest = y;
+            axis = mb.calc_body_poses(q)[static_cast<size_t>(body)].R.row(1).transpose();
+          }
+        }
+        if (lowest > 1e8) break;
+        const double shift = lowest - (layout.params.radius - 0.003);
+        sp.location -= shift * axis / axis.squaredNorm();
+        sp.location = sp.location.cwiseMax(sp.lower).cwiseMin(sp.upper);
+      }
+    }
+    if (log) *log << "contact: calibrated sphere heights start where each sphere touches the ground during the stance\n";
   }
   effects::FootContact contact(spec, layout);
   std::vector<std::shared_ptr<effects::Effect>> effects;

@@ -55,6 +55,10 @@ struct TrackingOptions {
   double tau_act = 0.015, tau_deact = 0.060;
   double grf_bound_bw = 4.0;      ///< |u_GRF| per sphere ≤ this × body weight (vertical ≥ −0.05 BW)
   double height = 1.80;           ///< [m], for the moment-row scaling BW × height
+  /// Initial guess: "paper" (u_GRF = 0, F̃ᵀ = a = 0.1 as Falisse et al. 2019a) or
+  /// "consistent" (a = 0.1, F̃ᵀ from the isometric equilibrium at the data's pose, u_GRF
+  /// = the contact model's force at the data's kinematics, clipped to its bounds).
+  std::string initial_guess = "paper";
 };
 
 /// Per trial, the solution at the mesh points (rows = mesh points t₀ … t_N;

@@ -59,7 +59,7 @@ struct Study {
 Study read_study(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// Every key of a study file with its default and meaning (for --help and docs).
-std::string study_keys_help();
+std::string study_keys_help(bool markdown = false);
 
 enum class StudyMode { Track, Calibrate, Validate };
 
