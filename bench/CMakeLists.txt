@@ -7,3 +7,6 @@ target_compile_definitions(bench_muscles PRIVATE SPRINTSIM_BENCH_DEFAULT_MODEL="
 add_executable(experiment_fd_hessian experiment_fd_hessian.cpp)
 target_link_libraries(experiment_fd_hessian PRIVATE sprintsim::sprintsim)
 target_compile_definitions(experiment_fd_hessian PRIVATE SPRINTSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(bench_tracking bench_tracking.cpp)
+target_link_libraries(bench_tracking PRIVATE sprintsim::sprintsim)
+target_compile_definitions(bench_tracking PRIVATE SPRINTSIM_BENCH_DEFAULT_STUDY="${CMAKE_SOURCE_DIR}/examples/dorn_sprint_track.toml")

@@ -223,6 +223,18 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       box(b.q_pts, tr_c ? 0.02 : 0.05, b.q_lo[c], b.q_hi[c]);
       box(tr.v, tr_c ? 0.2 : 0.5, b.v_lo[c], b.v_hi[c]);
       box(tr.a, 5.0, b.a_lo[c], b.a_hi[c]);
+      // A coordinate the data hold constant (locked in IK: MTPs, wrists in the Dorn data) was not
+      // measured: it is free within the model's range and not tracked (its weight is zero).
+      const auto& cs = spec.coordinates[static_cast<size_t>(c)];
+      if (range_of(b.q_pts, c) < 1e-9 && range_of(tr.q, c) < 1e-9) {
+        b.q_lo[c] = std::max(cs.range_min, b.q_pts(0, c) - (tr_c ? 0.1 : 1.0));
+        b.q_hi[c] = std::min(cs.range_max, b.q_pts(0, c) + (tr_c ? 0.1 : 1.0));
+        if (!(b.q_hi[c] > b.q_lo[c])) b.q_lo[c] = b.q_pts(0, c) - 0.05, b.q_hi[c] = b.q_pts(0, c) + 0.05;
+        b.v_lo[c] = -20, b.v_hi[c] = 20;
+        b.a_lo[c] = -2000, b.a_hi[c] = 2000;
+        b.a_scale[c] = 200;
+        b.untracked.push_back(c);
+      }
     }
     b.f_scale.resize(3);
     b.m_scale.resize(3);
@@ -688,6 +700,7 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
       const int p = 3 * i + j;
       const double wq = k * b.h * rc_.weights[j - 1];
       for (int c = 0; c < n_; ++c) {
+        if (b.is_untracked(c)) continue;
         const double d = (x[b.q0 + p * n_ + c] - b.q_pts(p, c)) / b.q_scale[c];
         J += wq * w[0] * d * d;
         if (grad) (*grad)[b.q0 + p * n_ + c] += wq * w[0] * 2 * d / b.q_scale[c];
@@ -933,7 +946,8 @@ void TrackingProblem::build_hessian_pattern() {
       for (int j = 1; j <= 3; ++j) {
         const int p = 3 * i + j;
         const double wq = k * b.h * rc_.weights[j - 1];
-        for (int c = 0; c < n_; ++c) hes_diag_.emplace_back(at(b.q0 + p * n_ + c, b.q0 + p * n_ + c), 2 * wq * w[0] / (b.q_scale[c] * b.q_scale[c]));
+        for (int c = 0; c < n_; ++c)
+          if (!b.is_untracked(c)) hes_diag_.emplace_back(at(b.q0 + p * n_ + c, b.q0 + p * n_ + c), 2 * wq * w[0] / (b.q_scale[c] * b.q_scale[c]));
         for (int m = 0; m < nm_; ++m)
           hes_diag_.emplace_back(at(b.act0 + p * nm_ + m, b.act0 + p * nm_ + m), 2 * wq * w[2] * max_force_[static_cast<size_t>(m)] / Fsum);
       }

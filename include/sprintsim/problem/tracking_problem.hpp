@@ -9,6 +9,7 @@
 /// once (simultaneous calibration). Equations: docs/theory.md section 14;
 /// variable and constraint layout: docs/nlp_layout.md.
 #include <Eigen/Core>
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -136,6 +137,8 @@ private:
     Eigen::VectorXd q_scale, a_scale, f_scale, m_scale, tau_scale;
     Eigen::VectorXd q_lo, q_hi, v_lo, v_hi, a_lo, a_hi, torque_bound;
     std::vector<int> jac_start;            ///< per interval: first Jacobian entry of the node block
+    std::vector<int> untracked;            ///< coordinates the data hold constant (not measured)
+    bool is_untracked(int c) const { return std::find(untracked.begin(), untracked.end(), c) != untracked.end(); }
   };
   struct NodeEval;  // defined in the .cpp
   struct Cache;     // the node evaluations at the last x (Ipopt asks f, g, ∇f, J at one x)
