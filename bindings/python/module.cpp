@@ -14,6 +14,7 @@
 #include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/tools/study.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/external_loads.hpp"
@@ -126,6 +127,34 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("x"), py::arg("fs"), py::arg("fc"), py::arg("order") = 4, py::arg("btype") = "low",
         "Zero-lag Butterworth filter with scipy.signal.filtfilt's default padding (odd, 3*(order+1) samples).");
+  m.def(
+      "run_study",
+      [](const std::string& study, const std::string& mode, const std::string& output, bool force,
+         const std::string& parameters, const std::vector<std::string>& overrides) {
+        const auto st = sprintsim::tools::read_study(study, overrides);
+        sprintsim::tools::RunOptions ro;
+        ro.output = output;
+        ro.force = force;
+        ro.parameters = parameters;
+        const auto m = mode == "track" ? sprintsim::tools::StudyMode::Track
+                       : mode == "calibrate" ? sprintsim::tools::StudyMode::Calibrate
+                       : mode == "validate" ? sprintsim::tools::StudyMode::Validate
+                                            : throw sprintsim::InputError("run_study: mode '" + mode +
+                                                                          "', expected track, calibrate or validate");
+        const auto r = sprintsim::tools::run_study(st, m, ro);
+        py::dict d;
+        d["converged"] = r.converged;
+        d["status"] = r.status;
+        d["output"] = r.output;
+        d["iterations"] = r.iterations;
+        d["wall_seconds"] = r.wall_seconds;
+        d["objective"] = r.objective;
+        d["max_pelvis_residual_bw"] = r.max_pelvis_residual_bw;
+        d["summary"] = r.summary_table;
+        return d;
+      },
+      py::arg("study"), py::arg("mode") = "track", py::arg("output") = "", py::arg("force") = false,
+      py::arg("parameters") = "", py::arg("overrides") = std::vector<std::string>{});
   m.def("trial_info", [](const std::string& loads, const std::string& kinematics, const std::string& foot) {
     return tools::trial_info(loads, kinematics, foot, true);
   }, py::arg("loads"), py::arg("kinematics") = "", py::arg("foot") = "r");

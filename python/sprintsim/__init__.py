@@ -10,6 +10,7 @@ from ._core import read_storage as _read_storage  # noqa: E402
 from ._core import filtfilt_butter, read_emg_csv, run_inverse_dynamics, run_inverse_kinematics  # noqa: E402
 from ._core import trial_info as _trial_info  # noqa: E402
 from ._core import drag_force, muscle_curves, smooth_contact, write_default_foot_layout  # noqa: E402
+from ._core import run_study as _run_study  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -38,3 +39,62 @@ def trial_info(loads, kinematics="", foot="r"):
     import json
 
     return json.loads(_trial_info(str(loads), str(kinematics), foot))
+
+
+def run_study(study, mode="track", output="", force=False, parameters="", overrides=()):
+    """Run a study file (docs/study.md) as `track_sprint MODE STUDY.toml` does; returns a dict
+    (converged, status, output, iterations, wall_seconds, objective, max_pelvis_residual_bw,
+    summary). `overrides`: "key=value" strings like the command line's --set."""
+    return _run_study(str(study), mode, str(output), bool(force), str(parameters), list(overrides))
+
+
+class Run:
+    """A run folder read back: `summary` (the summary.json dict) and, per trial, DataFrames
+    indexed by time [s]: kinematics / kinematics_experimental (degrees, cm for translations
+    converted from m), grf / grf_experimental [N, m, N m], moments / moments_experimental
+    [N m], activations, tendon_forces (normalised), actuators [N m]; `rmsd(trial)` the RMSD table
+    (columns variable, rmsd; units in the variable name)."""
+
+    _TABLES = {
+        "kinematics": "_kinematics.mot", "kinematics_experimental": "_kinematics_experimental.mot",
+        "grf": "_grf.mot", "grf_experimental": "_grf_experimental.mot", "moments": "_moments.sto",
+        "moments_experimental": "_moments_experimental.sto", "activations": "_activations.sto",
+        "tendon_forces": "_tendon_forces.sto", "actuators": "_actuators.sto",
+    }
+
+    def __init__(self, folder):
+        import json
+        import os
+
+        self.folder = str(folder)
+        with open(os.path.join(self.folder, "summary.json")) as f:
+            self.summary = json.load(f)
+        self.trials = list(self.summary["trials"].keys())
+
+    def table(self, trial, kind):
+        """One result table of a trial as a DataFrame (see the class docstring for `kind`)."""
+        import os
+
+        if kind not in self._TABLES:
+            raise KeyError(f"unknown table '{kind}'; expected one of {sorted(self._TABLES)}")
+        path = os.path.join(self.folder, trial + self._TABLES[kind])
+        df = read_storage(path, as_dataframe=True)
+        if kind.startswith("kinematics"):
+            for c in ("pelvis_tx", "pelvis_ty", "pelvis_tz"):
+                if c in df.columns:
+                    df[c] = df[c] * 100.0  # m -> cm, as the paper's tables
+            df.attrs["units"] = "deg (rotations), cm (pelvis translations)"
+        return df
+
+    def rmsd(self, trial=None):
+        """The RMSD table of a trial (default: the first) as a DataFrame with columns variable, rmsd."""
+        import pandas as pd
+
+        trial = trial or self.trials[0]
+        items = self.summary["trials"][trial]["rmsd"].items()
+        return pd.DataFrame(list(items), columns=["variable", "rmsd"])
+
+
+def read_run(folder):
+    """Read a run folder written by track/calibrate/validate (docs/study.md, "Run folder")."""
+    return Run(folder)

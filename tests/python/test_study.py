@@ -1,0 +1,56 @@
+"""The study surface: run a study from TOML, read the run folder into DataFrames, errors."""
+import pathlib
+import subprocess
+
+import pytest
+
+import sprintsim
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MODEL = ROOT / "data" / "models" / "sprintsim_demo.osim"
+TRACK_SPRINT = ROOT / "build" / "track_sprint"
+
+
+@pytest.fixture(scope="module")
+def demo_study(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study")
+    if not TRACK_SPRINT.exists():
+        pytest.skip("build/track_sprint not built")
+    subprocess.run([str(TRACK_SPRINT), "demo", "--output", str(d / "demo")], check=True, capture_output=True)
+    study = d / "study.toml"
+    study.write_text(
+        f'[model]\nfile = "{MODEL}"\nmuscles = false\n\n[contact]\ncalibrate = []\n\n'
+        '[[trial]]\nname = "demo"\nkinematics = "demo/demo_truth.mot"\nloads = "demo/demo_grf.xml"\nintervals = 4\n\n'
+        "[solver]\nmax_iterations = 10\n"
+    )
+    return study
+
+
+def test_run_study_and_read_the_run_folder(demo_study):
+    out = demo_study.parent / "run"
+    r = sprintsim.run_study(demo_study, "track", output=out)
+    assert r["output"] == str(out)
+    assert r["iterations"] <= 10 and isinstance(r["converged"], bool)
+    run = sprintsim.read_run(out)
+    assert run.trials == ["demo"]
+    assert run.summary["converged"] == r["converged"]
+    kin = run.table("demo", "kinematics")
+    exp = run.table("demo", "kinematics_experimental")
+    assert list(kin.columns) == list(exp.columns) and "knee_angle_r" in kin.columns
+    assert kin.index.name == "time" and len(kin) == 5  # the mesh points of 4 intervals
+    grf = run.table("demo", "grf")
+    assert "ground_force_r_vy" in grf.columns
+    table = run.rmsd("demo")
+    assert list(table.columns) == ["variable", "rmsd"]
+    assert "q.knee_angle_r_deg" in set(table["variable"])
+    with pytest.raises(KeyError, match="unknown table"):
+        run.table("demo", "kinematic")
+
+
+def test_bad_study_key_raises_input_error(demo_study):
+    bad = demo_study.parent / "bad.toml"
+    bad.write_text(demo_study.read_text().replace("max_iterations", "max_iteration"))
+    with pytest.raises(sprintsim.InputError, match="did you mean 'solver.max_iterations'"):
+        sprintsim.run_study(bad, "track", output=demo_study.parent / "bad_run")
+    with pytest.raises(sprintsim.InputError, match="mode 'trak'"):
+        sprintsim.run_study(demo_study, "trak", output=demo_study.parent / "bad_run2")
