@@ -54,3 +54,17 @@ def test_bad_study_key_raises_input_error(demo_study):
         sprintsim.run_study(bad, "track", output=demo_study.parent / "bad_run")
     with pytest.raises(sprintsim.InputError, match="mode 'trak'"):
         sprintsim.run_study(demo_study, "trak", output=demo_study.parent / "bad_run2")
+
+
+def test_report_writes_markdown_and_figures(demo_study, tmp_path):
+    out = demo_study.parent / "run_for_report"
+    sprintsim.run_study(demo_study, "track", output=out)
+    from sprintsim import report
+
+    md = report.make_report(out, tmp_path / "rep")
+    text = pathlib.Path(md).read_text()
+    assert "## demo" in text and "| q.knee_angle_r_deg |" in text
+    for png in ("demo_pelvis.png", "demo_right_leg.png", "demo_grf.png", "demo_moments.png", "contact_layout.png"):
+        assert (tmp_path / "rep" / png).stat().st_size > 1000, png
+        assert f"]({png})" in text
+    assert report.main([str(tmp_path)]) == 2  # not a run folder
