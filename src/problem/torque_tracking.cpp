@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "sprintsim/core/error.hpp"
+#include "hessian_slots.hpp"
 
 namespace sprintsim::problem {
 
@@ -73,25 +74,10 @@ TorqueTrackingProblem::TorqueTrackingProblem(const model::Multibody& model, Trac
   build_hessian_pattern();
 }
 
-namespace {
-struct PairHash {
-  size_t operator()(const std::pair<int, int>& p) const { return std::hash<long long>()((static_cast<long long>(p.first) << 32) ^ p.second); }
-};
-}  // namespace
 
 void TorqueTrackingProblem::build_hessian_pattern() {
-  std::unordered_map<std::pair<int, int>, int, PairHash> slot;
-  auto at = [&](int r, int c) {
-    if (r < c) std::swap(r, c);
-    const auto key = std::make_pair(r, c);
-    auto it = slot.find(key);
-    if (it != slot.end()) return it->second;
-    const int k = static_cast<int>(hes_.size());
-    hes_.rows.push_back(r);
-    hes_.cols.push_back(c);
-    slot.emplace(key, k);
-    return k;
-  };
+  detail::HessianSlots pattern(hes_);
+  auto at = [&](int r, int c) { return pattern.at(r, c); };
   const double T = h_ * N_;
   for (int i = 0; i < N_; ++i) {
     std::vector<int> vars;

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "sprintsim/core/error.hpp"
+#include "hessian_slots.hpp"
 
 namespace sprintsim::problem {
 
@@ -854,13 +855,6 @@ TrialSolution TrackingProblem::solution(const VectorXd& x, int t) const {
 
 namespace sprintsim::problem {
 
-namespace {
-struct PairHash {
-  size_t operator()(const std::pair<int, int>& p) const {
-    return std::hash<long long>()((static_cast<long long>(p.first) << 32) ^ static_cast<long long>(p.second));
-  }
-};
-}  // namespace
 
 void TrackingProblem::build_hessian_pattern() {
   const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
@@ -915,18 +909,8 @@ void TrackingProblem::build_hessian_pattern() {
   }
   hes_local_.assign(local.begin(), local.end());
   // Global slots: node pairs, then the diagonal of every variable.
-  std::unordered_map<std::pair<int, int>, int, PairHash> slot;
-  auto at = [&](int r, int c) {
-    if (r < c) std::swap(r, c);
-    const auto key = std::make_pair(r, c);
-    const auto it = slot.find(key);
-    if (it != slot.end()) return it->second;
-    const int k = static_cast<int>(hes_.size());
-    hes_.rows.push_back(r);
-    hes_.cols.push_back(c);
-    slot.emplace(key, k);
-    return k;
-  };
+  detail::HessianSlots slots(hes_);
+  auto at = [&](int r, int c) { return slots.at(r, c); };
   hes_slot_.resize(blocks_.size());
   for (size_t t = 0; t < blocks_.size(); ++t)
     for (int i = 0; i < blocks_[t].N; ++i) {

@@ -1,8 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/muscle/muscle_set.hpp"
@@ -13,29 +11,7 @@ using namespace sprintsim;
 using Eigen::VectorXd;
 
 namespace {
-// The bundled model plus two knee muscles (own numbers), plain path points.
-model::ModelSpec two_muscle_model() {
-  std::ifstream in(test::source_path("data/models/sprintsim_demo.osim"));
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string xml = s.str();
-  xml.insert(xml.find("<MarkerSet"), R"(<ForceSet><objects>
-<Thelen2003Muscle name="vas_r"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.09</optimal_fiber_length>
-<tendon_slack_length>0.16</tendon_slack_length><pennation_angle_at_optimal>0.05</pennation_angle_at_optimal>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="a"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.03 -0.2 0.02</location></PathPoint>
-<PathPoint name="b"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.045 -0.40 0.0</location></PathPoint>
-<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.04 -0.06 0.0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-<Thelen2003Muscle name="ham_r"><max_isometric_force>1500</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length>
-<tendon_slack_length>0.3</tendon_slack_length><pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="a"><socket_parent_frame>/bodyset/pelvis</socket_parent_frame><location>-0.12 -0.1 0.07</location></PathPoint>
-<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>-0.03 -0.05 0.0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-</objects></ForceSet>)");
-  return model::read_osim_string(xml, "two_muscles.osim");
-}
+model::ModelSpec two_muscle_model() { return test::two_muscle_demo_model(); }
 }  // namespace
 
 TEST_CASE("muscle set: moments, residuals and their derivatives agree with differences", "[derivative]") {

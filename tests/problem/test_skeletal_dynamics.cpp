@@ -1,8 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include "effects/effects_helpers.hpp"
 #include "sprintsim/problem/skeletal_dynamics.hpp"
@@ -12,27 +10,8 @@
 using namespace sprintsim;
 using Eigen::VectorXd;
 
-namespace {
-model::ModelSpec knee_muscle_model() {
-  std::ifstream in(test::source_path("data/models/sprintsim_demo.osim"));
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string xml = s.str();
-  xml.insert(xml.find("<MarkerSet"), R"(<ForceSet><objects>
-<Thelen2003Muscle name="vas_r"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.09</optimal_fiber_length>
-<tendon_slack_length>0.16</tendon_slack_length><pennation_angle_at_optimal>0.05</pennation_angle_at_optimal>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="a"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.03 -0.2 0.02</location></PathPoint>
-<PathPoint name="b"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.045 -0.40 0.0</location></PathPoint>
-<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.04 -0.06 0.0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-</objects></ForceSet>)");
-  return model::read_osim_string(xml, "knee_muscle.osim");
-}
-}  // namespace
-
 TEST_CASE("skeletal path constraint: residual partials agree with central differences", "[derivative]") {
-  const auto spec = knee_muscle_model();
+  const auto spec = test::two_muscle_demo_model();
   model::Multibody mb(spec);
   tools::PolynomialFitOptions fo;
   fo.samples = 400;
@@ -55,7 +34,7 @@ TEST_CASE("skeletal path constraint: residual partials agree with central differ
   x.v = s.v;
   x.a = VectorXd::Zero(mb.nq());
   for (int i = 0; i < mb.nq(); ++i) x.a[i] = 10 * U(rng);
-  x.F = VectorXd::Constant(1, 0.4);
+  x.F = VectorXd::Constant(2, 0.4);
   x.u_grf = VectorXd(12);
   for (int i = 0; i < 12; ++i) x.u_grf[i] = 200 * U(rng) + (i % 3 == 1 ? 400 : 0);
   x.actuators = VectorXd(4);
@@ -98,6 +77,6 @@ TEST_CASE("skeletal path constraint: residual partials agree with central differ
   zero.F.setZero();
   const VectorXd plain = mb.calc_inverse_dynamics(x.q, x.v, x.a);
   const auto set_zero_force = problem::calc_skeletal_residual(sm, zero);
-  const VectorXd muscle_tau = muscle::evaluate_muscles(set, x.q, x.v, VectorXd::Constant(1, 0.5), zero.F, VectorXd::Zero(1)).tau;
+  const VectorXd muscle_tau = muscle::evaluate_muscles(set, x.q, x.v, VectorXd::Constant(2, 0.5), zero.F, VectorXd::Zero(2)).tau;
   CHECK((set_zero_force.value - (plain - muscle_tau)).cwiseAbs().maxCoeff() < 1e-9);
 }

@@ -2,8 +2,6 @@
 
 #include <sys/stat.h>
 
-#include <fstream>
-#include <sstream>
 
 #include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
@@ -16,35 +14,12 @@ using namespace sprintsim;
 using Eigen::VectorXd;
 
 namespace {
-// The demo model with two right-leg muscles (a vastus and a hamstring-like biarticular unit).
-model::ModelSpec two_muscle_model() {
-  std::ifstream in(test::source_path("data/models/sprintsim_demo.osim"));
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string xml = s.str();
-  xml.insert(xml.find("<MarkerSet"), R"(<ForceSet><objects>
-<Thelen2003Muscle name="vas_r"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.09</optimal_fiber_length>
-<tendon_slack_length>0.16</tendon_slack_length><pennation_angle_at_optimal>0.05</pennation_angle_at_optimal>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="a"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.03 -0.2 0.02</location></PathPoint>
-<PathPoint name="b"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.045 -0.40 0.0</location></PathPoint>
-<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.04 -0.06 0.0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-<Thelen2003Muscle name="ham_r"><max_isometric_force>2000</max_isometric_force><optimal_fiber_length>0.10</optimal_fiber_length>
-<tendon_slack_length>0.32</tendon_slack_length><pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>
-<GeometryPath><PathPointSet><objects>
-<PathPoint name="a"><socket_parent_frame>/bodyset/pelvis</socket_parent_frame><location>-0.12 -0.10 0.07</location></PathPoint>
-<PathPoint name="b"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>-0.03 -0.05 0.0</location></PathPoint>
-</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
-</objects></ForceSet>)");
-  return model::read_osim_string(xml, "two_muscles.osim");
-}
 
 struct Fixture {
   model::Multibody mb;
   muscle::MuscleSet muscles;
   problem::TrackedTrial trial;
-  explicit Fixture(int intervals) : mb(two_muscle_model()) {
+  explicit Fixture(int intervals) : mb(test::two_muscle_demo_model()) {
     tools::PolynomialFitOptions fo;
     fo.samples = 300;
     fo.validation_samples = 50;

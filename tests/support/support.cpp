@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
+#include <sstream>
+
+#include "sprintsim/model/model.hpp"
 
 namespace sprintsim::test {
 
@@ -55,6 +59,34 @@ std::map<std::string, double> reference_ik_locks() {
 
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).cwiseAbs().maxCoeff() / std::max(1e-300, B.cwiseAbs().maxCoeff());
+}
+
+model::ModelSpec demo_model_with_muscles(const std::string& force_set_objects, const std::string& name) {
+  std::ifstream in(source_path("data/models/sprintsim_demo.osim"));
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string xml = s.str();
+  xml.insert(xml.find("<MarkerSet"), "<ForceSet><objects>" + force_set_objects + "</objects></ForceSet>");
+  return model::read_osim_string(xml, name);
+}
+
+model::ModelSpec two_muscle_demo_model() {
+  return demo_model_with_muscles(R"(
+<Thelen2003Muscle name="vas_r"><max_isometric_force>3000</max_isometric_force><optimal_fiber_length>0.09</optimal_fiber_length>
+<tendon_slack_length>0.16</tendon_slack_length><pennation_angle_at_optimal>0.05</pennation_angle_at_optimal>
+<GeometryPath><PathPointSet><objects>
+<PathPoint name="a"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.03 -0.2 0.02</location></PathPoint>
+<PathPoint name="b"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame><location>0.045 -0.40 0.0</location></PathPoint>
+<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.04 -0.06 0.0</location></PathPoint>
+</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+<Thelen2003Muscle name="ham_r"><max_isometric_force>1500</max_isometric_force><optimal_fiber_length>0.1</optimal_fiber_length>
+<tendon_slack_length>0.3</tendon_slack_length><pennation_angle_at_optimal>0.2</pennation_angle_at_optimal>
+<GeometryPath><PathPointSet><objects>
+<PathPoint name="a"><socket_parent_frame>/bodyset/pelvis</socket_parent_frame><location>-0.12 -0.1 0.07</location></PathPoint>
+<PathPoint name="c"><socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>-0.03 -0.05 0.0</location></PathPoint>
+</objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+)",
+                                 "two_muscles.osim");
 }
 
 }  // namespace sprintsim::test

@@ -7,6 +7,8 @@
 #include <random>
 #include <string>
 
+#include "sprintsim/model/model.hpp"
+
 namespace sprintsim::test {
 
 /// ../shared/data or $SPRINTSIM_DATA; "" when absent.
@@ -32,5 +34,11 @@ std::map<std::string, double> reference_ik_locks();
 
 /// max |A − B| / max(1e-300, max |B|).
 double relative_error(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+/// The bundled demo model with `force_set_objects` (OpenSim muscle XML) inserted as its ForceSet.
+model::ModelSpec demo_model_with_muscles(const std::string& force_set_objects, const std::string& name);
+/// The demo model plus two right-leg muscles (own numbers): a vastus (vas_r) and a biarticular
+/// hamstring-like unit (ham_r), plain path points.
+model::ModelSpec two_muscle_demo_model();
 
 }  // namespace sprintsim::test
