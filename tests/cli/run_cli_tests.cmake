@@ -83,3 +83,11 @@ foreach(key "\"iterations\"" "\"wall_seconds\"" "\"objective\"" "\"max_pelvis_re
 endforeach()
 expect(2 "already holds a run (summary.json); use --force" track study.toml --output run)
 expect(1 "NOT CONVERGED" validate study.toml --parameters run/parameters.toml --output run_v --set solver.max_iterations=2)
+
+file(READ ${S} one_trial)
+file(WRITE ${WORK_DIR}/two_trials.toml "${one_trial}\n[[trial]]\nname = \"demo2\"\nkinematics = \"demo/demo_truth.mot\"\nloads = \"demo/demo_grf.xml\"\n")
+expect(2 "'track' solves one trial; this study has 2 (use 'calibrate' for several)" track two_trials.toml --output run_two)
+file(WRITE ${WORK_DIR}/bad_params.toml "[foot_contakt]\nstiffness = 1e6\n")
+expect(2 "effect 'foot_contakt' is not in this study" validate study.toml --parameters bad_params.toml --output run_bp)
+file(WRITE ${WORK_DIR}/bad_params2.toml "[foot_contact]\nstifness = 1e6\n")
+expect(2 "stifness" validate study.toml --parameters bad_params2.toml --output run_bp2)

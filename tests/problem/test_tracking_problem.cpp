@@ -73,3 +73,33 @@ TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal c
   CHECK(rs.structure_violations == 0);
   CHECK(p.layout().variable_name(p.layout().variable("activation", "demo", 4, "ham_r")) == "activation[ham_r]@demo.node4");
 }
+
+namespace {
+// The problem with its Jacobian values perturbed: the directional check must notice.
+class WrongJacobian : public nlp::ScaledNlp {
+public:
+  using nlp::ScaledNlp::ScaledNlp;
+  void jacobian_values(const Eigen::VectorXd& y, Eigen::VectorXd& v) const override {
+    nlp::ScaledNlp::jacobian_values(y, v);
+    Eigen::Index k = 0;
+    v.cwiseAbs().maxCoeff(&k);
+    v[k] *= 1.01;
+  }
+};
+}  // namespace
+
+TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
+  const auto s = nlp::ScaledNlp::from_bounds(p, p.row_scale());
+  const VectorXd y = s.initial_guess();
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  const auto r = nlp::check_derivatives_directional(s, y, 1.0, lambda, 2);
+  CHECK(r.gradient_error < 1e-6);
+  CHECK(r.jacobian_error < 1e-6);
+  CHECK(r.hessian_error < 1e-3);
+  const VectorXd center = s.to_inner(VectorXd::Zero(y.size()));
+  WrongJacobian w(p, center, s.to_inner(VectorXd::Ones(y.size())) - center, p.row_scale());
+  const auto rw = nlp::check_derivatives_directional(w, y, 1.0, lambda, 2);
+  CHECK(rw.jacobian_error > 1e-5);
+}
