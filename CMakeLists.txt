@@ -99,6 +99,15 @@ if(SPRINTSIM_BUILD_APPS)
   add_executable(track_sprint apps/track_sprint/main.cpp)
   target_link_libraries(track_sprint PRIVATE sprintsim::sprintsim)
   target_compile_options(track_sprint PRIVATE ${SPRINTSIM_WARNINGS})
+  # `track_sprint report` runs the Python report (python/sprintsim/report.py) with this
+  # interpreter and, from the build tree, this module path; SPRINTSIM_PYTHON overrides at run time.
+  if(Python_EXECUTABLE)
+    set(_sprintsim_python "${Python_EXECUTABLE}")
+  else()
+    set(_sprintsim_python "python3")
+  endif()
+  target_compile_definitions(track_sprint PRIVATE SPRINTSIM_REPORT_PYTHON="${_sprintsim_python}"
+    SPRINTSIM_REPORT_PYTHONPATH="${CMAKE_SOURCE_DIR}/python:${CMAKE_BINARY_DIR}/python")
   set_target_properties(track_sprint PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS track_sprint RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

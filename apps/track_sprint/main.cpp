@@ -2,9 +2,13 @@
 // exit code. Exit codes: 0 success; 1 a computation did not succeed (e.g. IK
 // frames not converged; results are still written); 2 bad input or usage.
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -62,18 +66,27 @@ commands:
       RMS on lengths and moment arms; prints the fit report, then each
       coordinate's maximal isometric moment capacity (full activation,
       Fmax × S, default S = 2) at the pose given by --pose (others zero).
-  track STUDY.toml [--output DIR] [--force] [--set KEY=VALUE]...
+  track STUDY.toml [--output DIR] [--force] [--set KEY=VALUE]... [--no-report]
       The paper's muscle-driven tracking of one trial (contact parameters
       calibrated as contact.calibrate says). Writes the run folder: simulated
       and experimental kinematics (.mot, degrees), GRF (.mot), joint moments,
       activations, tendon forces, actuators (.sto), RMSD tables (CSV and
       summary.json), parameters.toml, contact_layout.xml, solver logs.
-      Progress: one line every 10 iterations. --set overrides a study key
+      Progress: on a terminal the current iteration is shown in place (one
+      line kept every 10 iterations), otherwise a line every 10; then the
+      summary table and the report (--no-report skips it). --set overrides a study key
       (TOML value), e.g. --set solver.max_iterations=50 --set trial.0.intervals=20.
   calibrate STUDY.toml [--output DIR] [--force] [--set KEY=VALUE]...
       Several trials at once with one shared set of contact parameters.
   validate STUDY.toml --parameters RUN/parameters.toml [--output DIR] [--force]
       Tracking with every parameter fixed at the calibration's values.
+  report RUN [--output DIR]
+      The run folder's report (default RUN/report/report.md): Markdown with PNG
+      figures of experimental versus simulated coordinates, GRF and joint
+      moments (stance shaded), EMG envelopes versus activations, the contact
+      sphere layout, and the RMSD tables. Runs the Python module
+      sprintsim.report ($SPRINTSIM_PYTHON, else the build's interpreter);
+      track, calibrate and validate write it at the end unless --no-report.
   check-derivatives STUDY.toml [--output DIR] [--set KEY=VALUE]... [--entries]
      [--directions K]
       Checks the whole NLP's gradient, Jacobian and Hessian at the initial
@@ -126,10 +139,10 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, check-derivatives, study-keys, demo");
+                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, report, check-derivatives, study-keys, demo");
   }
   const auto& keys = it->second;
-  static const std::vector<std::string> bool_flags{"json", "force", "entries", "markdown"};
+  static const std::vector<std::string> bool_flags{"json", "force", "entries", "markdown", "no-report"};
   if (a.command == "track" || a.command == "calibrate" || a.command == "validate") {
     if (argc < 3 || std::string(argv[2]).rfind("--", 0) == 0)
       throw InputError(a.command + ": the study file is required: track_sprint " + a.command + " STUDY.toml");
@@ -418,6 +431,52 @@ int cmd_check_derivatives(const Args& a) {
   return eg <= 1e-5 && ej <= 1e-5 && eh <= 1e-3 ? 0 : 1;
 }
 
+/// Runs `python -m sprintsim.report RUN [--output DIR]` (Markdown + PNG figures,
+/// python/sprintsim/report.py) and returns its exit status; 127 when Python
+/// could not be started. The interpreter is $SPRINTSIM_PYTHON, else the one the
+/// build was configured with; the build tree's module path is prepended.
+int run_python_report(const std::string& run, const std::string& output) {
+  const char* env = std::getenv("SPRINTSIM_PYTHON");
+  const std::string python = env && *env ? env : SPRINTSIM_REPORT_PYTHON;
+  std::vector<std::string> args{python, "-m", "sprintsim.report", run};
+  if (!output.empty()) {
+    args.push_back("--output");
+    args.push_back(output);
+  }
+  std::cout.flush();
+  const pid_t pid = fork();
+  if (pid < 0) return 127;
+  if (pid == 0) {
+    const char* old = std::getenv("PYTHONPATH");
+    const std::string path = std::string(SPRINTSIM_REPORT_PYTHONPATH) + (old && *old ? ":" + std::string(old) : "");
+    setenv("PYTHONPATH", path.c_str(), 1);
+    setenv("MPLBACKEND", "Agg", 1);
+    std::vector<char*> argv;
+    for (auto& x : args) argv.push_back(x.data());
+    argv.push_back(nullptr);
+    execvp(argv[0], argv.data());
+    std::fprintf(stderr, "track_sprint: report: cannot run %s: %s\n", python.c_str(), std::strerror(errno));
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return 127;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 3;
+}
+
+int cmd_report(const Args& a) {
+  if (a.positional.size() != 1) throw InputError("report: expected one run folder (track_sprint report RUN)");
+  const std::string run = a.positional[0];
+  struct stat st {};
+  if (stat((run + "/summary.json").c_str(), &st) != 0)
+    throw InputError("report: " + run + " is not a run folder (no summary.json)");
+  const int rc = run_python_report(run, a.get("output"));
+  if (rc == 127)
+    throw InputError("report: needs Python 3 with sprintsim, pandas and matplotlib (scripts/setup.sh installs them into "
+                     ".venv; set SPRINTSIM_PYTHON to another interpreter)");
+  return rc == 0 ? 0 : (rc == 2 ? 2 : 3);
+}
+
 int cmd_study(const Args& a, tools::StudyMode mode) {
   if (a.positional.size() != 1) throw InputError(a.command + ": expected one study file, got " + std::to_string(a.positional.size()));
   std::vector<std::string> overrides;
@@ -430,8 +489,17 @@ int cmd_study(const Args& a, tools::StudyMode mode) {
   if (mode == tools::StudyMode::Validate && ro.parameters.empty())
     throw InputError("validate: option --parameters CALIBRATION_RUN/parameters.toml is required");
   ro.progress = &std::cerr;
+  ro.live = isatty(fileno(stderr)) != 0;
   const auto r = tools::run_study(study, mode, ro);
   std::cout << r.summary_table;
+  if (!a.flag("no-report")) {
+    // The figures are a convenience on top of the written results: a report that cannot be
+    // made is a warning, not a failed run.
+    const int rc = run_python_report(r.output, "");
+    if (rc != 0)
+      std::cerr << "track_sprint: warning: the report was not written (exit " << rc << "); the results are in " << r.output
+                << "; retry with: track_sprint report " << r.output << "\n";
+  }
   return r.converged ? 0 : 1;
 }
 
@@ -446,9 +514,10 @@ int main(int argc, char** argv) {
       {"fit-polynomials",
        {"model", "output", "report", "samples", "validation-samples", "max-order", "seed", "strength-scale", "pose"}},
       {"demo", {"output", "model", "force"}},
-      {"track", {"output", "force", "set"}},
-      {"calibrate", {"output", "force", "set"}},
-      {"validate", {"output", "force", "set", "parameters"}},
+      {"track", {"output", "force", "set", "no-report"}},
+      {"calibrate", {"output", "force", "set", "no-report"}},
+      {"validate", {"output", "force", "set", "parameters", "no-report"}},
+      {"report", {"output"}},
       {"check-derivatives", {"output", "set", "entries", "directions"}},
       {"study-keys", {"markdown"}}};
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
@@ -475,6 +544,7 @@ int main(int argc, char** argv) {
     if (a.command == "track") return cmd_study(a, tools::StudyMode::Track);
     if (a.command == "calibrate") return cmd_study(a, tools::StudyMode::Calibrate);
     if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);
+    if (a.command == "report") return cmd_report(a);
     if (a.command == "check-derivatives") return cmd_check_derivatives(a);
     if (a.command == "study-keys") {
       std::cout << tools::study_keys_help(a.flag("markdown"));

@@ -52,14 +52,16 @@ class Run:
     """A run folder read back: `summary` (the summary.json dict) and, per trial, DataFrames
     indexed by time [s]: kinematics / kinematics_experimental (degrees, cm for translations
     converted from m), grf / grf_experimental [N, m, N m], moments / moments_experimental
-    [N m], activations, tendon_forces (normalised), actuators [N m]; `rmsd(trial)` the RMSD table
-    (columns variable, rmsd; units in the variable name)."""
+    [N m], activations, tendon_forces (normalised), actuators [N m], emg (envelopes normalised to
+    their maxima, when the study gave EMG); `rmsd(trial)` the RMSD table (columns variable, rmsd;
+    units in the variable name); `emg(trial)` the EMG-activation comparison (channel, muscles,
+    correlation)."""
 
     _TABLES = {
         "kinematics": "_kinematics.mot", "kinematics_experimental": "_kinematics_experimental.mot",
         "grf": "_grf.mot", "grf_experimental": "_grf_experimental.mot", "moments": "_moments.sto",
         "moments_experimental": "_moments_experimental.sto", "activations": "_activations.sto",
-        "tendon_forces": "_tendon_forces.sto", "actuators": "_actuators.sto",
+        "tendon_forces": "_tendon_forces.sto", "actuators": "_actuators.sto", "emg": "_emg.sto",
     }
 
     def __init__(self, folder):
@@ -93,6 +95,17 @@ class Run:
         trial = trial or self.trials[0]
         items = self.summary["trials"][trial]["rmsd"].items()
         return pd.DataFrame(list(items), columns=["variable", "rmsd"])
+
+
+    def emg(self, trial=None):
+        """EMG channels compared with activations: DataFrame with columns channel, muscles (list of
+        MTU names averaged), correlation (Pearson r of envelope and mean activation over the window).
+        Empty when the study gave no EMG."""
+        import pandas as pd
+
+        trial = trial or self.trials[0]
+        rows = [(ch, v["muscles"], v["correlation"]) for ch, v in self.summary["trials"][trial].get("emg", {}).items()]
+        return pd.DataFrame(rows, columns=["channel", "muscles", "correlation"])
 
 
 def read_run(folder):

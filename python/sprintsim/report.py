@@ -93,6 +93,45 @@ def _activations(run, trial, path):
     return path
 
 
+def _emg(run, trial, path):
+    """EMG envelopes (normalised) against the mean activation of the MTUs each channel maps to."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cmp = run.emg(trial)
+    if cmp.empty:
+        return None
+    env = run.table(trial, "emg")
+    act = run.table(trial, "activations")
+    rows, cols = _grid(len(cmp))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.3 * rows), squeeze=False)
+    info = run.summary["trials"][trial]
+    for ax, (_, r) in zip(axes.flat, cmp.iterrows()):
+        _mark_stance(ax, info)
+        a = act[r["muscles"]].mean(axis=1)
+        ax.plot(env.index, env[r["channel"]], color="k", lw=1.5, label="EMG envelope")
+        ax.plot(a.index, a, color="tab:blue", lw=1.5, ls="--", label="activation")
+        cor = r["correlation"]
+        title = f"{r['channel']} vs {', '.join(r['muscles'])}"
+        ax.set_title(title if len(title) < 40 else title[:37] + "...", fontsize=8)
+        ax.text(0.02, 0.9, f"r = {cor:.2f}" if cor is not None and cor == cor else "r = -", transform=ax.transAxes,
+                fontsize=7)
+        ax.set_ylim(0, 1.05)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(cmp):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7, loc="upper right")
+    fig.suptitle("EMG envelopes (normalised to their maxima) vs simulated activations (mean of the mapped MTUs); "
+                 "grey: stance", fontsize=9)
+    fig.supxlabel("time [s]", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _layout(run, path):
     import matplotlib
 
@@ -149,9 +188,17 @@ def make_report(folder, output=None):
         figs.append(_compare(run, trial, "moments", mom, f"{trial}: joint moments", "N m",
                              os.path.join(out, f"{trial}_moments.png")))
         figs.append(_activations(run, trial, os.path.join(out, f"{trial}_activations.png")))
+        figs.append(_emg(run, trial, os.path.join(out, f"{trial}_emg.png")))
         for f in figs:
             if f:
                 lines += [f"![{os.path.basename(f)}]({os.path.basename(f)})", ""]
+        cmp = run.emg(trial)
+        if not cmp.empty:
+            lines += ["| EMG channel | MTUs (mean activation) | correlation r |", "|---|---|---|"]
+            for _, r in cmp.iterrows():
+                c = r["correlation"]
+                lines.append(f"| {r['channel']} | {', '.join(r['muscles'])} | {'–' if c is None or c != c else f'{c:.2f}'} |")
+            lines.append("")
         lines += ["| variable | RMSD |", "|---|---|"]
         for _, row in run.rmsd(trial).iterrows():
             v = row["rmsd"]

@@ -70,6 +70,7 @@ const std::vector<KeyDoc>& schema() {
       {"trial.search_frames", "50", "GRF frames before touchdown and after take-off in the window"},
       {"trial.ik_locks", "{}", "inline table coordinate = value (degrees or m) held during IK"},
       {"trial.emg", "[]", "EMG CSV files (envelopes compared with activations)"},
+      {"trial.emg_muscles", "{}", "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: the MTU named like the channel)"},
       {"weights.kinematics_grf", "0.1", "w1: tracking of coordinates and GRF"},
       {"weights.joint_moments", "0.01", "w2: tracking of joint moments"},
       {"weights.effort", "0.001", "w3: squared activations weighted by maximal isometric force"},
@@ -392,8 +393,28 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
         if (!val) R.fail(&v, "'" + w + ".ik_locks." + std::string(key.str()) + "' must be a number");
         s.ik_locks[std::string(key.str())] = *val;
       }
+    if (const auto* map = R.table(t, "emg_muscles", w + ".emg_muscles"))
+      for (auto&& [key, v] : *map) {
+        const std::string kk = w + ".emg_muscles." + std::string(key.str());
+        auto& dst = s.emg_muscles[std::string(key.str())];
+        if (auto one = v.value<std::string>()) {
+          dst.push_back(*one);
+        } else if (const auto* arr = v.as_array()) {
+          for (const auto& e : *arr) {
+            auto name = e.value<std::string>();
+            if (!name) R.fail(&e, "'" + kk + "' must list MTU names (strings)");
+            dst.push_back(*name);
+          }
+        } else {
+          R.fail(&v, "'" + kk + "' must be an MTU name or an array of them");
+        }
+        if (dst.empty()) R.fail(&v, "'" + kk + "' lists no MTU");
+      }
+    if (!s.emg_muscles.empty() && s.emg.empty()) R.fail(t.get("emg_muscles"), "'" + w + ".emg_muscles' given without '" + w + ".emg' files");
     for (const auto& f : {s.kinematics, s.markers, s.loads})
       if (!f.empty() && !exists(f)) R.fail(&node, "'" + w + "': file " + f + " does not exist");
+    for (const auto& f : s.emg)
+      if (!exists(f)) R.fail(t.get("emg"), "'" + w + ".emg': file " + f + " does not exist");
     st.trials.push_back(s);
     ++k;
   }
@@ -529,6 +550,24 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
       *log << "trial " << st.name << ": window " << trials.back().window.start << "–" << trials.back().window.end
            << " s, stance " << trials.back().stance.touchdown << "–" << trials.back().stance.takeoff << " s, "
            << st.intervals << " intervals\n";
+    // EMG channel → MTUs: checked now, before any solve.
+    const auto& emg = trials.back().emg;
+    for (const auto& [ch, mtus] : st.emg_muscles) {
+      if (std::find(emg.labels.begin(), emg.labels.end(), ch) == emg.labels.end())
+        throw InputError(study.file + ": trial '" + st.name + "': emg_muscles names channel '" + ch +
+                         "', which the EMG files do not have (they have: " + [&] {
+                           std::string l;
+                           for (const auto& c : emg.labels) l += (l.empty() ? "" : ", ") + c;
+                           return l.empty() ? std::string("no channels") : l;
+                         }() + ")");
+      for (const auto& m : mtus)
+        if (!muscles || std::find(muscles->names.begin(), muscles->names.end(), m) == muscles->names.end()) {
+          const std::string hint = muscles ? text::nearest(m, muscles->names) : "";
+          throw InputError(study.file + ": trial '" + st.name + "': emg_muscles." + ch + " names MTU '" + m + "', which " +
+                           (muscles ? study.model + " does not have" : std::string("a study without muscles cannot use")) +
+                           (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)"));
+        }
+    }
     if (st.foot != study.trials.front().foot)
       throw InputError(study.file + ": all trials must have the same stance foot (the contact spheres are shared)");
   }
@@ -676,12 +715,36 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   so.progress = [&](const nlp::IterationInfo& it) {
     const std::string l = line(it);
     progress_log << l << "\n";
-    if (log && (it.iteration % 10 == 0 || it.iteration < 5)) *log << l << std::endl;
+    const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
+    if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
+    else if (log && keep) *log << l << std::endl;
     return true;
   };
   const auto res = nlp::solve(scaled, so);
+  if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
   const Eigen::VectorXd x = scaled.to_inner(res.x);
   progress_log << "status: " << res.status << "\n";
+  // Where the result is infeasible: the largest scaled violation per constraint group (the
+  // units Ipopt's inf_pr uses), and the row it sits at.
+  std::vector<std::tuple<std::string, double, std::string>> violations;
+  {
+    Eigen::VectorXd xl, xu, gl, gu, g;
+    scaled.bounds(xl, xu, gl, gu);
+    scaled.constraints(res.x, g);
+    std::map<std::string, std::pair<double, int>> worst;
+    for (Eigen::Index i = 0; i < g.size(); ++i) {
+      const double v = std::max({0.0, gl[i] - g[i], g[i] - gu[i]});
+      const std::string name = P.layout().constraint_name(static_cast<int>(i));
+      auto& w = worst[name.substr(0, name.find('['))];
+      if (v >= w.first) w = {v, static_cast<int>(i)};
+    }
+    progress_log << "largest scaled constraint violation per group:\n";
+    for (const auto& [grp, w] : worst) {
+      violations.emplace_back(grp, w.first, P.layout().constraint_name(w.second));
+      progress_log << "  " << std::left << std::setw(24) << grp << std::right << std::scientific << std::setprecision(3)
+                   << w.first << "  at " << P.layout().constraint_name(w.second) << "\n";
+    }
+  }
   text::write_file_atomic(out + "/solver_log.txt", progress_log.str());
 
   // ---- results ----
@@ -703,7 +766,11 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
        << "\",\n  \"mode\": \"" << (mode == StudyMode::Track ? "track" : mode == StudyMode::Calibrate ? "calibrate" : "validate")
        << "\",\n  \"iterations\": " << res.iterations << ",\n  \"objective\": " << num(res.objective)
        << ",\n  \"variables\": " << P.num_variables() << ",\n  \"constraints\": " << P.num_constraints()
-       << ",\n  \"body_weight_n\": " << num(BW) << ",\n  \"trials\": {";
+       << ",\n  \"body_weight_n\": " << num(BW) << ",\n  \"constraint_violation\": {";
+  for (size_t k = 0; k < violations.size(); ++k)
+    json << (k ? "," : "") << "\n    \"" << json_escape(std::get<0>(violations[k])) << "\": {\"scaled\": "
+         << num(std::get<1>(violations[k])) << ", \"at\": \"" << json_escape(std::get<2>(violations[k])) << "\"}";
+  json << "\n  },\n  \"trials\": {";
   std::map<std::string, std::vector<double>> categories;
   for (int t = 0; t < static_cast<int>(tracked.size()); ++t) {
     const auto s = P.solution(x, t);
@@ -749,6 +816,43 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       trial::write_storage(base + "_activations.sto", table("Activations" + mark, muscles->names, s.time, s.activation, false));
       trial::write_storage(base + "_tendon_forces.sto",
                            table("Normalised tendon forces" + mark, muscles->names, s.time, s.tendon_force, false));
+    }
+    // EMG envelopes on the solution's times, and each mapped channel against its MTUs' mean activation.
+    std::ostringstream emg_json;
+    const auto& emg = ps.trials[static_cast<size_t>(t)].emg;
+    if (emg.data.cols() > 0 && emg.time.size() > 1) {
+      Eigen::MatrixXd E(s.time.size(), emg.data.cols());
+      for (Eigen::Index c = 0; c < emg.data.cols(); ++c)
+        for (Eigen::Index i = 0; i < s.time.size(); ++i) {
+          const double ti = std::clamp(s.time[i], emg.time[0], emg.time[emg.time.size() - 1]);
+          const auto* hi = std::upper_bound(emg.time.data(), emg.time.data() + emg.time.size(), ti);
+          const Eigen::Index k = std::clamp<Eigen::Index>(hi - emg.time.data(), 1, emg.time.size() - 1);
+          const double w = (ti - emg.time[k - 1]) / (emg.time[k] - emg.time[k - 1]);
+          E(i, c) = (1 - w) * emg.data(k - 1, c) + w * emg.data(k, c);
+        }
+      trial::write_storage(base + "_emg.sto", table("EMG envelopes (normalised to their maxima)", emg.labels, s.time, E, false));
+      const auto& map = study.trials[static_cast<size_t>(t)].emg_muscles;
+      int written = 0;
+      emg_json << ",\n      \"emg\": {";
+      for (size_t c = 0; c < emg.labels.size(); ++c) {
+        const std::string& ch = emg.labels[c];
+        std::vector<std::string> mtus;
+        if (auto it = map.find(ch); it != map.end()) mtus = it->second;
+        else if (muscles && std::find(muscles->names.begin(), muscles->names.end(), ch) != muscles->names.end()) mtus = {ch};
+        if (mtus.empty() || !muscles) continue;
+        Eigen::VectorXd a = Eigen::VectorXd::Zero(s.time.size());
+        for (const auto& m : mtus)
+          a += s.activation.col(std::find(muscles->names.begin(), muscles->names.end(), m) - muscles->names.begin());
+        a /= static_cast<double>(mtus.size());
+        const Eigen::VectorXd e = E.col(static_cast<Eigen::Index>(c));
+        const Eigen::VectorXd da = a.array() - a.mean(), de = e.array() - e.mean();
+        const double den = da.norm() * de.norm();
+        const double r = den > 0 ? da.dot(de) / den : std::numeric_limits<double>::quiet_NaN();
+        emg_json << (written++ ? "," : "") << "\n        \"" << json_escape(ch) << "\": {\"muscles\": [";
+        for (size_t k = 0; k < mtus.size(); ++k) emg_json << (k ? ", " : "") << "\"" << json_escape(mtus[k]) << "\"";
+        emg_json << "], \"correlation\": " << num(r) << "}";
+      }
+      emg_json << (written ? "\n      }" : "}");
     }
     std::vector<std::string> al;
     for (const auto& c : P.reserve_coordinates()) al.push_back(c + "_reserve");
@@ -841,7 +945,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       json << (k ? "," : "") << "\n        \"" << cats[k].first << "\": " << num(cats[k].second);
       categories[cats[k].first].push_back(cats[k].second);
     }
-    json << "\n      }\n    }";
+    json << "\n      }" << emg_json.str() << "\n    }";
     table_txt << "trial " << s.name << ": pelvis angles " << std::fixed << std::setprecision(2) << cats[0].second
               << " deg, pelvis translations " << cats[1].second << " cm, lower-limb angles " << cats[2].second
               << " deg, GRF " << std::setprecision(3) << grf_bw << " BW (" << std::setprecision(1) << grf_pc

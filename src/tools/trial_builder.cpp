@@ -174,7 +174,14 @@ Trial make_trial(const model::Multibody& model, const std::string& kin_path, con
   // EMG envelopes, normalised to the maxima over all given files.
   if (!o.emg_files.empty()) {
     std::vector<trial::Table> envs;
-    for (const auto& f : o.emg_files) envs.push_back(trial::emg_envelope(trial::read_emg_csv(f), o.emg));
+    for (const auto& f : o.emg_files) {
+      const auto raw = trial::read_emg_csv(f);
+      try {
+        envs.push_back(trial::emg_envelope(raw, o.emg));
+      } catch (const InputError& e) {
+        throw InputError(f + ": EMG envelope: " + e.what());
+      }
+    }
     std::vector<trial::Table*> ptrs;
     for (auto& e : envs) ptrs.push_back(&e);
     trial::normalise_emg(ptrs);

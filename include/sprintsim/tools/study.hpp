@@ -29,6 +29,9 @@ struct StudyTrial {
   int search_frames = 50;
   std::map<std::string, double> ik_locks;  ///< coordinate → value (degrees for rotations, m)
   std::vector<std::string> emg;
+  /// EMG channel → the MTUs its envelope is compared with (mean activation);
+  /// a channel not listed is compared with the MTU of the same name, if any.
+  std::map<std::string, std::vector<std::string>> emg_muscles;
 };
 
 struct Study {
@@ -68,6 +71,9 @@ struct RunOptions {
   bool force = false;          ///< replace an existing output folder's files
   std::string parameters;      ///< validate: the calibration's parameters.toml
   std::ostream* progress = nullptr;  ///< live progress (iteration, objective, infeasibility, time)
+  /// Progress on a terminal: the current iteration's line is rewritten in place
+  /// (carriage return) and kept every 10 iterations; otherwise one line per 10.
+  bool live = false;
 };
 
 struct RunResult {
