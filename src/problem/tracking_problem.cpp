@@ -976,6 +976,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
     for (int i = 0; i < blocks_[t].N; ++i) tasks.push_back({static_cast<int>(t), i, {}, {}, {}, {}, {}, {}});
   apply_parameters(x);
   const int ND = 2 * n_ + np_ + 3;
+  const bool gauss_newton = o_.hessian == "gauss-newton";
   auto eps_of = [](double v) { return 1e-7 * std::max(1.0, std::abs(v)); };
   // Base point: multipliers, fixed objective weights μ, base gradients, Gauss–Newton terms.
 #pragma omp parallel for schedule(dynamic)
@@ -1015,6 +1016,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       T.gn[s] = v;
     }
     T.H.setZero(static_cast<Eigen::Index>(T.g0.size()), ND);
+    if (gauss_newton) continue;
     // Directions in q and v (one each) and the three muscle groups, on a private copy of x.
     VectorXd xt = x;
     const auto cols = node_columns(T.t, T.i);
@@ -1041,7 +1043,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
     }
   }
   // Parameter directions: the effects hold the parameters, so one direction at a time over all nodes.
-  for (int j = 0; j < np_; ++j) {
+  for (int j = 0; j < (gauss_newton ? 0 : np_); ++j) {
     VectorXd xp = x;
     const double h = eps_of(x[p0_ + j]);
     xp[p0_ + j] += h;

@@ -84,7 +84,7 @@ const std::vector<KeyDoc>& schema() {
       {"solver.initial_guess", "\"paper\"", "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"},
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
       {"solver.max_iterations", "3000", "Ipopt max_iter"},
-      {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients) or \"limited-memory\""},
+      {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint curvature) or \"limited-memory\""},
       {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
       {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
       {"solver.ipopt", "{}", "any other Ipopt option: name = value"},
@@ -331,9 +331,10 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.solver.tolerance = R.number(*s, "tolerance", "solver.tolerance", 1e-4);
     st.solver.max_iterations = R.integer(*s, "max_iterations", "solver.max_iterations", 3000);
     const std::string h = R.string(*s, "hessian", "solver.hessian", "differenced");
-    if (h != "limited-memory" && h != "differenced")
-      R.fail(s->get("hessian"), "'solver.hessian' = \"" + h + "\": expected \"differenced\" or \"limited-memory\"");
-    st.solver.hessian = h == "differenced" ? "exact" : h;
+    if (h != "limited-memory" && h != "differenced" && h != "gauss-newton")
+      R.fail(s->get("hessian"), "'solver.hessian' = \"" + h + "\": expected \"differenced\", \"gauss-newton\" or \"limited-memory\"");
+    st.solver.hessian = h == "limited-memory" ? h : "exact";
+    st.options.hessian = h == "limited-memory" ? "differenced" : h;
     st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
     st.options.initial_guess = R.string(*s, "initial_guess", "solver.initial_guess", "paper");
     if (st.options.initial_guess != "paper" && st.options.initial_guess != "consistent")

@@ -2,6 +2,8 @@
 
 #include <sys/stat.h>
 
+#include <Eigen/Eigenvalues>
+
 
 #include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
@@ -102,4 +104,45 @@ TEST_CASE("directional derivative check: agrees on the tracking NLP and catches 
   WrongJacobian w(p, center, s.to_inner(VectorXd::Ones(y.size())) - center, p.row_scale());
   const auto rw = nlp::check_derivatives_directional(w, y, 1.0, lambda, 2);
   CHECK(rw.jacobian_error > 1e-5);
+}
+
+TEST_CASE("muscle-driven tracking: the Gauss-Newton Hessian is the objective's, positive semidefinite and free of multipliers", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions o;
+  o.hessian = "gauss-newton";
+  problem::TrackingProblem gn(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, o);
+  problem::TrackingProblem full(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
+  VectorXd x = gn.initial_guess();
+  for (int i = 0; i < 2; ++i)
+    for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[gn.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
+  const auto pattern = gn.hessian_pattern();
+  REQUIRE(pattern.size() == full.hessian_pattern().size());
+  auto dense = [&](const VectorXd& v) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(gn.num_variables(), gn.num_variables());
+    for (size_t k = 0; k < pattern.size(); ++k) {
+      const int i = pattern.rows[k], j = pattern.cols[k];
+      H(i, j) += v[static_cast<Eigen::Index>(k)];
+      if (i != j) H(j, i) += v[static_cast<Eigen::Index>(k)];
+    }
+    return H;
+  };
+  const VectorXd lambda = VectorXd::LinSpaced(gn.num_constraints(), -5, 5);
+  VectorXd h1, h0, hf;
+  gn.hessian_values(x, 1.0, lambda, h1);
+  gn.hessian_values(x, 1.0, VectorXd::Zero(gn.num_constraints()), h0);
+  CHECK((h1 - h0).cwiseAbs().maxCoeff() == 0.0);  // no constraint curvature
+  const Eigen::MatrixXd H = dense(h1);
+  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(H).eigenvalues().minCoeff();
+  CHECK(lmin > -1e-9 * H.cwiseAbs().maxCoeff());
+  // The differenced Hessian with the constraint multipliers set to zero is the objective's
+  // exact Hessian; Gauss–Newton leaves out only the residual-weighted second derivatives of the
+  // tracked GRF and moments, so the two agree on every entry the objective's squares give.
+  full.hessian_values(x, 1.0, VectorXd::Zero(full.num_constraints()), hf);
+  const Eigen::MatrixXd Hf = dense(hf);
+  CHECK((Hf - H).norm() < 0.5 * Hf.norm());
+  CHECK(H.diagonal().maxCoeff() > 0);
+  // σ scales it.
+  VectorXd h2;
+  gn.hessian_values(x, 2.0, lambda, h2);
+  CHECK((h2 - 2 * h1).cwiseAbs().maxCoeff() < 1e-12 * h1.cwiseAbs().maxCoeff());
 }

@@ -60,6 +60,11 @@ struct TrackingOptions {
   /// "consistent" (a = 0.1, F̃ᵀ from the isometric equilibrium at the data's pose, u_GRF
   /// = the contact model's force at the data's kinematics, clipped to its bounds).
   std::string initial_guess = "paper";
+  /// Hessian of the Lagrangian: "differenced" (forward differences of the exact node
+  /// gradients, the λ-weighted constraint curvature included, plus exact Gauss–Newton and
+  /// constant terms) or "gauss-newton" (only the objective's Gauss–Newton and constant terms:
+  /// positive semidefinite, no constraint curvature, one node evaluation per interval).
+  std::string hessian = "differenced";
 };
 
 /// Per trial, the solution at the mesh points (rows = mesh points t₀ … t_N;
