@@ -41,11 +41,17 @@ def trial_info(loads, kinematics="", foot="r"):
     return json.loads(_trial_info(str(loads), str(kinematics), foot))
 
 
-def run_study(study, mode="track", output="", force=False, parameters="", overrides=()):
+def run_study(study, mode="track", output="", force=False, parameters="", overrides=(), report=True):
     """Run a study file (docs/study.md) as `track_sprint MODE STUDY.toml` does; returns a dict
     (converged, status, output, iterations, wall_seconds, objective, max_pelvis_residual_bw,
-    summary). `overrides`: "key=value" strings like the command line's --set."""
-    return _run_study(str(study), mode, str(output), bool(force), str(parameters), list(overrides))
+    summary, report). `overrides`: "key=value" strings like the command line's --set.
+    report=True also writes OUTPUT/report/report.md with its figures (its path under "report")."""
+    r = _run_study(str(study), mode, str(output), bool(force), str(parameters), list(overrides))
+    if report:
+        from .report import make_report
+
+        r["report"] = make_report(r["output"])
+    return r
 
 
 class Run:

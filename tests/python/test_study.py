@@ -68,3 +68,30 @@ def test_report_writes_markdown_and_figures(demo_study, tmp_path):
         assert (tmp_path / "rep" / png).stat().st_size > 1000, png
         assert f"]({png})" in text
     assert report.main([str(tmp_path)]) == 2  # not a run folder
+
+
+def test_emg_envelopes_are_written_and_read_back(demo_study, tmp_path):
+    # 0–0.4 s at 1 kHz: a burst in "VL" during the demo stance, noise-free "TA".
+    import numpy as np
+
+    t = np.arange(0, 0.4, 0.001)
+    vl = np.sin(2 * np.pi * 80 * t) * np.exp(-(((t - 0.2) / 0.05) ** 2))
+    ta = 0.1 * np.sin(2 * np.pi * 60 * t)
+    csv = demo_study.parent / "demo_emg.csv"
+    csv.write_text("time,VL,TA\n" + "".join(f"{a:.4f},{b:.6f},{c:.6f}\n" for a, b, c in zip(t, vl, ta)))
+    study = demo_study.parent / "study_emg.toml"
+    study.write_text(demo_study.read_text().replace("intervals = 4\n", 'intervals = 4\nemg = ["demo_emg.csv"]\n'))
+    out = tmp_path / "run_emg"
+    r = sprintsim.run_study(study, "track", output=out, report=False)
+    assert "report" not in r
+    run = sprintsim.read_run(out)
+    env = run.table("demo", "emg")
+    assert list(env.columns) == ["VL", "TA"] and len(env) == 5
+    assert env.max().max() <= 1.0 + 1e-9 and env["VL"].max() > env["VL"].min()
+    cmp = run.emg("demo")
+    assert list(cmp.columns) == ["channel", "muscles", "correlation"]
+    assert cmp.empty  # a torque-driven study has no activations to compare with
+    bad = demo_study.parent / "study_emg_bad.toml"
+    bad.write_text(study.read_text().replace('emg = ["demo_emg.csv"]\n', 'emg = ["demo_emg.csv"]\nemg_muscles = { VL = "vas_lat_r" }\n'))
+    with pytest.raises(sprintsim.InputError, match="a study without muscles cannot use"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "run_bad")
