@@ -10,3 +10,5 @@ target_compile_definitions(experiment_fd_hessian PRIVATE SPRINTSIM_SOURCE_DIR="$
 add_executable(bench_tracking bench_tracking.cpp)
 target_link_libraries(bench_tracking PRIVATE sprintsim::sprintsim)
 target_compile_definitions(bench_tracking PRIVATE SPRINTSIM_BENCH_DEFAULT_STUDY="${CMAKE_SOURCE_DIR}/examples/dorn_sprint_track.toml")
+add_executable(experiment_mtu_speeds experiment_mtu_speeds.cpp)
+target_link_libraries(experiment_mtu_speeds PRIVATE sprintsim::sprintsim)

@@ -1,0 +1,73 @@
+// Experiment: how fast would each MTU's fibres have to shorten to follow a study's measured
+// kinematics with a rigid tendon? Prints, per trial, the MTUs whose MTU shortening speed
+// exceeds their maximal contraction speed v_max·lᴹ₀ (the De Groote force–velocity curve gives
+// no active force beyond it), the time of the peak, and the normalised tendon-force rate the
+// tendon would need to take up the excess at F̃ᵀ = 1 (dlᵀ/dF̃ᵀ ≈ lᵀₛ/(k_T·F̃ᵀ) from the
+// exponential tendon curve) — to compare with bounds.tendon_force_rate.
+//
+//   build/bench/experiment_mtu_speeds examples/dorn_sprint_track.toml [--set KEY=VALUE]...
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <sys/stat.h>
+
+#include "sprintsim/muscle/muscle_set.hpp"
+#include "sprintsim/tools/study.hpp"
+
+using namespace sprintsim;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: experiment_mtu_speeds STUDY.toml [--set KEY=VALUE]...\n");
+    return 2;
+  }
+  std::vector<std::string> overrides;
+  for (int i = 2; i + 1 < argc; i += 2)
+    if (std::string(argv[i]) == "--set") overrides.push_back(argv[i + 1]);
+  const auto study = tools::read_study(argv[1], overrides);
+  tools::RunOptions ro;
+  const std::string out = "/tmp/sprintsim_mtu_speeds";
+  mkdir(out.c_str(), 0755);
+  const auto mode = study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track;
+  const auto ps = tools::prepare_study(study, mode, ro, out);
+  if (!ps.muscles) {
+    std::fprintf(stderr, "the study has no muscles\n");
+    return 2;
+  }
+  const auto& ms = *ps.muscles;
+  const int nm = static_cast<int>(ms.names.size());
+  for (size_t t = 0; t < ps.trials.size(); ++t) {
+    const auto& T = ps.trials[t];
+    std::vector<double> worst(static_cast<size_t>(nm), 0), when(static_cast<size_t>(nm), 0);
+    for (Eigen::Index i = 0; i < T.time.size(); ++i) {
+      const Eigen::VectorXd a = Eigen::VectorXd::Constant(nm, 0.5), F = Eigen::VectorXd::Constant(nm, 1.0),
+                            dF = Eigen::VectorXd::Zero(nm);
+      const auto e = muscle::evaluate_muscles(ms, T.q.row(i).transpose(), T.v.row(i).transpose(), a, F, dF);
+      for (int m = 0; m < nm; ++m) {
+        const auto& p = ms.parameters[static_cast<size_t>(m)];
+        const double vn = -e.speed[m] / (p.max_contraction_velocity * p.optimal_fiber_length);
+        if (vn > worst[static_cast<size_t>(m)]) worst[static_cast<size_t>(m)] = vn, when[static_cast<size_t>(m)] = T.time[i];
+      }
+    }
+    std::vector<int> idx(static_cast<size_t>(nm));
+    for (int m = 0; m < nm; ++m) idx[static_cast<size_t>(m)] = m;
+    std::sort(idx.begin(), idx.end(), [&](int x, int y) { return worst[static_cast<size_t>(x)] > worst[static_cast<size_t>(y)]; });
+    std::printf("trial %s (%.3f-%.3f s, %d samples): MTUs shortening faster than v_max with a rigid tendon\n",
+                study.trials[t].name.c_str(), T.time[0], T.time[T.time.size() - 1], static_cast<int>(T.time.size()));
+    std::printf("  %-14s %9s %8s %22s\n", "MTU", "peak/vmax", "at [s]", "tendon dF/dt needed [1/s]");
+    int shown = 0;
+    for (int m : idx) {
+      const auto& p = ms.parameters[static_cast<size_t>(m)];
+      if (worst[static_cast<size_t>(m)] <= 1.0) break;
+      const double excess = (worst[static_cast<size_t>(m)] - 1.0) * p.max_contraction_velocity * p.optimal_fiber_length;
+      const double rate = excess * p.tendon_stiffness / p.tendon_slack_length;  // at F̃ᵀ = 1
+      std::printf("  %-14s %9.2f %8.3f %22.0f\n", ms.names[static_cast<size_t>(m)].c_str(), worst[static_cast<size_t>(m)],
+                  when[static_cast<size_t>(m)], rate);
+      ++shown;
+    }
+    if (!shown) std::printf("  none\n");
+  }
+  return 0;
+}
