@@ -48,6 +48,7 @@ const std::vector<KeyDoc>& schema() {
       {"model.max_contraction_velocity", "12.0", "[optimal fibre lengths/s]"},
       {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
       {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
+      {"contact.transition_velocity", "0 (the layout's: 0.001)", "[m/s] friction transition velocity of every sphere; larger is smoother (continuation), the paper's 0.001"},
       {"contact.calibrate", "[\"positions\", \"stiffness\", \"dissipation\"]",
        "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"},
       {"effects.drag.enabled", "false", "aerodynamic drag (Samozino et al. 2016) at the pelvis"},
@@ -287,6 +288,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     R.check_keys(*c, "contact", keys_of("contact"));
     st.contact_layout = resolve(st.directory, R.string(*c, "layout", "contact.layout", ""));
     st.contact_calibrate = R.strings(*c, "calibrate", "contact.calibrate", st.contact_calibrate);
+    st.contact_transition_velocity = R.number(*c, "transition_velocity", "contact.transition_velocity", 0.0);
+    if (st.contact_transition_velocity < 0)
+      R.fail(c->get("transition_velocity"), "'contact.transition_velocity' must be > 0 (or 0: the layout's value)");
   }
   // [effects.*]
   if (const auto* e = R.table(root, "effects", "effects")) {
@@ -576,6 +580,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   // Contact and effects.
   auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
                                              : contact::read_foot_layout(study.contact_layout);
+  if (study.contact_transition_velocity > 0) layout.params.transition_velocity = study.contact_transition_velocity;
   if (study.contact_layout.empty()) {
     // The default layout assumes rearfoot and forefoot segments; a model without toes keeps the rearfoot spheres.
     auto& sp = layout.spheres;

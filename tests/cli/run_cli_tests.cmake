@@ -114,6 +114,15 @@ string(REPLACE "intervals = 4\n" "intervals = 4\nemg = [\"emg_short.csv\"]\n" t 
 file(WRITE ${WORK_DIR}/emg_short.toml "${t}")
 expect(2 "emg_short.csv: EMG envelope: zero-lag filtering needs more than" track emg_short.toml --output run_e5)
 expect(2 "'trial[0].emg_muscles.VL' must be an MTU name or an array of them" track emg_type.toml --output run_e4)
+# The friction transition velocity override reaches the contact model and the written layout.
+expect(2 "'contact.transition_velocity' must be > 0" track study.toml --output run_vt --set contact.transition_velocity=-1.0)
+execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_vt --no-report --set contact.transition_velocity=0.05
+  --set solver.max_iterations=1 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET WORKING_DIRECTORY ${WORK_DIR})
+file(READ ${WORK_DIR}/run_vt/contact_layout.xml vt_layout)
+string(FIND "${vt_layout}" "<transition_velocity>0.05</transition_velocity>" pos)
+if(pos EQUAL -1 OR EXISTS ${WORK_DIR}/run_vt/report)
+  message(FATAL_ERROR "contact.transition_velocity = 0.05 not in run_vt/contact_layout.xml, or --no-report wrote a report:\n${vt_layout}")
+endif()
 expect(2 "already holds a run (summary.json); use --force" track study.toml --output run)
 expect(1 "NOT CONVERGED" validate study.toml --parameters run/parameters.toml --output run_v --set solver.max_iterations=2)
 

@@ -44,6 +44,7 @@ struct Study {
   // [contact]
   std::string contact_layout;
   std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
+  double contact_transition_velocity = 0;  ///< > 0 replaces the layout's friction transition velocity [m/s]
   // [effects.*]
   bool drag = false;
   double drag_wind = 0, drag_coefficient = 0.9;
