@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -374,7 +375,9 @@ int cmd_check_derivatives(const Args& a) {
   tools::RunOptions ro;
   ro.progress = &std::cerr;
   const std::string out = a.get("output", study.output + "_check");
-  mkdir(out.c_str(), 0755);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError("check-derivatives: cannot create the folder " + out + ": " + ec.message());
   const auto mode = study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track;
   const auto ps = tools::prepare_study(study, mode, ro, out);
   const auto& P = *ps.problem;
@@ -386,21 +389,10 @@ int cmd_check_derivatives(const Args& a) {
   for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
   std::printf("NLP: %d variables, %d constraints, %zu Jacobian and %zu Hessian entries\n", P.num_variables(),
               P.num_constraints(), P.jacobian_pattern().size(), P.hessian_pattern().size());
-  {  // Where the initial guess is infeasible: the largest scaled violation per constraint group.
-    Eigen::VectorXd xl, xu, gl, gu, g;
-    S.bounds(xl, xu, gl, gu);
-    S.constraints(y, g);
-    std::map<std::string, std::pair<double, int>> worst;
-    for (Eigen::Index i = 0; i < g.size(); ++i) {
-      const double v = std::max({0.0, gl[i] - g[i], g[i] - gu[i]});
-      const std::string name = P.layout().constraint_name(static_cast<int>(i));
-      auto& w = worst[name.substr(0, name.find('['))];
-      if (v >= w.first) w = {v, static_cast<int>(i)};
-    }
-    std::printf("initial guess, largest scaled constraint violation per group:\n");
-    for (const auto& [grp, w] : worst)
-      std::printf("  %-24s %10.3e  at %s\n", grp.c_str(), w.first, P.layout().constraint_name(w.second).c_str());
-  }
+  // Where the initial guess is infeasible: the largest scaled violation per constraint group.
+  std::printf("initial guess, largest scaled constraint violation per group:\n");
+  for (const auto& v : tools::constraint_violations(P, S, y))
+    std::printf("  %-24s %10.3e  at %s\n", v.group.c_str(), v.violation, v.at.c_str());
   double eg = 0, ej = 0, eh = 0;
   if (a.flag("entries")) {
     if (P.num_variables() > 20000)

@@ -32,19 +32,40 @@ def _mark_stance(ax, trial):
     ax.axvspan(trial["touchdown_s"], trial["takeoff_s"], color="0.9", zorder=0)
 
 
-def _compare(run, trial, kind, columns, title, ylabel, path, scale=1.0):
+def _panels(n, height):
+    """A grid of n panels (at most 4 per row), each 3.2 x `height` inches."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    rows, cols = _grid(n)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, height * rows), squeeze=False)
+    return fig, axes
+
+
+def _save(fig, axes, n, title, path, fontsize=10, xlabel=True):
+    """Blank the unused panels, title the figure, write it as PNG and close it; returns path."""
+    import matplotlib.pyplot as plt
+
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.suptitle(title, fontsize=fontsize)
+    if xlabel:
+        fig.supxlabel("time [s]", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _compare(run, trial, kind, columns, title, ylabel, path, scale=1.0):
     sim = run.table(trial, kind)
     exp = run.table(trial, kind + "_experimental")
     columns = [c for c in columns if c in sim.columns]
     if not columns:
         return None
-    rows, cols = _grid(len(columns))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.4 * rows), squeeze=False)
+    fig, axes = _panels(len(columns), 2.4)
     info = run.summary["trials"][trial]
     for ax, c in zip(axes.flat, columns):
         _mark_stance(ax, info)
@@ -52,31 +73,18 @@ def _compare(run, trial, kind, columns, title, ylabel, path, scale=1.0):
         ax.plot(sim.index, sim[c] * scale, color="tab:red", lw=1.5, ls="--", label="simulated")
         ax.set_title(c, fontsize=9)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(columns):]:
-        ax.axis("off")
     axes.flat[0].legend(fontsize=7)
-    fig.suptitle(f"{title} ({ylabel}); grey: stance", fontsize=10)
-    fig.supxlabel("time [s]", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, axes, len(columns), f"{title} ({ylabel}); grey: stance", path)
 
 
 def _activations(run, trial, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     try:
         act = run.table(trial, "activations")
     except (OSError, ValueError, RuntimeError):
         return None
     side = [c for c in act.columns if c.endswith("_r")] or list(act.columns)
     top = sorted(side, key=lambda c: -act[c].max())[:12]
-    rows, cols = _grid(len(top))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), squeeze=False)
+    fig, axes = _panels(len(top), 2.2)
     info = run.summary["trials"][trial]
     for ax, c in zip(axes.flat, top):
         _mark_stance(ax, info)
@@ -84,29 +92,18 @@ def _activations(run, trial, path):
         ax.set_ylim(0, 1.05)
         ax.set_title(c, fontsize=9)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(top):]:
-        ax.axis("off")
-    fig.suptitle("Simulated activations (the 12 most active stance-side MTUs); grey: stance", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, axes, len(top), "Simulated activations (the 12 most active stance-side MTUs); grey: stance", path,
+                 xlabel=False)
 
 
 def _emg(run, trial, path):
     """EMG envelopes (normalised) against the mean activation of the MTUs each channel maps to."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     cmp = run.emg(trial)
     if cmp.empty:
         return None
     env = run.table(trial, "emg")
     act = run.table(trial, "activations")
-    rows, cols = _grid(len(cmp))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.3 * rows), squeeze=False)
+    fig, axes = _panels(len(cmp), 2.3)
     info = run.summary["trials"][trial]
     for ax, (_, r) in zip(axes.flat, cmp.iterrows()):
         _mark_stance(ax, info)
@@ -120,16 +117,9 @@ def _emg(run, trial, path):
                 fontsize=7)
         ax.set_ylim(0, 1.05)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(cmp):]:
-        ax.axis("off")
     axes.flat[0].legend(fontsize=7, loc="upper right")
-    fig.suptitle("EMG envelopes (normalised to their maxima) vs simulated activations (mean of the mapped MTUs); "
-                 "grey: stance", fontsize=9)
-    fig.supxlabel("time [s]", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, axes, len(cmp), "EMG envelopes (normalised to their maxima) vs simulated activations (mean of "
+                 "the mapped MTUs); grey: stance", path, fontsize=9)
 
 
 def _layout(run, path):

@@ -690,6 +690,23 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   return ps;
 }
 
+std::vector<GroupViolation> constraint_violations(const problem::TrackingProblem& P, const nlp::SparseNlp& nlp,
+                                                  const Eigen::VectorXd& y) {
+  Eigen::VectorXd xl, xu, gl, gu, g;
+  nlp.bounds(xl, xu, gl, gu);
+  nlp.constraints(y, g);
+  std::map<std::string, std::pair<double, int>> worst;
+  for (Eigen::Index i = 0; i < g.size(); ++i) {
+    const double v = std::max({0.0, gl[i] - g[i], g[i] - gu[i]});
+    const std::string name = P.layout().constraint_name(static_cast<int>(i));
+    auto& w = worst[name.substr(0, name.find('['))];
+    if (v >= w.first) w = {v, static_cast<int>(i)};
+  }
+  std::vector<GroupViolation> out;
+  for (const auto& [grp, w] : worst) out.push_back({grp, w.first, P.layout().constraint_name(w.second)});
+  return out;
+}
+
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   const auto t_start = std::chrono::steady_clock::now();
   std::ostream* log = ro.progress;
@@ -732,25 +749,11 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   progress_log << "status: " << res.status << "\n";
   // Where the result is infeasible: the largest scaled violation per constraint group (the
   // units Ipopt's inf_pr uses), and the row it sits at.
-  std::vector<std::tuple<std::string, double, std::string>> violations;
-  {
-    Eigen::VectorXd xl, xu, gl, gu, g;
-    scaled.bounds(xl, xu, gl, gu);
-    scaled.constraints(res.x, g);
-    std::map<std::string, std::pair<double, int>> worst;
-    for (Eigen::Index i = 0; i < g.size(); ++i) {
-      const double v = std::max({0.0, gl[i] - g[i], g[i] - gu[i]});
-      const std::string name = P.layout().constraint_name(static_cast<int>(i));
-      auto& w = worst[name.substr(0, name.find('['))];
-      if (v >= w.first) w = {v, static_cast<int>(i)};
-    }
-    progress_log << "largest scaled constraint violation per group:\n";
-    for (const auto& [grp, w] : worst) {
-      violations.emplace_back(grp, w.first, P.layout().constraint_name(w.second));
-      progress_log << "  " << std::left << std::setw(24) << grp << std::right << std::scientific << std::setprecision(3)
-                   << w.first << "  at " << P.layout().constraint_name(w.second) << "\n";
-    }
-  }
+  const auto violations = constraint_violations(P, scaled, res.x);
+  progress_log << "largest scaled constraint violation per group:\n";
+  for (const auto& v : violations)
+    progress_log << "  " << std::left << std::setw(24) << v.group << std::right << std::scientific << std::setprecision(3)
+                 << v.violation << "  at " << v.at << "\n";
   text::write_file_atomic(out + "/solver_log.txt", progress_log.str());
 
   // ---- results ----
@@ -774,8 +777,8 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
        << ",\n  \"variables\": " << P.num_variables() << ",\n  \"constraints\": " << P.num_constraints()
        << ",\n  \"body_weight_n\": " << num(BW) << ",\n  \"constraint_violation\": {";
   for (size_t k = 0; k < violations.size(); ++k)
-    json << (k ? "," : "") << "\n    \"" << json_escape(std::get<0>(violations[k])) << "\": {\"scaled\": "
-         << num(std::get<1>(violations[k])) << ", \"at\": \"" << json_escape(std::get<2>(violations[k])) << "\"}";
+    json << (k ? "," : "") << "\n    \"" << json_escape(violations[k].group) << "\": {\"scaled\": "
+         << num(violations[k].violation) << ", \"at\": \"" << json_escape(violations[k].at) << "\"}";
   json << "\n  },\n  \"trials\": {";
   std::map<std::string, std::vector<double>> categories;
   for (int t = 0; t < static_cast<int>(tracked.size()); ++t) {

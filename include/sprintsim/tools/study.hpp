@@ -99,4 +99,15 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
 /// Runs a study and writes its run folder (docs/study.md, "Run folder").
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& options);
 
+/// The largest violation of each constraint group (the layout's name up to '[') of `nlp`, a
+/// scaled view of `problem`, at its point y — the quantity Ipopt's inf_pr is the maximum of —
+/// and the row where it sits (docs/theory.md eq. 112). Groups in name order.
+struct GroupViolation {
+  std::string group;
+  double violation = 0;
+  std::string at;  ///< the row's full name
+};
+std::vector<GroupViolation> constraint_violations(const problem::TrackingProblem& problem, const nlp::SparseNlp& nlp,
+                                                  const Eigen::VectorXd& y);
+
 }  // namespace sprintsim::tools
