@@ -7,6 +7,7 @@
 //
 //   build/bench/experiment_mtu_speeds examples/dorn_sprint_track.toml [--set KEY=VALUE]...
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   for (size_t t = 0; t < ps.trials.size(); ++t) {
     const auto& T = ps.trials[t];
     std::vector<double> worst(static_cast<size_t>(nm), 0), when(static_cast<size_t>(nm), 0);
+    std::vector<double> longest(static_cast<size_t>(nm), 0), shortest(static_cast<size_t>(nm), 1e9);
     for (Eigen::Index i = 0; i < T.time.size(); ++i) {
       const Eigen::VectorXd a = Eigen::VectorXd::Constant(nm, 0.5), F = Eigen::VectorXd::Constant(nm, 1.0),
                             dF = Eigen::VectorXd::Zero(nm);
@@ -49,6 +51,11 @@ int main(int argc, char** argv) {
         const auto& p = ms.parameters[static_cast<size_t>(m)];
         const double vn = -e.speed[m] / (p.max_contraction_velocity * p.optimal_fiber_length);
         if (vn > worst[static_cast<size_t>(m)]) worst[static_cast<size_t>(m)] = vn, when[static_cast<size_t>(m)] = T.time[i];
+        // Normalised fibre length with a rigid tendon (constant fibre width lᴹ₀ sin α₀).
+        const double w = p.optimal_fiber_length * std::sin(p.pennation_at_optimal), d = e.length[m] - p.tendon_slack_length;
+        const double lm = std::sqrt(d * d + w * w) / p.optimal_fiber_length;
+        longest[static_cast<size_t>(m)] = std::max(longest[static_cast<size_t>(m)], d > 0 ? lm : 0.0);
+        shortest[static_cast<size_t>(m)] = std::min(shortest[static_cast<size_t>(m)], d > 0 ? lm : 0.0);
       }
     }
     std::vector<int> idx(static_cast<size_t>(nm));
@@ -68,6 +75,16 @@ int main(int argc, char** argv) {
       ++shown;
     }
     if (!shown) std::printf("  none\n");
+    // Fibre lengths outside the force–length curve's useful range (rigid tendon): beyond 1.6 lᴹ₀
+    // the passive force alone exceeds ~2.6 Fᴹ₀·cos α; below 0.5 there is little active force.
+    std::printf("  rigid-tendon fibre lengths outside [0.5, 1.6] lM0 (MTU: min-max):");
+    int out_of_range = 0;
+    for (int m = 0; m < nm; ++m)
+      if (longest[static_cast<size_t>(m)] > 1.6 || shortest[static_cast<size_t>(m)] < 0.5) {
+        std::printf("%s %s %.2f-%.2f", out_of_range++ % 4 ? "," : "\n   ", ms.names[static_cast<size_t>(m)].c_str(),
+                    shortest[static_cast<size_t>(m)], longest[static_cast<size_t>(m)]);
+      }
+    std::printf("%s\n", out_of_range ? "" : " none");
   }
   return 0;
 }

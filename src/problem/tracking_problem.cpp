@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <numeric>
 #include <set>
 #include <unordered_map>
@@ -636,7 +637,43 @@ Eigen::VectorXd TrackingProblem::row_scale() const {
   return r;
 }
 
-Eigen::VectorXd TrackingProblem::initial_guess() const {
+void TrackingProblem::set_initial_guess(VectorXd x) {
+  if (x.size() != 0 && x.size() != num_variables())
+    throw std::invalid_argument("TrackingProblem::set_initial_guess: " + std::to_string(x.size()) + " values for " +
+                                std::to_string(num_variables()) + " variables");
+  warm_start_ = std::move(x);
+}
+
+Eigen::VectorXd TrackingProblem::variable_times() const {
+  VectorXd t = VectorXd::Constant(num_variables(), std::numeric_limits<double>::quiet_NaN());
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  for (size_t k = 0; k < blocks_.size(); ++k) {
+    const auto& b = blocks_[k];
+    const double t0 = trials_[k].t0;
+    for (int p = 0; p <= 3 * b.N; ++p) {
+      const int i = std::min(p / 3, b.N - 1), j = p - 3 * i;
+      const double tp = t0 + (i + rc_.tau[j]) * b.h;
+      t.segment(b.q0 + p * n_, n_).setConstant(tp);
+      t.segment(b.v0 + p * n_, n_).setConstant(tp);
+      t.segment(b.F0 + p * nm_, nm_).setConstant(tp);
+      t.segment(b.act0 + p * nm_, nm_).setConstant(tp);
+    }
+    for (int i = 0; i < b.N; ++i) {
+      const double ti = t0 + i * b.h;
+      t.segment(b.vd0 + i * n_, n_).setConstant(ti);
+      t.segment(b.dF0 + i * nm_, nm_).setConstant(ti);
+      t.segment(b.da0 + i * nm_, nm_).setConstant(ti);
+      t.segment(b.res0 + i * nr, nr).setConstant(ti);
+      t.segment(b.tq0 + i * nt, nt).setConstant(ti);
+      t.segment(b.u0 + i * 3 * ns_, 3 * ns_).setConstant(ti);
+    }
+  }
+  return t;
+}
+
+Eigen::VectorXd TrackingProblem::initial_guess() const { return warm_start_.size() ? warm_start_ : default_guess(); }
+
+Eigen::VectorXd TrackingProblem::default_guess() const {
   VectorXd x = VectorXd::Zero(num_variables());
   const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
   (void)nr;

@@ -86,6 +86,7 @@ const std::vector<KeyDoc>& schema() {
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
       {"solver.max_iterations", "3000", "Ipopt max_iter"},
       {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint curvature) or \"limited-memory\""},
+      {"solver.warm_start", "\"\"", "start from a previous run: its folder or solution.csv (values interpolated in time onto this mesh; parameters by name)"},
       {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
       {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
       {"solver.ipopt", "{}", "any other Ipopt option: name = value"},
@@ -340,6 +341,12 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.solver.hessian = h == "limited-memory" ? h : "exact";
     st.options.hessian = h == "limited-memory" ? "differenced" : h;
     st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
+    st.warm_start = resolve(st.directory, R.string(*s, "warm_start", "solver.warm_start", ""));
+    if (!st.warm_start.empty()) {
+      if (exists(st.warm_start + "/solution.csv")) st.warm_start += "/solution.csv";
+      else if (!exists(st.warm_start))
+        R.fail(s->get("warm_start"), "'solver.warm_start': " + st.warm_start + " does not exist (expected a run folder or its solution.csv)");
+    }
     st.options.initial_guess = R.string(*s, "initial_guess", "solver.initial_guess", "paper");
     if (st.options.initial_guess != "paper" && st.options.initial_guess != "consistent")
       R.fail(s->get("initial_guess"), "'solver.initial_guess' = \"" + st.options.initial_guess + "\": expected \"paper\" or \"consistent\"");
@@ -687,7 +694,90 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   }
 
   ps.problem = std::make_unique<problem::TrackingProblem>(mb, muscles.get(), contact, effects, tracked, study.options);
+  if (!study.warm_start.empty()) {
+    int matched = 0;
+    ps.problem->set_initial_guess(warm_start_guess(*ps.problem, study.warm_start, &matched));
+    if (log)
+      *log << "warm start: " << matched << " of " << ps.problem->num_variables() << " variables from " << study.warm_start
+           << "\n";
+  }
   return ps;
+}
+
+namespace {
+/// "q[knee_angle_r]@trial.node12" → "q[knee_angle_r]@trial" (the series a variable belongs to).
+std::string series_of(const std::string& name) {
+  const auto dot = name.rfind(".node");
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+}  // namespace
+
+void write_solution(const std::string& path, const problem::TrackingProblem& P, const Eigen::VectorXd& x) {
+  const Eigen::VectorXd t = P.variable_times();
+  std::ostringstream o;
+  o << "variable,time,value\n" << std::setprecision(17);
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    o << P.layout().variable_name(static_cast<int>(k)) << ",";
+    if (std::isfinite(t[k])) o << t[k];
+    o << "," << x[k] << "\n";
+  }
+  text::write_file_atomic(path, o.str());
+}
+
+Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::string& file, int* matched) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot open the warm-start solution (expected a run folder's solution.csv)");
+  std::string line;
+  std::getline(in, line);
+  if (text::trim(line) != "variable,time,value")
+    throw InputError(file + ":1: expected the header 'variable,time,value', found '" + line + "'");
+  std::map<std::string, std::vector<std::pair<double, double>>> series;  // name → (time, value)
+  std::map<std::string, double> fixed;                                   // untimed (parameters)
+  for (int ln = 2; std::getline(in, line); ++ln) {
+    if (text::trim(line).empty()) continue;
+    const auto c1 = line.find(','), c2 = line.find(',', c1 == std::string::npos ? 0 : c1 + 1);
+    if (c1 == std::string::npos || c2 == std::string::npos)
+      throw InputError(file + ":" + std::to_string(ln) + ": expected 'variable,time,value', found '" + line + "'");
+    const std::string name = line.substr(0, c1), ts = line.substr(c1 + 1, c2 - c1 - 1), vs = line.substr(c2 + 1);
+    char* end = nullptr;
+    const double v = std::strtod(vs.c_str(), &end);
+    if (vs.empty() || end == vs.c_str() || !std::isfinite(v))
+      throw InputError(file + ":" + std::to_string(ln) + ": column 'value': expected a number, found '" + vs + "'");
+    if (ts.empty()) {
+      fixed[name] = v;
+      continue;
+    }
+    const double tt = std::strtod(ts.c_str(), &end);
+    if (end == ts.c_str() || !std::isfinite(tt))
+      throw InputError(file + ":" + std::to_string(ln) + ": column 'time': expected a number, found '" + ts + "'");
+    series[series_of(name)].emplace_back(tt, v);
+  }
+  for (auto& [k, s] : series) std::sort(s.begin(), s.end());
+  Eigen::VectorXd x = P.initial_guess();
+  const Eigen::VectorXd t = P.variable_times();
+  int n = 0;
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    const std::string name = P.layout().variable_name(static_cast<int>(k));
+    if (!std::isfinite(t[k])) {
+      if (auto it = fixed.find(name); it != fixed.end()) x[k] = it->second, ++n;
+      continue;
+    }
+    const auto it = series.find(series_of(name));
+    if (it == series.end()) continue;
+    const auto& s = it->second;
+    const auto hi = std::lower_bound(s.begin(), s.end(), std::make_pair(t[k], -std::numeric_limits<double>::infinity()));
+    if (hi == s.begin()) x[k] = s.front().second;
+    else if (hi == s.end()) x[k] = s.back().second;
+    else {
+      const auto lo = hi - 1;
+      const double w = hi->first > lo->first ? (t[k] - lo->first) / (hi->first - lo->first) : 1.0;
+      x[k] = (1 - w) * lo->second + w * hi->second;
+    }
+    ++n;
+  }
+  if (n == 0) throw InputError(file + ": no variable of this problem is in the warm-start solution (other trial names?)");
+  if (matched) *matched = n;
+  return x;
 }
 
 std::vector<GroupViolation> constraint_violations(const problem::TrackingProblem& P, const nlp::SparseNlp& nlp,
@@ -746,6 +836,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   const auto res = nlp::solve(scaled, so);
   if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
   const Eigen::VectorXd x = scaled.to_inner(res.x);
+  write_solution(out + "/solution.csv", P, x);
   progress_log << "status: " << res.status << "\n";
   // Where the result is infeasible: the largest scaled violation per constraint group (the
   // units Ipopt's inf_pr uses), and the row it sits at.

@@ -123,6 +123,17 @@ string(FIND "${vt_layout}" "<transition_velocity>0.05</transition_velocity>" pos
 if(pos EQUAL -1 OR EXISTS ${WORK_DIR}/run_vt/report)
   message(FATAL_ERROR "contact.transition_velocity = 0.05 not in run_vt/contact_layout.xml, or --no-report wrote a report:\n${vt_layout}")
 endif()
+# Warm start from the run folder just written (its solution.csv), and a missing one.
+if(NOT EXISTS ${WORK_DIR}/run/solution.csv)
+  message(FATAL_ERROR "track on the demo did not write solution.csv")
+endif()
+execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_ws --no-report --set "solver.warm_start=\"run\""
+  --set solver.max_iterations=1 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err WORKING_DIRECTORY ${WORK_DIR})
+string(REGEX MATCH "warm start: ([0-9]+) of ([0-9]+) variables from ./run/solution.csv" ws "${err}")
+if(NOT (rc EQUAL 0 OR rc EQUAL 1) OR ws STREQUAL "" OR NOT CMAKE_MATCH_1 EQUAL CMAKE_MATCH_2)
+  message(FATAL_ERROR "warm start from run: exit ${rc}\n${out}\n${err}")
+endif()
+expect(2 "'solver.warm_start': ./nope does not exist" track study.toml --output run_ws2 --set "solver.warm_start=\"nope\"")
 expect(2 "already holds a run (summary.json); use --force" track study.toml --output run)
 expect(1 "NOT CONVERGED" validate study.toml --parameters run/parameters.toml --output run_v --set solver.max_iterations=2)
 

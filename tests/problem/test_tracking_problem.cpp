@@ -3,12 +3,15 @@
 #include <sys/stat.h>
 
 #include <Eigen/Eigenvalues>
+#include <fstream>
+#include <random>
 
 
 #include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
 #include "sprintsim/tools/demo.hpp"
 #include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/tools/study.hpp"
 #include "sprintsim/tools/tracking.hpp"
 #include "support/support.hpp"
 
@@ -145,4 +148,65 @@ TEST_CASE("muscle-driven tracking: the Gauss-Newton Hessian is the objective's, 
   VectorXd h2;
   gn.hessian_values(x, 2.0, lambda, h2);
   CHECK((h2 - 2 * h1).cwiseAbs().maxCoeff() < 1e-12 * h1.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("warm start: a solution written and read back, onto the same and onto a finer mesh", "[unit]") {
+  Fixture f(2);
+  problem::TrackingProblem p2(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
+  VectorXd x = p2.initial_guess();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-2 * U(rng);
+  tools::write_solution("tracking_fixture/solution.csv", p2, x);
+  int matched = 0;
+  const VectorXd same = tools::warm_start_guess(p2, "tracking_fixture/solution.csv", &matched);
+  CHECK(matched == p2.num_variables());
+  CHECK((same - x).cwiseAbs().maxCoeff() <= 1e-15 * std::max(1.0, x.cwiseAbs().maxCoeff()));
+  p2.set_initial_guess(same);
+  CHECK(p2.initial_guess() == same);
+  p2.set_initial_guess(VectorXd());
+  CHECK(p2.initial_guess() != same);  // back to the default guess
+
+  // Three intervals over the same window: values interpolated in time, parameters by name.
+  problem::TrackedTrial t3 = f.trial;
+  t3.intervals = 3;
+  problem::TrackingProblem p3(f.mb, &f.muscles, f.contact(true), {}, {t3});
+  const VectorXd y = tools::warm_start_guess(p3, "tracking_fixture/solution.csv", &matched);
+  CHECK(matched == p3.num_variables());
+  const VectorXd t2 = p2.variable_times(), tt3 = p3.variable_times();
+  const auto& L2 = p2.layout();
+  const auto& L3 = p3.layout();
+  for (const char* c : {"knee_angle_r", "pelvis_ty"}) {
+    // Window ends coincide: equal there; inside, between the neighbouring old values.
+    CHECK(y[L3.variable("q", "demo", 0, c)] == x[L2.variable("q", "demo", 0, c)]);
+    CHECK(y[L3.variable("q", "demo", 9, c)] == Approx(x[L2.variable("q", "demo", 6, c)]).epsilon(1e-12));
+    const int k = L3.variable("q", "demo", 4, c);
+    double lo = 1e9, hi = -1e9;
+    for (int p = 0; p <= 6; ++p) {
+      const int j = L2.variable("q", "demo", p, c);
+      if (std::abs(t2[j] - tt3[k]) <= 0.5 * (f.trial.tf - f.trial.t0)) lo = std::min(lo, x[j]), hi = std::max(hi, x[j]);
+    }
+    CHECK(y[k] >= lo);
+    CHECK(y[k] <= hi);
+  }
+  const auto pn = p3.parameter_names();
+  const VectorXd pv3 = p3.parameter_values(y), pv2 = p2.parameter_values(x);
+  CHECK((pv3 - pv2).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(std::isnan(tt3[p3.num_variables() - 1]));
+}
+
+TEST_CASE("warm start: malformed or foreign solution files are named errors", "[unit]") {
+  Fixture f(2);
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(false), {}, {f.trial});
+  auto write = [](const std::string& path, const std::string& text) {
+    std::ofstream(path) << text;
+    return path;
+  };
+  CHECK_THROWS_WITH(tools::warm_start_guess(p, "tracking_fixture/none.csv"), Catch::Contains("cannot open the warm-start solution"));
+  CHECK_THROWS_WITH(tools::warm_start_guess(p, write("tracking_fixture/h.csv", "name,value\n")),
+                    Catch::Contains("h.csv:1: expected the header 'variable,time,value'"));
+  CHECK_THROWS_WITH(tools::warm_start_guess(p, write("tracking_fixture/v.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,abc\n")),
+                    Catch::Contains("v.csv:2: column 'value': expected a number, found 'abc'"));
+  CHECK_THROWS_WITH(tools::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
+                    Catch::Contains("no variable of this problem"));
 }

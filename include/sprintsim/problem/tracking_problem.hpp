@@ -98,7 +98,15 @@ public:
   int num_variables() const override { return layout_.num_variables(); }
   int num_constraints() const override { return layout_.num_constraints(); }
   void bounds(Eigen::VectorXd& xl, Eigen::VectorXd& xu, Eigen::VectorXd& gl, Eigen::VectorXd& gu) const override;
+  /// The start point: `warm_start` when set (set_initial_guess), else the
+  /// guess TrackingOptions::initial_guess names.
   Eigen::VectorXd initial_guess() const override;
+  /// Replaces the start point (size num_variables(); e.g. a previous solution
+  /// interpolated onto this mesh by tools::warm_start_guess). Empty: back to the default.
+  void set_initial_guess(Eigen::VectorXd x);
+  /// The time of every variable [s]: its collocation point for states, its
+  /// interval start for controls; NaN for the shared parameters.
+  Eigen::VectorXd variable_times() const;
   double objective(const Eigen::VectorXd& x) const override;
   void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
   void constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
@@ -132,6 +140,8 @@ public:
   const std::vector<std::shared_ptr<effects::Effect>>& effects_with(const Eigen::VectorXd& x) const;
 
 private:
+  Eigen::VectorXd default_guess() const;
+  Eigen::VectorXd warm_start_;
   struct TrialBlock {
     int N = 0;
     double h = 0, T = 0;

@@ -55,6 +55,7 @@ struct Study {
   std::vector<StudyTrial> trials;
   problem::TrackingOptions options;
   nlp::SolverOptions solver;
+  std::string warm_start;  ///< solver.warm_start: a run folder (its solution.csv) or a solution.csv
   std::string output;
 };
 
@@ -98,6 +99,19 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
 
 /// Runs a study and writes its run folder (docs/study.md, "Run folder").
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& options);
+
+/// Writes every variable of x as "variable,time,value" rows (time empty for the
+/// shared parameters) — the run folder's solution.csv, what warm starts read.
+void write_solution(const std::string& path, const problem::TrackingProblem& problem, const Eigen::VectorXd& x);
+
+/// A start point for `problem` from a solution.csv of another run: each variable
+/// takes the value of the variable of the same name (group, element, trial) at
+/// its own time, linearly interpolated (held beyond the ends), so the mesh may
+/// differ; parameters by name; what the file lacks keeps problem's default guess.
+/// `matched` (optional) receives how many variables came from the file.
+/// InputError naming the file and line for a malformed row, or when nothing matches.
+Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& problem, const std::string& solution_csv,
+                                 int* matched = nullptr);
 
 /// The largest violation of each constraint group (the layout's name up to '[') of `nlp`, a
 /// scaled view of `problem`, at its point y — the quantity Ipopt's inf_pr is the maximum of —
