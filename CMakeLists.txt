@@ -39,6 +39,7 @@ else()
 endif()
 add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/core/error.cpp
+  src/core/interpolate.cpp
   src/core/text.cpp
   src/model/function.cpp
   src/model/osim_reader.cpp

@@ -11,6 +11,7 @@ target_compile_definitions(sprintsim_test_support PUBLIC
 # Unit and derivative tests: no external data needed.
 add_executable(sprintsim_unit_tests
   core/test_text.cpp
+  core/test_interpolate.cpp
   model/test_function.cpp
   model/test_osim_errors.cpp
   model/test_multibody.cpp

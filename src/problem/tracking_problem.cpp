@@ -1,5 +1,7 @@
 #include "sprintsim/problem/tracking_problem.hpp"
 
+#include "sprintsim/core/interpolate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,13 +30,9 @@ Eigen::Matrix3d skew(const Vector3d& w) {
 
 /// Linear interpolation of the rows of M (sampled at t) at time s (clamped).
 VectorXd interpolate(const VectorXd& t, const MatrixXd& M, double s) {
-  const Eigen::Index n = t.size();
-  if (s <= t[0]) return M.row(0).transpose();
-  if (s >= t[n - 1]) return M.row(n - 1).transpose();
-  const auto it = std::upper_bound(t.data(), t.data() + n, s);
-  const Eigen::Index k = std::max<Eigen::Index>(1, it - t.data());
-  const double w = (s - t[k - 1]) / (t[k] - t[k - 1]);
-  return ((1 - w) * M.row(k - 1) + w * M.row(k)).transpose();
+  VectorXd out(M.cols());
+  for (Eigen::Index c = 0; c < M.cols(); ++c) out[c] = interpolate_linear(t, M.col(c), s);
+  return out;
 }
 
 double range_of(const MatrixXd& M, Eigen::Index c) { return M.col(c).maxCoeff() - M.col(c).minCoeff(); }

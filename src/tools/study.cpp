@@ -1,5 +1,7 @@
 #include "sprintsim/tools/study.hpp"
 
+#include "sprintsim/core/interpolate.hpp"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -731,7 +733,7 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
   std::getline(in, line);
   if (text::trim(line) != "variable,time,value")
     throw InputError(file + ":1: expected the header 'variable,time,value', found '" + line + "'");
-  std::map<std::string, std::vector<std::pair<double, double>>> series;  // name → (time, value)
+  std::map<std::string, std::vector<std::pair<double, double>>> samples;  // series → (time, value)
   std::map<std::string, double> fixed;                                   // untimed (parameters)
   for (int ln = 2; std::getline(in, line); ++ln) {
     if (text::trim(line).empty()) continue;
@@ -750,9 +752,16 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
     const double tt = std::strtod(ts.c_str(), &end);
     if (end == ts.c_str() || !std::isfinite(tt))
       throw InputError(file + ":" + std::to_string(ln) + ": column 'time': expected a number, found '" + ts + "'");
-    series[series_of(name)].emplace_back(tt, v);
+    samples[series_of(name)].emplace_back(tt, v);
   }
-  for (auto& [k, s] : series) std::sort(s.begin(), s.end());
+  std::map<std::string, std::pair<Eigen::VectorXd, Eigen::VectorXd>> series;  // sorted times, values
+  for (auto& [k, s] : samples) {
+    std::sort(s.begin(), s.end());
+    auto& [ts, vs] = series[k];
+    ts.resize(static_cast<Eigen::Index>(s.size()));
+    vs.resize(ts.size());
+    for (size_t j = 0; j < s.size(); ++j) ts[static_cast<Eigen::Index>(j)] = s[j].first, vs[static_cast<Eigen::Index>(j)] = s[j].second;
+  }
   Eigen::VectorXd x = P.initial_guess();
   const Eigen::VectorXd t = P.variable_times();
   int n = 0;
@@ -764,15 +773,7 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
     }
     const auto it = series.find(series_of(name));
     if (it == series.end()) continue;
-    const auto& s = it->second;
-    const auto hi = std::lower_bound(s.begin(), s.end(), std::make_pair(t[k], -std::numeric_limits<double>::infinity()));
-    if (hi == s.begin()) x[k] = s.front().second;
-    else if (hi == s.end()) x[k] = s.back().second;
-    else {
-      const auto lo = hi - 1;
-      const double w = hi->first > lo->first ? (t[k] - lo->first) / (hi->first - lo->first) : 1.0;
-      x[k] = (1 - w) * lo->second + w * hi->second;
-    }
+    x[k] = interpolate_linear(it->second.first, it->second.second, t[k]);
     ++n;
   }
   if (n == 0) throw InputError(file + ": no variable of this problem is in the warm-start solution (other trial names?)");
@@ -922,14 +923,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     const auto& emg = ps.trials[static_cast<size_t>(t)].emg;
     if (emg.data.cols() > 0 && emg.time.size() > 1) {
       Eigen::MatrixXd E(s.time.size(), emg.data.cols());
-      for (Eigen::Index c = 0; c < emg.data.cols(); ++c)
-        for (Eigen::Index i = 0; i < s.time.size(); ++i) {
-          const double ti = std::clamp(s.time[i], emg.time[0], emg.time[emg.time.size() - 1]);
-          const auto* hi = std::upper_bound(emg.time.data(), emg.time.data() + emg.time.size(), ti);
-          const Eigen::Index k = std::clamp<Eigen::Index>(hi - emg.time.data(), 1, emg.time.size() - 1);
-          const double w = (ti - emg.time[k - 1]) / (emg.time[k] - emg.time[k - 1]);
-          E(i, c) = (1 - w) * emg.data(k - 1, c) + w * emg.data(k, c);
-        }
+      for (Eigen::Index c = 0; c < emg.data.cols(); ++c) E.col(c) = interpolate_linear(emg.time, emg.data.col(c), s.time);
       trial::write_storage(base + "_emg.sto", table("EMG envelopes (normalised to their maxima)", emg.labels, s.time, E, false));
       const auto& map = study.trials[static_cast<size_t>(t)].emg_muscles;
       int written = 0;

@@ -1,5 +1,7 @@
 #include "sprintsim/tools/trial_builder.hpp"
 
+#include "sprintsim/core/interpolate.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -21,14 +23,7 @@ std::string fmt(double v, int prec = 4) {
   return o.str();
 }
 Eigen::VectorXd interp(const Eigen::VectorXd& t, const Eigen::VectorXd& y, const Eigen::VectorXd& at) {
-  Eigen::VectorXd out(at.size());
-  for (Eigen::Index k = 0; k < at.size(); ++k) {
-    Eigen::Index i = std::upper_bound(t.data(), t.data() + t.size(), at[k]) - t.data();
-    i = std::clamp<Eigen::Index>(i, 1, t.size() - 1);
-    const double w = std::clamp((at[k] - t[i - 1]) / (t[i] - t[i - 1]), 0.0, 1.0);
-    out[k] = (1 - w) * y[i - 1] + w * y[i];
-  }
-  return out;
+  return interpolate_linear(t, y, at);
 }
 std::vector<Eigen::Index> rows_in(const Eigen::VectorXd& t, double a, double b) {
   std::vector<Eigen::Index> r;
