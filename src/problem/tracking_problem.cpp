@@ -850,6 +850,7 @@ TrialSolution TrackingProblem::solution(const VectorXd& x, int t) const {
   const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
   TrialSolution s;
   s.name = trials_[static_cast<size_t>(t)].name;
+  s.untracked = b.untracked;
   const int M = b.N + 1;
   s.time.resize(M);
   for (auto* m : {&s.q, &s.v, &s.vdot, &s.joint_moments}) m->setZero(M, n_);

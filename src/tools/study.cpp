@@ -960,8 +960,11 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     std::vector<double> pel_ang, pel_tr, ll_ang, trunk_ang, ul_ang, ll_mom;
     for (size_t c = 0; c < names.size(); ++c) {
       const auto ci = static_cast<Eigen::Index>(c);
-      const double e = rms(qd.col(ci) - qe.col(ci)) * (rot[c] ? 1.0 : 100.0);
+      const bool untracked = std::find(s.untracked.begin(), s.untracked.end(), static_cast<int>(c)) != s.untracked.end();
+      // An untracked coordinate (locked in IK, so not measured) has no tracking error: null, left out of the means.
+      const double e = untracked ? std::numeric_limits<double>::quiet_NaN() : rms(qd.col(ci) - qe.col(ci)) * (rot[c] ? 1.0 : 100.0);
       R.add("q." + names[c] + (rot[c] ? "_deg" : "_cm"), e);
+      if (untracked) continue;
       const std::string& n = names[c];
       const bool pelvis = n.rfind("pelvis_", 0) == 0, lumbar = n.rfind("lumbar", 0) == 0;
       const bool upper = n.find("arm") != std::string::npos || n.find("elbow") != std::string::npos ||

@@ -95,3 +95,28 @@ def test_emg_envelopes_are_written_and_read_back(demo_study, tmp_path):
     bad.write_text(study.read_text().replace('emg = ["demo_emg.csv"]\n', 'emg = ["demo_emg.csv"]\nemg_muscles = { VL = "vas_lat_r" }\n'))
     with pytest.raises(sprintsim.InputError, match="a study without muscles cannot use"):
         sprintsim.run_study(bad, "track", output=tmp_path / "run_bad")
+
+
+def test_a_coordinate_locked_in_the_data_is_untracked_and_has_no_rmsd(demo_study, tmp_path):
+    # The demo motion with lumbar_bending held at 0 (as IK locks do): free in the problem, no RMSD.
+    src = (demo_study.parent / "demo" / "demo_truth.mot").read_text().split("\n")
+    end = next(i for i, l in enumerate(src) if l.strip() == "endheader")
+    labels = src[end + 1].split("\t")
+    col = labels.index("lumbar_bending")
+    rows = []
+    for line in src[end + 2:]:
+        if line.strip():
+            f = line.split("\t")
+            f[col] = "0"
+            line = "\t".join(f)
+        rows.append(line)
+    (demo_study.parent / "demo" / "locked.mot").write_text("\n".join(src[: end + 2] + rows))
+    study = demo_study.parent / "study_locked.toml"
+    study.write_text(demo_study.read_text().replace("demo/demo_truth.mot", "demo/locked.mot"))
+    out = tmp_path / "run_locked"
+    sprintsim.run_study(study, "track", output=out, report=False)
+    run = sprintsim.read_run(out)
+    assert run.summary["trials"]["demo"]["rmsd"]["q.lumbar_bending_deg"] is None  # null in summary.json
+    rmsd = dict(run.rmsd("demo").values)
+    assert rmsd["q.lumbar_bending_deg"] != rmsd["q.lumbar_bending_deg"]  # NaN in the DataFrame
+    assert rmsd["q.knee_angle_r_deg"] >= 0 and rmsd["q.lumbar_extension_deg"] >= 0

@@ -82,6 +82,9 @@ struct TrialSolution {
   Eigen::MatrixXd pelvis_residuals;            ///< ID root rows [N, N m]
   // Experimental, at the same times:
   Eigen::MatrixXd q_exp, grf_force_exp, grf_moment_exp, joint_moments_exp;
+  /// Coordinates the data hold constant (locked in IK): free and not tracked,
+  /// so they have no tracking error to report.
+  std::vector<int> untracked;
 };
 
 class TrackingProblem : public nlp::SparseNlp {
