@@ -221,6 +221,18 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
         hi = mx + pad;
       };
       box(b.q_pts, tr_c ? 0.02 : 0.05, b.q_lo[c], b.q_hi[c]);
+      {  // Never beyond the model's range, nor the limits given (the polynomials' box), yet always
+         // containing the data themselves.
+        const auto& cs = spec.coordinates[static_cast<size_t>(c)];
+        double lo = cs.range_min, hi = cs.range_max;
+        if (auto it = o_.coordinate_limits.find(cs.name); it != o_.coordinate_limits.end())
+          lo = std::max(lo, it->second.first), hi = std::min(hi, it->second.second);
+        if (hi > lo) {
+          const double mn = b.q_pts.col(c).minCoeff(), mx = b.q_pts.col(c).maxCoeff();
+          b.q_lo[c] = std::min(std::max(b.q_lo[c], lo), mn);
+          b.q_hi[c] = std::max(std::min(b.q_hi[c], hi), mx);
+        }
+      }
       box(tr.v, tr_c ? 0.2 : 0.5, b.v_lo[c], b.v_hi[c]);
       box(tr.a, 5.0, b.a_lo[c], b.a_hi[c]);
       // A coordinate the data hold constant (locked in IK: MTPs, wrists in the Dorn data) was not

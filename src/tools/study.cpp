@@ -695,7 +695,15 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     if (spring && study.mtp_calibrate) spring->set_calibrate("stiffness", true);
   }
 
-  ps.problem = std::make_unique<problem::TrackingProblem>(mb, muscles.get(), contact, effects, tracked, study.options);
+  // The MTU polynomials hold inside the box they were fitted over (fit-polynomials' default
+  // sampling ranges); the coordinates they use stay inside it.
+  problem::TrackingOptions options = study.options;
+  if (muscles) {
+    const auto box = default_sampling_ranges(spec);
+    for (const auto& p : muscles->paths)
+      for (const auto& c : p.coordinates) options.coordinate_limits[c] = box.at(c);
+  }
+  ps.problem = std::make_unique<problem::TrackingProblem>(mb, muscles.get(), contact, effects, tracked, options);
   if (!study.warm_start.empty()) {
     int matched = 0;
     ps.problem->set_initial_guess(warm_start_guess(*ps.problem, study.warm_start, &matched));

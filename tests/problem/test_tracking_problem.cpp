@@ -210,3 +210,33 @@ TEST_CASE("warm start: malformed or foreign solution files are named errors", "[
   CHECK_THROWS_WITH(tools::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
                     Catch::Contains("no variable of this problem"));
 }
+
+TEST_CASE("tracking bounds: within the model's ranges and the coordinate limits given, the data always inside", "[unit]") {
+  Fixture f(2);
+  problem::TrackingProblem free(f.mb, &f.muscles, f.contact(false), {}, {f.trial});
+  VectorXd xl0, xu0, gl, gu;
+  free.bounds(xl0, xu0, gl, gu);
+  const int k0 = free.layout().variable("q", "demo", 3, "knee_angle_r");
+  // The data's knee range on the grid, from the default guess (q = data at every point).
+  const VectorXd x = free.initial_guess();
+  double mn = 1e9, mx = -1e9;
+  for (int p = 0; p <= 6; ++p) {
+    const double v = x[free.layout().variable("q", "demo", p, "knee_angle_r")];
+    mn = std::min(mn, v), mx = std::max(mx, v);
+  }
+  const auto& cs = f.mb.spec().coordinates[static_cast<size_t>(f.mb.spec().find_coordinate("knee_angle_r"))];
+  CHECK(xl0[k0] >= cs.range_min);
+  CHECK(xu0[k0] <= cs.range_max);
+  problem::TrackingOptions o;
+  const double mid = 0.5 * (mn + mx);
+  o.coordinate_limits["knee_angle_r"] = {mid - 0.01, mid + 0.01};  // narrower than the data
+  o.coordinate_limits["hip_flexion_r"] = {-0.01, 0.01};
+  problem::TrackingProblem lim(f.mb, &f.muscles, f.contact(false), {}, {f.trial}, o);
+  VectorXd xl, xu;
+  lim.bounds(xl, xu, gl, gu);
+  CHECK(xl[k0] == Approx(mn));  // the data stay feasible
+  CHECK(xu[k0] == Approx(mx));
+  CHECK(xl[k0] > xl0[k0]);
+  const int h = lim.layout().variable("q", "demo", 0, "ankle_angle_r");
+  CHECK(xl[h] == xl0[h]);  // coordinates without limits are unchanged
+}

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <memory>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ struct TrackingOptions {
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
+  /// Coordinate limits [rad or m] the q bounds never exceed, besides the model's
+  /// own ranges: e.g. the box the MTU polynomials were fitted over (outside it
+  /// they extrapolate, and the optimiser would exploit that).
+  std::map<std::string, std::pair<double, double>> coordinate_limits;
   double activation_lower = 0.05, activation_upper = 1.0;
   double tendon_force_upper = 5.0;
   double tendon_force_rate_bound = 100;  ///< |dF̃ᵀ/dt| ≤ this [1/s] (Falisse et al. 2019a)
