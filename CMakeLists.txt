@@ -71,6 +71,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/tools/id_tool.cpp
   src/tools/ik_tool.cpp
   src/tools/demo.cpp
+  src/tools/synth.cpp
   src/tools/trial_builder.cpp
   src/tools/muscle_polynomials.cpp
   src/tools/tracking.cpp

@@ -20,6 +20,7 @@ add_executable(sprintsim_unit_tests
   trial/test_filter.cpp
   trial/test_events_emg.cpp
   tools/test_demo_roundtrip.cpp
+  tools/test_synth.cpp
   muscle/test_degroote2016.cpp
   transcription/test_radau_layout.cpp
   transcription/test_double_integrator.cpp

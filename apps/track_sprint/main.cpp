@@ -26,6 +26,7 @@
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/muscle_polynomials.hpp"
 #include "sprintsim/tools/study.hpp"
+#include "sprintsim/tools/synth.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
@@ -98,6 +99,16 @@ commands:
       and the Hessian within 1e-3 (relative), 1 otherwise.
   study-keys [--markdown]
       Every study-file key with its default (docs/study.md).
+  synth --phase PHASE --output DIR [--seed N] [--model MODEL.osim]
+        [--polynomials FILE] [--intervals N] [--tracking-intervals N] [--force] [--set KEY=VALUE]...
+      A synthetic sprint trial with known effects (docs/synthetic.md): PHASE is
+      early-acceleration, mid-acceleration or max-velocity; a template of that
+      phase is tracked by a truth model (effects at stated values, N = 30 truth
+      mesh intervals) and measured as a lab would. Writes sprint_kinematics.mot,
+      sprint_grf.mot + .xml, sprint_emg.csv, truth.toml (every effect and its
+      value), study files that track it, and truth/ (the truth solve). The model
+      defaults to the bundled data/models/sprintsim_sprinter.osim. Exit 1 when
+      the truth solve did not converge (files written, truth.toml says so).
   demo [--output DIR] [--model MODEL.osim] [--force]
       The quick-start job on the bundled model: model summary, a synthetic
       trial made here, IK on its markers and ID with its GRF.
@@ -140,7 +151,7 @@ Args parse(int argc, char** argv, const std::map<std::string, std::vector<std::s
     for (const auto& [k, v] : valid) names.push_back(k);
     const auto hint = text::nearest(a.command, names);
     throw InputError("unknown command '" + a.command + "'" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, report, check-derivatives, study-keys, demo");
+                     "; expected one of model-info, ik, id, trial-info, fit-polynomials, track, calibrate, validate, report, check-derivatives, study-keys, synth, demo");
   }
   const auto& keys = it->second;
   static const std::vector<std::string> bool_flags{"json", "force", "entries", "markdown", "no-report"};
@@ -208,6 +219,47 @@ std::string find_bundled_model(const char* argv0) {
                               d + "/../share/sprintsim/models/sprintsim_demo.osim", std::string("data/models/sprintsim_demo.osim")})
     if (exists(c)) return c;
   throw InputError("the bundled model data/models/sprintsim_demo.osim was not found; pass --model");
+}
+
+std::string find_bundled_sprinter(const char* argv0) {
+  const std::string d = exe_dir(argv0), f = "sprintsim_sprinter.osim";
+  for (const std::string& c : {d + "/../data/models/" + f, d + "/../../data/models/" + f, d + "/../share/sprintsim/models/" + f,
+                              "data/models/" + f})
+    if (exists(c)) return c;
+  throw InputError("the bundled model data/models/" + f + " was not found; pass --model");
+}
+
+int cmd_synth(const Args& a, const char* argv0) {
+  if (!a.positional.empty()) throw InputError("synth: unexpected argument '" + a.positional[0] + "' (options only)");
+  tools::SynthOptions o;
+  o.phase = a.need("phase");
+  tools::sprint_phase(o.phase);  // a bad phase fails before anything is written
+  o.output = a.need("output");
+  o.model = a.options.count("model") ? a.get("model") : find_bundled_sprinter(argv0);
+  o.polynomials = a.get("polynomials");
+  o.force = a.flag("force");
+  if (a.options.count("seed")) {
+    const double s = text::parse_double(a.get("seed"), "--seed", "value");
+    if (s < 0 || s != std::floor(s)) throw InputError("synth: --seed must be a non-negative integer, found " + a.get("seed"));
+    o.seed = static_cast<std::uint64_t>(s);
+  }
+  auto integer = [&](const char* k, int& v) {
+    if (!a.options.count(k)) return;
+    const double x = text::parse_double(a.get(k), std::string("--") + k, "value");
+    if (x < 1 || x != std::floor(x)) throw InputError(std::string("synth: --") + k + " must be a positive integer, found " + a.get(k));
+    v = static_cast<int>(x);
+  };
+  integer("intervals", o.intervals);
+  integer("tracking-intervals", o.tracking_intervals);
+  for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) o.overrides.push_back(it->second);
+  const auto r = tools::synth_trial(o, &std::cerr);
+  std::cout << "synthetic " << o.phase << " trial in " << r.folder << (r.converged ? "" : "  (truth solve NOT CONVERGED: " + r.status + ")")
+            << "\n  speed " << r.speed << " m/s, contact " << r.contact_time << " s, flight " << r.flight_time
+            << " s, step " << r.step_length << " m\n  peak vertical GRF " << r.peak_vertical_bw << " BW, braking "
+            << r.peak_braking_bw << " BW, propulsive " << r.peak_propulsive_bw << " BW\n";
+  for (const auto& f : r.in_range_failures) std::cout << "  outside the published range: " << f << "\n";
+  for (const auto& f : r.files) std::cout << "  wrote " << f << "\n";
+  return r.converged ? 0 : 1;
 }
 
 int cmd_model_info(const Args& a) {
@@ -506,6 +558,7 @@ int main(int argc, char** argv) {
       {"fit-polynomials",
        {"model", "output", "report", "samples", "validation-samples", "max-order", "seed", "strength-scale", "pose"}},
       {"demo", {"output", "model", "force"}},
+      {"synth", {"phase", "output", "seed", "model", "polynomials", "intervals", "tracking-intervals", "force", "set"}},
       {"track", {"output", "force", "set", "no-report"}},
       {"calibrate", {"output", "force", "set", "no-report"}},
       {"validate", {"output", "force", "set", "parameters", "no-report"}},
@@ -533,6 +586,7 @@ int main(int argc, char** argv) {
     if (a.command == "trial-info") return cmd_trial_info(a);
     if (a.command == "fit-polynomials") return cmd_fit_polynomials(a);
     if (a.command == "demo") return cmd_demo(a, argv[0]);
+    if (a.command == "synth") return cmd_synth(a, argv[0]);
     if (a.command == "track") return cmd_study(a, tools::StudyMode::Track);
     if (a.command == "calibrate") return cmd_study(a, tools::StudyMode::Calibrate);
     if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);

@@ -734,7 +734,7 @@ void write_solution(const std::string& path, const problem::TrackingProblem& P, 
   text::write_file_atomic(path, o.str());
 }
 
-Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::string& file, int* matched) {
+SolutionSeries read_solution_csv(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open the warm-start solution (expected a run folder's solution.csv)");
   std::string line;
@@ -742,7 +742,7 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
   if (text::trim(line) != "variable,time,value")
     throw InputError(file + ":1: expected the header 'variable,time,value', found '" + line + "'");
   std::map<std::string, std::vector<std::pair<double, double>>> samples;  // series → (time, value)
-  std::map<std::string, double> fixed;                                   // untimed (parameters)
+  std::map<std::string, double> fixed;  // untimed (parameters)
   for (int ln = 2; std::getline(in, line); ++ln) {
     if (text::trim(line).empty()) continue;
     const auto c1 = line.find(','), c2 = line.find(',', c1 == std::string::npos ? 0 : c1 + 1);
@@ -762,7 +762,8 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
       throw InputError(file + ":" + std::to_string(ln) + ": column 'time': expected a number, found '" + ts + "'");
     samples[series_of(name)].emplace_back(tt, v);
   }
-  std::map<std::string, std::pair<Eigen::VectorXd, Eigen::VectorXd>> series;  // sorted times, values
+  SolutionSeries out;
+  auto& series = out.series;
   for (auto& [k, s] : samples) {
     std::sort(s.begin(), s.end());
     auto& [ts, vs] = series[k];
@@ -770,6 +771,14 @@ Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::s
     vs.resize(ts.size());
     for (size_t j = 0; j < s.size(); ++j) ts[static_cast<Eigen::Index>(j)] = s[j].first, vs[static_cast<Eigen::Index>(j)] = s[j].second;
   }
+  out.fixed = std::move(fixed);
+  return out;
+}
+
+Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::string& file, int* matched) {
+  const SolutionSeries sol = read_solution_csv(file);
+  const auto& series = sol.series;
+  const auto& fixed = sol.fixed;
   Eigen::VectorXd x = P.initial_guess();
   const Eigen::VectorXd t = P.variable_times();
   int n = 0;

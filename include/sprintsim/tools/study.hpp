@@ -104,6 +104,15 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& option
 /// shared parameters) — the run folder's solution.csv, what warm starts read.
 void write_solution(const std::string& path, const problem::TrackingProblem& problem, const Eigen::VectorXd& x);
 
+/// A solution.csv read back: each timed series ("q[knee_angle_r]@trial", the name up to
+/// ".node") as sorted (times, values), and the untimed parameters by name.
+struct SolutionSeries {
+  std::map<std::string, std::pair<Eigen::VectorXd, Eigen::VectorXd>> series;
+  std::map<std::string, double> fixed;
+};
+/// InputError naming the file and line for a malformed row.
+SolutionSeries read_solution_csv(const std::string& solution_csv);
+
 /// A start point for `problem` from a solution.csv of another run: each variable
 /// takes the value of the variable of the same name (group, element, trial) at
 /// its own time, linearly interpolated (held beyond the ends), so the mesh may

@@ -1,0 +1,76 @@
+#pragma once
+/// Synthetic sprint trials with known effects (issue 7, docs/synthetic.md).
+///
+/// A parametric template of one right stance with the flight before and after
+/// (speed, contact and flight time, GRF shape, trunk lean of a sprint phase) is
+/// tracked by a *truth* model whose effects are set to stated values, on a mesh
+/// finer than the tracking default; its dynamically consistent solution is then
+/// measured as a lab would: kinematics at 250 Hz, GRF from the contact model at
+/// 2000 Hz with a time offset, seeded noise, force-plate threshold and filtering,
+/// EMG-like signals from the activations. Written: what a lab writes (.mot
+/// kinematics, GRF .mot + ExternalLoads .xml, EMG CSV), a truth file with every
+/// effect and its value, and study files that track the trial.
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace sprintsim::tools {
+
+/// A sprint phase's template and the published ranges it must fall in.
+struct SprintPhase {
+  std::string name;                 ///< "early-acceleration", "mid-acceleration", "max-velocity"
+  double speed = 0;                 ///< [m/s] at touchdown
+  double contact_time = 0, flight_time = 0;  ///< [s]
+  double acceleration = 0;          ///< [m/s²] mean horizontal acceleration over the step
+  double braking_bw = 0;            ///< amplitude of the braking/propulsion swing of the horizontal GRF [BW]
+  double trunk_lean_deg = 0;        ///< forward lean of the trunk (pelvis tilt + lumbar extension)
+  double hip_offset_deg = 0, knee_touchdown_deg = 0;  ///< phase-specific posture
+  /// Published ranges (min, max): speed, contact, flight, peak vertical and peak
+  /// horizontal (propulsive) GRF [BW]; sources in docs/synthetic.md.
+  double range_speed[2]{}, range_contact[2]{}, range_flight[2]{}, range_vertical_bw[2]{}, range_propulsive_bw[2]{};
+};
+
+/// The three phases of the seed paper; InputError naming the phase and the choices otherwise.
+SprintPhase sprint_phase(const std::string& name);
+
+struct SynthOptions {
+  std::string phase = "max-velocity";
+  std::string model;          ///< "" : the bundled sprinter (data/models/sprintsim_sprinter.osim)
+  std::string polynomials;    ///< MTU polynomial file of the model ("" : fitted)
+  std::string output;         ///< folder (required)
+  std::uint64_t seed = 1;
+  int intervals = 30;         ///< truth mesh intervals over the truth window
+  int tracking_intervals = 10;  ///< the mesh of the study files written for the trial (intervals / 3 at most)
+  bool muscles = true;
+  bool force = false;
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE on the truth study
+  // The truth model's effects (none on a default or a bound of the tracking study).
+  bool drag = true;
+  double drag_coefficient = 0.84, wind = 0.4;
+  double mtp_stiffness = 58.0;
+  double contact_stiffness = 2.5e6, contact_dissipation = 0.62, sphere_shift = 0.004;  ///< [N/m²], [s/m], [m] (max)
+  double transition_velocity = 0.1;
+  double torso_mass_scale = 1.03, torso_com_shift = 0.01;  ///< [-], [m] along the torso's y axis
+  double strength_scale = 1.9;
+  double grf_time_offset = 0.004;  ///< [s] GRF record lags the kinematics by this
+  double lab_grf_cutoff = 120.0;   ///< [Hz] the lab's GRF low-pass (4th order, zero lag)
+  // Lab measurement noise (standard deviations).
+  double noise_angle_deg = 0.2, noise_translation = 0.0005, noise_force = 2.0;
+};
+
+struct SynthResult {
+  std::string folder;
+  bool converged = false;
+  std::string status;
+  double speed = 0, contact_time = 0, flight_time = 0, step_length = 0;
+  double peak_vertical_bw = 0, peak_braking_bw = 0, peak_propulsive_bw = 0;
+  std::vector<std::string> in_range_failures;  ///< metrics outside the phase's published range
+  std::vector<std::string> files;
+};
+
+/// Generates a trial into options.output. The truth solve's run folders are kept
+/// under truth/. Throws InputError for bad options or an existing folder without force.
+SynthResult synth_trial(const SynthOptions& options, std::ostream* progress = nullptr);
+
+}  // namespace sprintsim::tools

@@ -1,0 +1,764 @@
+#include "sprintsim/tools/synth.hpp"
+
+#include <tinyxml2.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <algorithm>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "sprintsim/contact/foot_layout.hpp"
+#include "sprintsim/contact/smooth_contact.hpp"
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/interpolate.hpp"
+#include "sprintsim/core/text.hpp"
+#include "sprintsim/model/model.hpp"
+#include "sprintsim/model/multibody.hpp"
+#include "sprintsim/tools/study.hpp"
+#include "sprintsim/trial/emg.hpp"
+#include "sprintsim/trial/filter.hpp"
+#include "sprintsim/trial/storage.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sprintsim::tools {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kG = 9.80665;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kGrfRate = 2000.0, kMocapRate = 250.0, kTemplateRate = 500.0;
+constexpr double kTouchdown = 0.3;  ///< [s] file time of the right touchdown
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << std::setprecision(10) << v;
+  return o.str();
+}
+
+/// A periodic C¹ curve through keyframes (phase in [0, 1), value), Catmull–Rom.
+class PeriodicCurve {
+public:
+  PeriodicCurve(std::vector<std::pair<double, double>> keys) : k_(std::move(keys)) {
+    std::sort(k_.begin(), k_.end());
+  }
+  double operator()(double phase) const {
+    const int n = static_cast<int>(k_.size());
+    if (n == 1) return k_[0].second;
+    double p = phase - std::floor(phase);
+    int i = n - 1;
+    for (int j = 0; j < n; ++j)
+      if (k_[j].first <= p) i = j;
+    auto key = [&](int j) {
+      const int m = ((j % n) + n) % n;
+      const double wrap = std::floor(static_cast<double>(j) / n);
+      return std::make_pair(k_[m].first + wrap, k_[m].second);
+    };
+    if (p < k_[0].first) p += 1.0, i = n - 1;  // between the last key and the first of the next cycle
+    const auto [t0, y0] = key(i - 1);
+    const auto [t1, y1] = key(i);
+    const auto [t2, y2] = key(i + 1);
+    const auto [t3, y3] = key(i + 2);
+    const double h = t2 - t1, s = (p - t1) / h;
+    const double m1 = (y2 - y0) / (t2 - t0) * h, m2 = (y3 - y1) / (t3 - t1) * h;
+    const double s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * y1 + (s3 - 2 * s2 + s) * m1 + (-2 * s3 + 3 * s2) * y2 + (s3 - s2) * m2;
+  }
+
+private:
+  std::vector<std::pair<double, double>> k_;
+};
+
+/// Joint-angle templates of one leg over the stride (phase 0 = touchdown), degrees.
+struct LegTemplate {
+  PeriodicCurve hip_flexion, hip_adduction, hip_rotation, knee, ankle, subtalar, mtp;
+};
+
+LegTemplate leg_template(const SprintPhase& ph, double s, double sweep) {
+  const double H = ph.hip_offset_deg, Kt = ph.knee_touchdown_deg;
+  const double mid = 15 + H, half = 25 * sweep;
+  return LegTemplate{
+      PeriodicCurve({{0, mid + half}, {s, mid - half}, {s + 0.07, mid - half - 6}, {0.45, 20 + H},
+                     {0.62, 65 + H}, {0.75, 80 + H}, {0.88, 62 + H}}),
+      PeriodicCurve({{0, 3}, {0.5 * s, 6}, {s, 2}, {0.5, -3}, {0.8, 0}}),
+      PeriodicCurve({{0, -3}, {s, 5}, {0.6, 0}}),
+      PeriodicCurve({{0, Kt}, {0.5 * s, Kt - 18}, {s, -22}, {s + 0.12, -75}, {0.55, -125}, {0.65, -125},
+                     {0.78, -85}, {0.9, -40 + 0.5 * (Kt + 25)}}),
+      PeriodicCurve({{0, -12}, {0.35 * s, 5}, {0.75 * s, -2}, {s, -25}, {s + 0.08, -25}, {0.5, -5}, {0.75, 2},
+                     {0.92, -6}}),
+      PeriodicCurve({{0, 5}, {0.5 * s, 0}, {s, 8}, {0.6, 5}}),
+      PeriodicCurve({{0, 0}, {0.5 * s, 8}, {0.9 * s, 25}, {s + 0.05, 10}, {s + 0.15, 0}, {0.9, 0}}),
+  };
+}
+
+/// The template's stride timing and GRF (per unit mass) for one phase.
+struct StepTiming {
+  double tc, tf, ts, stride;  ///< contact, flight, step, stride [s]
+  double v0;                  ///< horizontal speed at touchdown [m/s]
+  double drag_per_mass;       ///< [m/s²] at v0 (template only)
+  double propulsion;          ///< amplitude N/m of the net-impulse half sine [m/s²]
+};
+
+/// Template GRF per unit body mass at time tau after touchdown (zero outside stance).
+Eigen::Vector3d grf_per_mass(const SprintPhase& ph, const StepTiming& T, double tau) {
+  if (tau < 0 || tau > T.tc) return Eigen::Vector3d::Zero();
+  const double sv = std::sin(kPi * tau / T.tc);
+  const double fy = kG * (T.ts / T.tc) * (kPi / 2) * sv;
+  const double fx = -ph.braking_bw * kG * std::sin(2 * kPi * tau / T.tc) + T.propulsion * sv;
+  const double fz = -0.06 * kG * sv;  // medial push of the right foot
+  return {fx, fy, fz};
+}
+
+struct TemplateSeries {
+  Eigen::VectorXd time;            ///< template samples [s]
+  Eigen::MatrixXd q;               ///< rows = time, model coordinate order [rad, m]
+  Eigen::VectorXd grf_time;        ///< 2000 Hz
+  Eigen::MatrixXd grf;             ///< fx fy fz px py pz tx ty tz (right foot)
+};
+
+double sphere_bottom(const model::Multibody& mb, const Eigen::VectorXd& q, const contact::FootLayout& L,
+                     Eigen::Vector3d* lowest = nullptr) {
+  double y = 1e30;
+  for (const auto& s : L.spheres) {
+    const int b = mb.spec().find_body(s.body);
+    if (b < 0) continue;
+    const Eigen::Vector3d p = mb.calc_station_position(q, b, s.location);
+    if (p.y() - L.params.radius < y) {
+      y = p.y() - L.params.radius;
+      if (lowest) *lowest = p;
+    }
+  }
+  return y;
+}
+
+/// The indentation at which one sphere of the layout, at rest, carries `force` [N] (bisection).
+double depth_for(const contact::FootLayout& L, double force) {
+  if (force <= 0) return 0;
+  double lo = 0, hi = 0.05;
+  for (int it = 0; it < 50; ++it) {
+    const double d = 0.5 * (lo + hi);
+    const auto c = contact::calc_smooth_contact_value({0, L.params.radius - d, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                                      L.stiffness.value, L.dissipation.value, L.params);
+    (c.force.y() < force ? lo : hi) = d;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void set(const model::ModelSpec& spec, Eigen::VectorXd& q, const std::string& name, double value) {
+  const int i = spec.find_coordinate(name);
+  if (i >= 0) q[i] = value;
+}
+
+/// q of the template at time t (pelvis translations left at zero).
+Eigen::VectorXd template_pose(const model::Multibody& mb, const SprintPhase& ph, const StepTiming& T,
+                              const LegTemplate& right, const LegTemplate& left, double t) {
+  const auto& spec = mb.spec();
+  Eigen::VectorXd q = mb.default_q();
+  const double pr = (t - kTouchdown) / T.stride, pl = pr + 0.5;
+  const double c = std::cos(2 * kPi * pr);
+  for (const char* n : {"pelvis_tx", "pelvis_ty", "pelvis_tz"}) set(spec, q, n, 0.0);
+  auto leg = [&](const LegTemplate& L, double p, const std::string& s) {
+    set(spec, q, "hip_flexion_" + s, L.hip_flexion(p) * kDeg);
+    set(spec, q, "hip_adduction_" + s, L.hip_adduction(p) * kDeg);
+    set(spec, q, "hip_rotation_" + s, L.hip_rotation(p) * kDeg);
+    set(spec, q, "knee_angle_" + s, L.knee(p) * kDeg);
+    set(spec, q, "ankle_angle_" + s, L.ankle(p) * kDeg);
+    set(spec, q, "subtalar_angle_" + s, L.subtalar(p) * kDeg);
+    set(spec, q, "mtp_angle_" + s, L.mtp(p) * kDeg);
+  };
+  leg(right, pr, "r");
+  leg(left, pl, "l");
+  set(spec, q, "pelvis_tilt", (-(10 + 0.4 * ph.trunk_lean_deg) + 3 * std::sin(2 * kPi * pr)) * kDeg);
+  set(spec, q, "pelvis_list", 3 * std::sin(2 * kPi * pr) * kDeg);
+  set(spec, q, "pelvis_rotation", 6 * c * kDeg);
+  set(spec, q, "lumbar_extension", -0.6 * ph.trunk_lean_deg * kDeg);
+  set(spec, q, "lumbar_bending", -2 * std::sin(2 * kPi * pr) * kDeg);
+  set(spec, q, "lumbar_rotation", -4 * c * kDeg);
+  for (const std::string s : {"r", "l"}) {
+    const auto& opposite = s == "r" ? left : right;
+    const double p = s == "r" ? pl : pr;
+    set(spec, q, "arm_flex_" + s, (opposite.hip_flexion(p) - 40) * kDeg);
+    set(spec, q, "arm_add_" + s, -8 * kDeg);
+    set(spec, q, "arm_rot_" + s, 0);
+    set(spec, q, "elbow_flex_" + s, (85 + 20 * std::sin(2 * kPi * p)) * kDeg);
+    set(spec, q, "pro_sup_" + s, 60 * kDeg);
+    set(spec, q, "wrist_flex_" + s, 0);
+    set(spec, q, "wrist_dev_" + s, 0);
+  }
+  return q;
+}
+
+TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, const StepTiming& T,
+                             const contact::FootLayout& layout, double duration, std::ostream* log) {
+  const auto& spec = mb.spec();
+  const double s = T.tc / T.stride;
+  // The stance hip sweep that keeps the stance foot's lowest point in place (bisection).
+  double sweep = 1.0;
+  {
+    auto slip = [&](double k) {
+      const LegTemplate R = leg_template(ph, s, k), L = leg_template(ph, s, 1.0);
+      Eigen::Vector3d a, b;
+      sphere_bottom(mb, template_pose(mb, ph, T, R, L, kTouchdown), layout, &a);
+      sphere_bottom(mb, template_pose(mb, ph, T, R, L, kTouchdown + T.tc), layout, &b);
+      return (b.x() - a.x()) + T.v0 * T.tc;  // > 0: the foot moves forward over the ground
+    };
+    double lo = 0.3, hi = 3.0;
+    for (int it = 0; it < 40; ++it) {
+      const double m = 0.5 * (lo + hi);
+      (slip(m) > 0 ? lo : hi) = m;
+    }
+    sweep = 0.5 * (lo + hi);
+    if (log) *log << "  template: stance hip sweep " << std::fixed << std::setprecision(1) << 50 * sweep << " deg\n";
+  }
+  const LegTemplate R = leg_template(ph, s, sweep), L = leg_template(ph, s, 1.0);
+  TemplateSeries out;
+  // Pelvis path from the template GRF: ballistic flights, stance integrated at 2000 Hz.
+  const int ng = static_cast<int>(std::lround(duration * kGrfRate)) + 1;
+  out.grf_time = Eigen::VectorXd::LinSpaced(ng, 0.0, (ng - 1) / kGrfRate);
+  Eigen::MatrixXd pos(ng, 3), vel(ng, 3);
+  const int itd = static_cast<int>(std::lround(kTouchdown * kGrfRate));
+  pos.row(itd) << 0, 0, 0;
+  vel.row(itd) << T.v0, -kG * T.tf / 2, 0;
+  auto accel = [&](double t) {
+    Eigen::Vector3d a = grf_per_mass(ph, T, t - kTouchdown);
+    a.y() -= kG;
+    a.x() -= T.drag_per_mass;
+    return a;
+  };
+  const double h = 1.0 / kGrfRate;
+  for (int i = itd; i + 1 < ng; ++i) {  // forward (trapezoid on the acceleration)
+    const Eigen::Vector3d a0 = accel(out.grf_time[i]), a1 = accel(out.grf_time[i + 1]);
+    vel.row(i + 1) = vel.row(i) + 0.5 * h * (a0 + a1).transpose();
+    pos.row(i + 1) = pos.row(i) + h * vel.row(i) + h * h / 6 * (2 * a0 + a1).transpose();
+  }
+  for (int i = itd; i > 0; --i) {  // backward
+    const Eigen::Vector3d a0 = accel(out.grf_time[i]), a1 = accel(out.grf_time[i - 1]);
+    vel.row(i - 1) = vel.row(i) - 0.5 * h * (a0 + a1).transpose();
+    pos.row(i - 1) = pos.row(i) - h * vel.row(i) + h * h / 6 * (2 * a0 + a1).transpose();
+  }
+  // Height: the stance foot's lowest sphere 2 mm into the floor at touchdown.
+  Eigen::VectorXd q_td = template_pose(mb, ph, T, R, L, kTouchdown);
+  Eigen::Vector3d low;
+  const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
+  const double x0 = 2.0;
+  const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
+            iz = spec.find_coordinate("pelvis_tz");
+  double m = 0;
+  for (const auto& b : spec.bodies) m += b.mass;
+  const int per = static_cast<int>(std::lround(kGrfRate / kTemplateRate));
+  const int nt = (ng - 1) / per + 1;  // template samples on every per-th GRF sample
+  out.time.resize(nt);
+  out.q.resize(nt, mb.nq());
+  for (int k = 0; k < nt; ++k) {
+    const int i = k * per;
+    out.time[k] = out.grf_time[i];
+    Eigen::VectorXd q = template_pose(mb, ph, T, R, L, out.time[k]);
+    if (ix >= 0) q[ix] = x0 + pos(i, 0);
+    if (iy >= 0) q[iy] = y0 + pos(i, 1);
+    if (iz >= 0) q[iz] = pos(i, 2);
+    // In stance, flex the knee where the template would push the foot into the floor (more
+    // than the 2 mm at touchdown): the stance leg's length follows the pelvis path.
+    const double tau = out.time[k] - kTouchdown;
+    const int knee = spec.find_coordinate("knee_angle_r");
+    const int ankle = spec.find_coordinate("ankle_angle_r");
+    if (tau > 0 && tau < T.tc && knee >= 0 && ankle >= 0) {
+      // The depth at which two spheres carry the template's vertical force; knee flexion d with
+      // ankle dorsiflexion d (the foot's orientation kept) puts the lowest sphere there.
+      const double target = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y());
+      const double k0 = q[knee], a0 = q[ankle];
+      double lo = -20 * kDeg, hi = 45 * kDeg;
+      for (int it = 0; it < 40; ++it) {
+        const double d = 0.5 * (lo + hi);
+        q[knee] = k0 - d, q[ankle] = a0 + d;
+        (sphere_bottom(mb, q, layout) < target ? lo : hi) = d;
+      }
+      q[knee] = k0 - 0.5 * (lo + hi), q[ankle] = a0 + 0.5 * (lo + hi);
+    }
+    out.q.row(k) = q.transpose();
+  }
+  // GRF: template forces, centre of pressure rolling from the midfoot to the toes.
+  out.grf = Eigen::MatrixXd::Zero(ng, 9);
+  const int calcn = spec.find_body("calcn_r"), toes = spec.find_body("toes_r");
+  for (int i = 0; i < ng; ++i) {
+    const double tau = out.grf_time[i] - kTouchdown;
+    if (tau < 0 || tau > T.tc) continue;
+    const Eigen::Vector3d f = m * grf_per_mass(ph, T, tau);
+    const double u = tau / T.tc;
+    Eigen::VectorXd q(out.q.cols());
+    for (Eigen::Index c = 0; c < q.size(); ++c) q[c] = interpolate_linear(out.time, out.q.col(c), out.grf_time[i]);
+    Eigen::Vector3d p = calcn >= 0 ? mb.calc_station_position(q, calcn, {0.12 - 0.04 * u, 0.0, 0.005})
+                                   : Eigen::Vector3d(x0 + pos(i, 0), 0, 0.1);
+    if (toes >= 0 && u > 0.6) p = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
+    out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
+  }
+  return out;
+}
+
+void write_grf(const std::string& mot, const std::string& xml, const Eigen::VectorXd& t, const Eigen::MatrixXd& g,
+               const std::string& title) {
+  trial::Table tb;
+  tb.name = title;
+  tb.labels = {"ground_force_r_vx", "ground_force_r_vy", "ground_force_r_vz", "ground_force_r_px",
+               "ground_force_r_py", "ground_force_r_pz", "ground_torque_r_x", "ground_torque_r_y",
+               "ground_torque_r_z"};
+  tb.time = t;
+  tb.data = g;
+  trial::write_storage(mot, tb);
+  trial::write_file_atomic(
+      xml, "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n  <ExternalLoads>\n"
+           "    <objects>\n      <ExternalForce name=\"RightGRF\">\n        <applied_to_body>calcn_r</applied_to_body>\n"
+           "        <force_expressed_in_body>ground</force_expressed_in_body>\n"
+           "        <point_expressed_in_body>ground</point_expressed_in_body>\n"
+           "        <force_identifier>ground_force_r_v</force_identifier>\n"
+           "        <point_identifier>ground_force_r_p</point_identifier>\n"
+           "        <torque_identifier>ground_torque_r_</torque_identifier>\n      </ExternalForce>\n"
+           "    </objects>\n    <datafile>" +
+               fs::path(mot).filename().string() + "</datafile>\n  </ExternalLoads>\n</OpenSimDocument>\n");
+}
+
+void write_kinematics(const std::string& path, const model::ModelSpec& spec, const Eigen::VectorXd& t,
+                      const Eigen::MatrixXd& q, const std::string& title) {
+  trial::Table tb;
+  tb.name = title;
+  tb.labels = spec.coordinate_names();
+  tb.time = t;
+  tb.data = q;
+  tb.in_degrees = true;
+  for (size_t c = 0; c < spec.coordinates.size(); ++c)
+    if (spec.coordinates[c].motion == model::MotionType::Rotational) tb.data.col(static_cast<Eigen::Index>(c)) /= kDeg;
+  trial::write_storage(path, tb);
+}
+
+/// The truth model: the base model's XML with the torso's mass and COM changed.
+std::string write_truth_model(const std::string& base, const std::string& out, double mass_scale, double com_shift) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(base.c_str()) != tinyxml2::XML_SUCCESS) throw InputError(base + ": cannot read the model");
+  std::vector<tinyxml2::XMLElement*> stack{doc.RootElement()};
+  bool done = false;
+  while (!stack.empty()) {
+    auto* e = stack.back();
+    stack.pop_back();
+    if (std::string(e->Name()) == "Body" && e->Attribute("name") && std::string(e->Attribute("name")) == "torso") {
+      auto* m = e->FirstChildElement("mass");
+      auto* c = e->FirstChildElement("mass_center");
+      if (m && c) {
+        m->SetText(num(std::stod(m->GetText()) * mass_scale).c_str());
+        auto v = text::parse_doubles(c->GetText(), base, "torso mass_center", 3);
+        c->SetText((num(v[0]) + " " + num(v[1] + com_shift) + " " + num(v[2])).c_str());
+        done = true;
+      }
+    }
+    for (auto* ch = e->FirstChildElement(); ch; ch = ch->NextSiblingElement()) stack.push_back(ch);
+  }
+  if (doc.SaveFile(out.c_str()) != tinyxml2::XML_SUCCESS) throw InputError(out + ": cannot write the truth model");
+  return done ? "" : "the model has no body 'torso': its mass and COM are left as they are";
+}
+
+/// Cubic Hermite interpolation of a series with its derivative.
+double hermite(const Eigen::VectorXd& t, const Eigen::VectorXd& y, const Eigen::VectorXd& dy, double x, double* d) {
+  Eigen::Index i = 0;
+  const Eigen::Index n = t.size();
+  if (x <= t[0]) i = 0;
+  else if (x >= t[n - 1]) i = n - 2;
+  else i = std::upper_bound(t.data(), t.data() + n, x) - t.data() - 1;
+  const double h = t[i + 1] - t[i], s = std::clamp((x - t[i]) / h, 0.0, 1.0);
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+  if (d)
+    *d = ((6 * s2 - 6 * s) * y[i] + (3 * s2 - 4 * s + 1) * h * dy[i] + (-6 * s2 + 6 * s) * y[i + 1] +
+          (3 * s2 - 2 * s) * h * dy[i + 1]) / h;
+  return h00 * y[i] + h10 * h * dy[i] + h01 * y[i + 1] + h11 * h * dy[i + 1];
+}
+
+std::string toml_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) o += (c == '\\' || c == '"') ? std::string("\\") + c : std::string(1, c);
+  return o + "\"";
+}
+
+struct EmgChannel {
+  const char* name;
+  std::vector<std::string> mtus;
+};
+
+const std::vector<EmgChannel>& emg_channels() {
+  static const std::vector<EmgChannel> c{
+      {"TA", {"tib_ant_r"}},   {"VL", {"vas_lat_r"}},   {"VM", {"vas_med_r"}},  {"RF", {"rect_fem_r"}},
+      {"BF", {"bifemlh_r"}},   {"ST", {"semimem_r", "semiten_r"}}, {"MG", {"med_gas_r"}},
+      {"LG", {"lat_gas_r"}},   {"SOL", {"soleus_r"}},
+      {"GMAX", {"glut_max1_r", "glut_max2_r", "glut_max3_r"}},
+      {"GMED", {"glut_med1_r", "glut_med2_r", "glut_med3_r"}}};
+  return c;
+}
+
+}  // namespace
+
+SprintPhase sprint_phase(const std::string& name) {
+  SprintPhase p;
+  p.name = name;
+  auto range = [](double* r, double a, double b) { r[0] = a, r[1] = b; };
+  if (name == "max-velocity") {
+    p.speed = 9.5, p.contact_time = 0.100, p.flight_time = 0.120, p.acceleration = 0.0, p.braking_bw = 0.45;
+    p.trunk_lean_deg = 8, p.hip_offset_deg = 0, p.knee_touchdown_deg = -25;
+    range(p.range_speed, 8.5, 11.5), range(p.range_contact, 0.08, 0.12), range(p.range_flight, 0.10, 0.15);
+    range(p.range_vertical_bw, 2.8, 4.8), range(p.range_propulsive_bw, 0.1, 0.6);
+  } else if (name == "mid-acceleration") {
+    p.speed = 7.8, p.contact_time = 0.125, p.flight_time = 0.105, p.acceleration = 1.8, p.braking_bw = 0.25;
+    p.trunk_lean_deg = 20, p.hip_offset_deg = 3, p.knee_touchdown_deg = -30;
+    range(p.range_speed, 7.0, 9.0), range(p.range_contact, 0.10, 0.15), range(p.range_flight, 0.08, 0.13);
+    range(p.range_vertical_bw, 2.3, 3.6), range(p.range_propulsive_bw, 0.2, 0.8);
+  } else if (name == "early-acceleration") {
+    p.speed = 5.8, p.contact_time = 0.160, p.flight_time = 0.075, p.acceleration = 4.0, p.braking_bw = 0.12;
+    p.trunk_lean_deg = 40, p.hip_offset_deg = 12, p.knee_touchdown_deg = -40;
+    range(p.range_speed, 4.5, 7.0), range(p.range_contact, 0.13, 0.20), range(p.range_flight, 0.04, 0.10);
+    range(p.range_vertical_bw, 1.8, 2.8), range(p.range_propulsive_bw, 0.4, 1.1);
+  } else {
+    throw InputError("unknown sprint phase '" + name +
+                     "'; expected early-acceleration, mid-acceleration or max-velocity");
+  }
+  return p;
+}
+
+SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
+  SynthOptions o = options;
+  if (o.output.empty()) throw InputError("synth: no output folder given (--output DIR)");
+  if (o.intervals < 3 * 2) throw InputError("synth: the truth mesh needs at least 6 intervals, found " + std::to_string(o.intervals));
+  if (o.tracking_intervals * 3 > o.intervals)
+    throw InputError("synth: the truth mesh (" + std::to_string(o.intervals) +
+                     " intervals) must be at least 3 times the tracking mesh (" + std::to_string(o.tracking_intervals) + ")");
+  SprintPhase ph = sprint_phase(o.phase);
+  const std::string base_model = o.model;
+  if (!fs::exists(base_model)) throw InputError("synth: model file " + base_model + " does not exist");
+  const fs::path out = fs::absolute(o.output);
+  if (fs::exists(out) && !fs::is_empty(out) && !o.force)
+    throw InputError(out.string() + " exists and is not empty; give --force to replace its files");
+  fs::create_directories(out / "truth");
+  {
+    const fs::path probe = out / ".write_test";
+    std::ofstream t(probe);
+    if (!t) throw InputError(out.string() + " is not writable");
+    t.close();
+    fs::remove(probe);
+  }
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  // Seeded variation of the template within ±3 % (speed, times).
+  ph.speed *= 1 + 0.03 * uni(rng);
+  ph.contact_time *= 1 + 0.04 * uni(rng);
+  ph.flight_time *= 1 + 0.04 * uni(rng);
+  ph.trunk_lean_deg += 2 * uni(rng);
+
+  // Truth model and contact layout.
+  const std::string truth_model = (out / "truth" / "model.osim").string();
+  const std::string note = write_truth_model(base_model, truth_model, o.torso_mass_scale, o.torso_com_shift);
+  if (!note.empty() && log) *log << "  note: " << note << "\n";
+  const model::Multibody mb(model::read_osim(truth_model));
+  const auto& spec = mb.spec();
+  if (spec.muscles.empty()) o.muscles = false;  // a muscle-free model: torque-driven truth, no EMG
+  double mass = 0;
+  for (const auto& b : spec.bodies) mass += b.mass;
+  contact::FootLayout layout = contact::default_foot_layout("r");
+  // As the study does: a model without a forefoot segment keeps the rearfoot spheres.
+  layout.spheres.erase(std::remove_if(layout.spheres.begin(), layout.spheres.end(),
+                                      [&](const contact::ContactSphereSpec& s) { return spec.find_body(s.body) < 0; }),
+                       layout.spheres.end());
+  if (layout.spheres.empty()) throw InputError(base_model + ": no body of the default contact layout (calcn_r/toes_r) exists");
+  for (auto& s : layout.spheres) {
+    for (int k : {0, 2}) {
+      const double room = std::min(s.location[k] - s.lower[k], s.upper[k] - s.location[k]);
+      s.location[k] += std::min(o.sphere_shift, 0.8 * room) * uni(rng);
+    }
+  }
+  layout.stiffness.value = o.contact_stiffness;
+  layout.dissipation.value = o.contact_dissipation;
+  layout.params.transition_velocity = o.transition_velocity;
+  contact::check_foot_layout(layout);
+  const std::string truth_layout = (out / "truth" / "contact_layout.xml").string();
+  contact::write_foot_layout(truth_layout, layout);
+
+  // Template.
+  StepTiming T{};
+  T.tc = ph.contact_time, T.tf = ph.flight_time, T.ts = T.tc + T.tf, T.stride = 2 * T.ts, T.v0 = ph.speed;
+  const double height = 1.79, area = 0.2025 * std::pow(height, 0.725) * std::pow(mass, 0.425) * 0.266;
+  T.drag_per_mass = o.drag ? 0.5 * 1.2 * o.drag_coefficient * area * std::pow(T.v0 - o.wind, 2) / mass : 0.0;
+  T.propulsion = (ph.acceleration + T.drag_per_mass) * T.ts * kPi / (2 * T.tc);
+  const double margin = std::min(0.08, 0.9 * T.tf);            // truth window: stance ± margin
+  const double duration = kTouchdown + T.tc + kTouchdown;
+  if (log) *log << "synth " << ph.name << " (seed " << o.seed << "): speed " << std::fixed << std::setprecision(2)
+                << ph.speed << " m/s, contact " << std::setprecision(3) << T.tc << " s, flight " << T.tf << " s\n";
+  const TemplateSeries tmpl = make_template(mb, ph, T, layout, duration, log);
+  fs::create_directories(out / "truth" / "template");
+  const std::string tkin = (out / "truth" / "template" / "kinematics.mot").string();
+  const std::string tgrf = (out / "truth" / "template" / "grf.mot").string();
+  const std::string txml = (out / "truth" / "template" / "grf.xml").string();
+  write_kinematics(tkin, spec, tmpl.time, tmpl.q, "sprintsim synth template kinematics");
+  write_grf(tgrf, txml, tmpl.grf_time, tmpl.grf, "sprintsim synth template GRF");
+
+  // The truth solve: the template tracked by the truth model, two stages (docs/synthetic.md).
+  const int truth_frames = static_cast<int>(std::lround(margin * kGrfRate));
+  std::ostringstream st;
+  st << "# The truth solve of a synthetic trial (written by track_sprint synth).\n[model]\nfile = "
+     << toml_string(truth_model) << "\nmuscles = " << (o.muscles ? "true" : "false") << "\n";
+  if (!o.polynomials.empty()) st << "polynomials = " << toml_string(fs::absolute(o.polynomials).string()) << "\n";
+  st << "strength_scale = " << num(o.strength_scale) << "\nheight = 1.79\n\n[contact]\nlayout = " << toml_string(truth_layout)
+     << "\ntransition_velocity = " << num(o.transition_velocity) << "\ncalibrate = []\n\n[effects.drag]\nenabled = "
+     << (o.drag ? "true" : "false") << "\nwind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient)
+     << "\n\n[effects.mtp_spring]\nenabled = true\nstiffness = " << num(o.mtp_stiffness) << "\n\n[[trial]]\nname = \"truth\"\n"
+     << "kinematics = " << toml_string(tkin) << "\nloads = " << toml_string(txml) << "\nintervals = " << o.intervals
+     << "\nsearch_frames = " << truth_frames << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n[solver]\nmax_iterations = 300\n"
+     << "hessian = \"gauss-newton\"\nprint_level = 5\n";
+  const std::string truth_study = (out / "truth" / "study.toml").string();
+  trial::write_file_atomic(truth_study, st.str());
+  RunOptions ro;
+  ro.force = true;
+  ro.progress = log;
+  ro.output = (out / "truth" / "stage1").string();
+  if (log) *log << "truth solve, stage 1 (Gauss-Newton Hessian, " << o.intervals << " intervals)\n";
+  const RunResult r1 = run_study(read_study(truth_study, o.overrides), StudyMode::Track, ro);
+  std::vector<std::string> ov;
+  const std::string polys = o.polynomials.empty() ? ro.output + "/polynomials.txt" : fs::absolute(o.polynomials).string();
+  ov.push_back("solver.hessian=\"differenced\"");
+  ov.push_back("solver.warm_start=" + toml_string(ro.output));
+  ov.push_back("solver.max_iterations=400");
+  ov.push_back("solver.mu_strategy=\"monotone\"");
+  ov.push_back("solver.ipopt={mu_init = 1e-4, bound_push = 1e-8, bound_frac = 1e-8}");
+  if (o.muscles && fs::exists(polys)) ov.push_back("model.polynomials=" + toml_string(polys));
+  ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());  // the user's --set win
+  ro.output = (out / "truth" / "stage2").string();
+  if (log) *log << "truth solve, stage 2 (warm start, differenced Hessian)\n";
+  const RunResult r2 = run_study(read_study(truth_study, ov), StudyMode::Track, ro);
+  if (log) *log << "truth solve: stage 1 " << r1.status << " (" << r1.iterations << " iterations), stage 2 " << r2.status << " ("
+                << r2.iterations << " iterations, " << std::setprecision(1) << r2.wall_seconds << " s)\n";
+  SynthResult res;
+  res.folder = out.string();
+  res.converged = r2.converged;
+  res.status = r2.status;
+
+  // The lab: measure the truth solution.
+  const SolutionSeries sol = read_solution_csv(ro.output + "/solution.csv");
+  auto series = [&](const std::string& key) -> const std::pair<Eigen::VectorXd, Eigen::VectorXd>& {
+    const auto it = sol.series.find(key);
+    if (it == sol.series.end()) throw InputError(ro.output + "/solution.csv: no series '" + key + "'");
+    return it->second;
+  };
+  const int nq = mb.nq();
+  const auto& q0s = series("q[" + spec.coordinates[0].name + "]@truth");
+  const double w0 = q0s.first[0], w1 = q0s.first[q0s.first.size() - 1];
+  auto state_at = [&](double t, Eigen::VectorXd& q, Eigen::VectorXd& v) {
+    q.resize(nq), v.resize(nq);
+    for (int c = 0; c < nq; ++c) {
+      const auto& Q = series("q[" + spec.coordinates[c].name + "]@truth");
+      const auto& V = series("v[" + spec.coordinates[c].name + "]@truth");
+      double d = 0;
+      q[c] = hermite(Q.first, Q.second, V.second, t, &d);
+      v[c] = interpolate_linear(V.first, V.second, t);
+    }
+  };
+  // Kinematics at 250 Hz over the truth window.
+  const int k0 = static_cast<int>(std::ceil(w0 * kMocapRate - 1e-9)), k1 = static_cast<int>(std::floor(w1 * kMocapRate + 1e-9));
+  Eigen::VectorXd tk(k1 - k0 + 1);
+  Eigen::MatrixXd qk(tk.size(), nq), qk_true(tk.size(), nq);
+  for (Eigen::Index k = 0; k < tk.size(); ++k) {
+    tk[k] = (k0 + k) / kMocapRate;
+    Eigen::VectorXd q, v;
+    state_at(tk[k], q, v);
+    qk_true.row(k) = q.transpose();
+    for (int c = 0; c < nq; ++c) {
+      const double sd = spec.coordinates[c].motion == model::MotionType::Rotational ? o.noise_angle_deg * kDeg
+                                                                                    : o.noise_translation;
+      q[c] += sd * normal(rng);
+    }
+    qk.row(k) = q.transpose();
+  }
+  // GRF: the truth contact model at the mesh points (where the solve makes the GRF controls equal
+  // to it), force and moment about the origin interpolated to 2000 Hz (C¹ cubic), then shifted by
+  // the GRF time offset.
+  Eigen::VectorXd tn;
+  {
+    const auto it = sol.series.find("grf[" + layout.spheres.front().name + "_x]@truth");
+    if (it == sol.series.end()) throw InputError(ro.output + "/solution.csv: no GRF controls of sphere " + layout.spheres.front().name);
+    tn = it->second.first;
+    tn.conservativeResize(tn.size() + 1);
+    tn[tn.size() - 1] = w1;
+  }
+  Eigen::MatrixXd FM(tn.size(), 6);
+  for (Eigen::Index n = 0; n < tn.size(); ++n) {
+    Eigen::VectorXd q, v;
+    state_at(tn[n], q, v);
+    Eigen::Vector3d F = Eigen::Vector3d::Zero(), M = Eigen::Vector3d::Zero();
+    for (const auto& s : layout.spheres) {
+      const auto k = mb.calc_station_kinematics(q, v, spec.find_body(s.body), s.location);
+      const auto c = contact::calc_smooth_contact_value(k.p, k.v, k.w, layout.stiffness.value,
+                                                        layout.dissipation.value, layout.params);
+      F += c.force;
+      M += c.point.cross(c.force);
+    }
+    FM.row(n) << F.transpose(), M.transpose();
+  }
+  Eigen::MatrixXd dFM = Eigen::MatrixXd::Zero(tn.size(), 6);
+  for (Eigen::Index n = 0; n < tn.size(); ++n) {
+    const Eigen::Index a0 = std::max<Eigen::Index>(n - 1, 0), a1 = std::min<Eigen::Index>(n + 1, tn.size() - 1);
+    dFM.row(n) = (FM.row(a1) - FM.row(a0)) / (tn[a1] - tn[a0]);
+  }
+  const int g0 = static_cast<int>(std::ceil(w0 * kGrfRate - 1e-9)), g1 = static_cast<int>(std::floor(w1 * kGrfRate + 1e-9));
+  Eigen::VectorXd tg(g1 - g0 + 1);
+  Eigen::MatrixXd fg = Eigen::MatrixXd::Zero(tg.size(), 9), fg_true = fg;
+  for (Eigen::Index i = 0; i < tg.size(); ++i) {
+    tg[i] = (g0 + i) / kGrfRate;
+    const double tt = std::clamp(tg[i] - o.grf_time_offset, w0, w1);
+    Eigen::Vector3d F, M;
+    for (int c = 0; c < 6; ++c) {
+      const double val = hermite(tn, FM.col(c), dFM.col(c), tt, nullptr);
+      (c < 3 ? F[c] : M[c - 3]) = val;
+    }
+    if (F.y() > 1.0) {
+      const double px = M.z() / F.y(), pz = -M.x() / F.y();
+      const double ty = M.y() - (pz * F.x() - px * F.z());
+      fg_true.row(i) << F.x(), F.y(), F.z(), px, 0, pz, 0, ty, 0;
+    }
+  }
+  // The lab's processing: noise, low-pass, 20 N threshold (forces, COP and torque zeroed below).
+  fg = fg_true;
+  for (int c = 0; c < 3; ++c) {
+    for (Eigen::Index i = 0; i < fg.rows(); ++i) fg(i, c) += o.noise_force * normal(rng);
+    fg.col(c) = trial::lowpass_zero_lag(Eigen::VectorXd(fg.col(c)), kGrfRate, o.lab_grf_cutoff, 4);
+  }
+  for (Eigen::Index i = 0; i < fg.rows(); ++i)
+    if (fg(i, 1) < 20.0) fg.row(i).setZero();
+  // Metrics of the truth (before noise).
+  double peak_y = 0, peak_brake = 0, peak_prop = 0;
+  int loaded = 0;
+  for (Eigen::Index i = 0; i < fg_true.rows(); ++i) {
+    peak_y = std::max(peak_y, fg_true(i, 1));
+    peak_brake = std::min(peak_brake, fg_true(i, 0));
+    peak_prop = std::max(peak_prop, fg_true(i, 0));
+    if (fg_true(i, 1) >= 20.0) ++loaded;
+  }
+  const double bw = mass * kG;
+  res.peak_vertical_bw = peak_y / bw;
+  res.peak_braking_bw = -peak_brake / bw;
+  res.peak_propulsive_bw = peak_prop / bw;
+  res.contact_time = loaded / kGrfRate;
+  res.flight_time = T.tf;
+  {
+    const int ix = spec.find_coordinate("pelvis_tx");
+    res.speed = ix >= 0 ? (qk_true(qk_true.rows() - 1, ix) - qk_true(0, ix)) / (tk[tk.size() - 1] - tk[0]) : 0.0;
+  }
+  res.step_length = res.speed * (res.contact_time + res.flight_time);
+  auto check = [&](const char* what, double v, const double* r) {
+    if (v < r[0] || v > r[1])
+      res.in_range_failures.push_back(std::string(what) + " " + num(v) + " outside " + num(r[0]) + "–" + num(r[1]));
+  };
+  check("speed [m/s]", res.speed, ph.range_speed);
+  check("contact time [s]", res.contact_time, ph.range_contact);
+  check("flight time [s]", res.flight_time, ph.range_flight);
+  check("peak vertical GRF [BW]", res.peak_vertical_bw, ph.range_vertical_bw);
+  check("peak propulsive GRF [BW]", res.peak_propulsive_bw, ph.range_propulsive_bw);
+
+  // What the lab writes.
+  const std::string name = "sprint";
+  const std::string kin = (out / (name + "_kinematics.mot")).string(), grf = (out / (name + "_grf.mot")).string(),
+                    xml = (out / (name + "_grf.xml")).string(), emg = (out / (name + "_emg.csv")).string();
+  write_kinematics(kin, spec, tk, qk, "sprintsim synthetic sprint: kinematics (250 Hz, with measurement noise)");
+  write_grf(grf, xml, tg, fg, "sprintsim synthetic sprint: GRF (2000 Hz, force plate)");
+  res.files = {kin, grf, xml};
+  std::ostringstream emg_map;
+  if (o.muscles) {
+    trial::Table e;
+    e.name = "emg";
+    e.time = tg;
+    e.data = Eigen::MatrixXd::Zero(tg.size(), static_cast<Eigen::Index>(emg_channels().size()));
+    int col = 0;
+    emg_map << "{ ";
+    for (const auto& ch : emg_channels()) {
+      const double gain = 1e-3 * (0.8 + 0.4 * (uni(rng) + 1) / 2);  // 0.8–1.2 mV at full activation
+      e.labels.push_back(ch.name);
+      emg_map << (col ? ", " : "") << ch.name << " = [";
+      for (size_t j = 0; j < ch.mtus.size(); ++j) emg_map << (j ? ", " : "") << toml_string(ch.mtus[j]);
+      emg_map << "]";
+      for (Eigen::Index i = 0; i < tg.size(); ++i) {
+        double a = 0;
+        int n = 0;
+        for (const auto& m : ch.mtus) {
+          const auto it = sol.series.find("activation[" + m + "]@truth");
+          if (it == sol.series.end()) continue;
+          a += interpolate_linear(it->second.first, it->second.second, tg[i]);
+          ++n;
+        }
+        a = n ? a / n : 0.0;
+        e.data(i, col) = gain * (a * normal(rng) + 0.01 * normal(rng));
+      }
+      ++col;
+    }
+    emg_map << " }";
+    trial::write_emg_csv(emg, e);
+    res.files.push_back(emg);
+  }
+  // Polynomials for the study files (the base model's MTU geometry is the truth's).
+  std::string poly_copy;
+  if (o.muscles && fs::exists(polys)) {
+    poly_copy = (out / "polynomials.txt").string();
+    fs::copy_file(polys, poly_copy, fs::copy_options::overwrite_existing);
+  }
+  // Study files that track the trial.
+  const int frames = static_cast<int>(std::lround(0.75 * margin * kGrfRate));
+  auto study = [&](const std::string& file, const std::string& title, bool truth, bool drag) {
+    std::ostringstream s;
+    s << "# " << title << "\n#   track_sprint track " << fs::path(file).filename().string() << " --output RUN\n[model]\nfile = "
+      << toml_string(truth ? "truth/model.osim" : fs::relative(fs::absolute(base_model), out).string()) << "\n";
+    if (!poly_copy.empty()) s << "polynomials = \"polynomials.txt\"\n";
+    if (!o.muscles) s << "muscles = false\n";
+    s << "strength_scale = " << (truth ? num(o.strength_scale) : std::string("2.0")) << "\nheight = 1.79\n\n[contact]\n";
+    if (truth) s << "layout = \"truth/contact_layout.xml\"\ncalibrate = []\n";
+    s << "transition_velocity = " << num(o.transition_velocity) << "\n\n[effects.drag]\nenabled = " << (drag ? "true" : "false")
+      << "\n";
+    if (drag) s << "wind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient) << "\n";
+    s << "\n[effects.mtp_spring]\nenabled = true\nstiffness = " << (truth ? num(o.mtp_stiffness) : std::string("65.0"))
+      << "\n\n[[trial]]\nname = \"" << name << "\"\nkinematics = \"" << name << "_kinematics.mot\"\nloads = \"" << name
+      << "_grf.xml\"\nintervals = " << o.tracking_intervals << "\nsearch_frames = " << frames << "\n";
+    if (o.muscles) s << "emg = [\"" << name << "_emg.csv\"]\nemg_muscles = " << emg_map.str() << "\n";
+    s << "\n[solver]\nmax_iterations = 3000\n";
+    trial::write_file_atomic((out / file).string(), s.str());
+    res.files.push_back((out / file).string());
+  };
+  study("study.toml", "Tracking the synthetic sprint with the bundled model, contact calibrated (what a user would do).", false, false);
+  study("study_truth.toml", "Tracking with the truth model, nothing withheld (every effect at its truth value).", true, o.drag);
+  study("study_no_drag.toml", "Tracking with the truth model, drag withheld.", true, false);
+
+  // The truth file: every effect and its value, the template, the noise, the metrics.
+  std::ostringstream t;
+  t << std::setprecision(10);
+  t << "# Truth of a synthetic sprint trial (track_sprint synth). Every effect of the truth model and its value.\n"
+    << "phase = \"" << ph.name << "\"\nseed = " << o.seed << "\nconverged = " << (res.converged ? "true" : "false")
+    << "\nstatus = \"" << res.status << "\"\ntruth_mesh_intervals = " << o.intervals << "\nmodel = \"truth/model.osim\"\n"
+    << "base_model = " << toml_string(fs::relative(fs::absolute(base_model), out).string()) << "\nbody_mass_kg = " << mass
+    << "\n\n[template]\nspeed = " << ph.speed << "\ncontact_time = " << T.tc << "\nflight_time = " << T.tf
+    << "\nacceleration = " << ph.acceleration << "\nbraking_bw = " << ph.braking_bw << "\ntrunk_lean_deg = " << ph.trunk_lean_deg
+    << "\ntouchdown_time = " << kTouchdown << "\n\n[effects.drag]\nenabled = " << (o.drag ? "true" : "false")
+    << "\ndrag_coefficient = " << o.drag_coefficient << "\nwind = " << o.wind << "\nfrontal_area_m2 = " << area
+    << "\n\n[effects.mtp_spring]\nstiffness = " << o.mtp_stiffness << "\n\n[effects.contact]\nlayout = \"truth/contact_layout.xml\"\n"
+    << "stiffness = " << layout.stiffness.value << "\ndissipation = " << layout.dissipation.value
+    << "\ntransition_velocity = " << o.transition_velocity << "\n";
+  for (const auto& s : layout.spheres)
+    t << s.name << " = [" << s.location.x() << ", " << s.location.y() << ", " << s.location.z() << "]  # in " << s.body << "\n";
+  t << "\n[effects.segment_mass]\ntorso_mass_scale = " << o.torso_mass_scale << "\ntorso_com_shift_m = " << o.torso_com_shift
+    << "\n\n[effects.muscle_strength]\nstrength_scale = " << o.strength_scale << "\n\n[effects.grf_time_offset]\nseconds = "
+    << o.grf_time_offset << "  # the GRF record lags the kinematics\n\n[effects.grf_cutoff]\nlab_lowpass_hz = " << o.lab_grf_cutoff
+    << "\n\n[lab]\nkinematics_rate_hz = " << kMocapRate << "\ngrf_rate_hz = " << kGrfRate << "\nnoise_angle_deg = "
+    << o.noise_angle_deg << "\nnoise_translation_m = " << o.noise_translation << "\nnoise_force_n = " << o.noise_force
+    << "\nforce_threshold_n = 20\nemg = \"activation x white noise x gain (0.8-1.2 mV), 1 % baseline noise\"\n\n[metrics]\n"
+    << "speed = " << res.speed << "\ncontact_time = " << res.contact_time << "\nflight_time = " << res.flight_time
+    << "\nstep_length = " << res.step_length << "\npeak_vertical_bw = " << res.peak_vertical_bw
+    << "\npeak_braking_bw = " << res.peak_braking_bw << "\npeak_propulsive_bw = " << res.peak_propulsive_bw
+    << "\nin_published_ranges = " << (res.in_range_failures.empty() ? "true" : "false") << "\n";
+  trial::write_file_atomic((out / "truth.toml").string(), t.str());
+  res.files.push_back((out / "truth.toml").string());
+  return res;
+}
+
+}  // namespace sprintsim::tools

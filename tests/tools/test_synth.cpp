@@ -1,0 +1,97 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/tools/synth.hpp"
+#include "sprintsim/trial/external_loads.hpp"
+#include "sprintsim/trial/storage.hpp"
+#include "support/support.hpp"
+
+using namespace sprintsim;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
+  tools::SynthOptions o;
+  o.phase = "max-velocity";
+  o.model = test::source_path("data/models/sprintsim_demo.osim");
+  o.output = out;
+  o.seed = seed;
+  o.intervals = 6;
+  o.tracking_intervals = 2;
+  o.force = true;
+  o.overrides = {"solver.max_iterations=40", "solver.print_level=0"};
+  return o;
+}
+}  // namespace
+
+TEST_CASE("synth: phases and bad options are named errors", "[unit]") {
+  CHECK(tools::sprint_phase("max-velocity").contact_time == Approx(0.1));
+  CHECK_THROWS_WITH(tools::sprint_phase("top-speed"),
+                    Catch::Contains("unknown sprint phase 'top-speed'; expected early-acceleration, mid-acceleration or max-velocity"));
+  auto o = small("synth_bad", 1);
+  o.tracking_intervals = 3;
+  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("at least 3 times the tracking mesh"));
+  o = small("synth_bad", 1);
+  o.model = "no_such.osim";
+  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("model file no_such.osim does not exist"));
+  fs::create_directories("synth_full");
+  std::ofstream("synth_full/keep.txt") << "user file\n";
+  o = small("synth_full", 1);
+  o.force = false;
+  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("exists and is not empty; give --force"));
+  CHECK(slurp("synth_full/keep.txt") == "user file\n");
+}
+
+TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from its seed", "[unit]") {
+  const auto a = tools::synth_trial(small("synth_a", 7));
+  const auto b = tools::synth_trial(small("synth_b", 7));
+  const auto c = tools::synth_trial(small("synth_c", 8));
+  for (const char* f : {"sprint_kinematics.mot", "sprint_grf.mot", "sprint_grf.xml", "truth.toml", "study.toml",
+                        "study_truth.toml", "study_no_drag.toml"}) {
+    INFO(f);
+    REQUIRE(fs::exists(fs::path("synth_a") / f));
+    CHECK(slurp(std::string("synth_a/") + f) == slurp(std::string("synth_b/") + f));
+  }
+  CHECK(slurp("synth_a/sprint_grf.mot") != slurp("synth_c/sprint_grf.mot"));
+  // Rates of the lab: kinematics 250 Hz in degrees, GRF 2000 Hz, zero below the 20 N threshold.
+  const auto kin = trial::read_storage("synth_a/sprint_kinematics.mot");
+  CHECK(kin.in_degrees);
+  CHECK(kin.time[1] - kin.time[0] == Approx(1.0 / 250));
+  const auto loads = trial::read_external_loads("synth_a/sprint_grf.xml");
+  const auto grf = trial::read_storage(loads.datafile);
+  CHECK(grf.time[1] - grf.time[0] == Approx(1.0 / 2000));
+  const Eigen::VectorXd fy = grf.column("ground_force_r_vy");
+  int zero = 0, loaded = 0;
+  for (Eigen::Index i = 0; i < fy.size(); ++i) {
+    CHECK((fy[i] == 0.0 || fy[i] >= 20.0));
+    (fy[i] == 0.0 ? zero : loaded) += 1;
+  }
+  CHECK(zero > 0);
+  CHECK(loaded > 0);
+  // The truth file lists every effect of DESIGN.md with its value, none on the tracking default.
+  const std::string t = slurp("synth_a/truth.toml");
+  for (const char* k : {"[effects.drag]", "drag_coefficient = 0.84", "wind = 0.4", "[effects.mtp_spring]", "stiffness = 58",
+                        "[effects.contact]", "stiffness = 2500000", "dissipation = 0.62", "[effects.segment_mass]",
+                        "torso_mass_scale = 1.03", "[effects.muscle_strength]", "strength_scale = 1.9",
+                        "[effects.grf_time_offset]", "seconds = 0.004", "[effects.grf_cutoff]", "lab_lowpass_hz = 120",
+                        "seed = 7", "[metrics]", "peak_vertical_bw"}) {
+    INFO(k);
+    CHECK(t.find(k) != std::string::npos);
+  }
+  CHECK(a.contact_time > 0);
+  CHECK(a.speed == Approx(b.speed));
+  CHECK(c.speed != Approx(a.speed).epsilon(1e-9));
+  // The truth model differs from the base model by the torso's mass.
+  CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
+}
