@@ -11,8 +11,8 @@ published figures, scaled to the seed paper's athlete (72.2 kg, 1.79 m):
 * hip joint centre from the inter-ASIS width (Bell, Pedersen & Brand 1990);
 * joint axes of the ankle, subtalar and MTP joints after Inman (1976);
 * muscle architecture (maximal isometric force, optimal fibre length, pennation) after the
-  lower-limb table of Delp et al. (1990), forces scaled by (mass / 75 kg)^(2/3) and lengths by
-  height / 1.80 m; trunk muscles are the project's estimates;
+  lower-limb table of Delp et al. (1990), forces scaled by 2.5 (mass / 75 kg)^(2/3) and lengths
+  by height / 1.80 m; trunk muscles are the project's estimates;
 * muscle paths: origins, via points and insertions placed by the project on its own segment
   frames at the anatomical landmarks named in MUSCLES below (a moving patella point for the
   knee extensors); tendon slack lengths computed here so that the fibre is at its optimal length
@@ -33,7 +33,11 @@ sys.path[:0] = [os.path.join(ROOT, "python"), os.path.join(ROOT, "build", "pytho
 
 MASS, HEIGHT = 72.2, 1.79
 S = HEIGHT / 1.80                         # length scale of the path geometry authored at 1.80 m
-FORCE_SCALE = (MASS / 75.0) ** (2.0 / 3.0)
+# Delp et al. (1990) forces are those of an elderly cadaver-based model; ×2.5 (a project choice)
+# brings the capacity at strength scale 2 near that of the Hamner-type model the seed paper used
+# (docs/sprinter_model.md has both, measured with `track_sprint fit-polynomials --pose`).
+STRENGTH = 2.5
+FORCE_SCALE = STRENGTH * (MASS / 75.0) ** (2.0 / 3.0)
 
 # Segment lengths [m] (Drillis & Contini fractions of height).
 L_THIGH, L_SHANK = 0.245 * HEIGHT, 0.246 * HEIGHT

@@ -34,5 +34,7 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
 cmake --build build -j 2
 
 if [ "${SPRINTSIM_SKIP_DEMO:-0}" = 1 ]; then exit 0; fi
-echo "setup: built. Running the demo (bundled model, synthetic trial, IK and ID):"
+echo "setup: built. Running the demo (IK and ID on a small model, then the bundled sprinter tracking"
+echo "       its bundled maximum-velocity trial, contact calibrated):"
 ./build/track_sprint demo --output demo_output --force
+./build/track_sprint track data/trials/max_velocity_1/study.toml --output demo_output/max_velocity_track --force

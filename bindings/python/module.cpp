@@ -15,6 +15,7 @@
 #include "sprintsim/tools/id_tool.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/tools/study.hpp"
+#include "sprintsim/tools/synth.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/external_loads.hpp"
@@ -155,6 +156,40 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("study"), py::arg("mode") = "track", py::arg("output") = "", py::arg("force") = false,
       py::arg("parameters") = "", py::arg("overrides") = std::vector<std::string>{});
+  m.def(
+      "synth",
+      [](const std::string& phase, const std::string& output, std::uint64_t seed, const std::string& model,
+         const std::string& polynomials, int intervals, int tracking_intervals, bool force,
+         const std::vector<std::string>& overrides) {
+        sprintsim::tools::SynthOptions o;
+        o.phase = phase;
+        o.output = output;
+        o.seed = seed;
+        o.model = model;
+        o.polynomials = polynomials;
+        o.intervals = intervals;
+        o.tracking_intervals = tracking_intervals;
+        o.force = force;
+        o.overrides = overrides;
+        const auto r = sprintsim::tools::synth_trial(o);
+        py::dict d;
+        d["folder"] = r.folder;
+        d["converged"] = r.converged;
+        d["status"] = r.status;
+        d["speed"] = r.speed;
+        d["contact_time"] = r.contact_time;
+        d["flight_time"] = r.flight_time;
+        d["step_length"] = r.step_length;
+        d["peak_vertical_bw"] = r.peak_vertical_bw;
+        d["peak_braking_bw"] = r.peak_braking_bw;
+        d["peak_propulsive_bw"] = r.peak_propulsive_bw;
+        d["outside_published_ranges"] = r.in_range_failures;
+        d["files"] = r.files;
+        return d;
+      },
+      py::arg("phase"), py::arg("output"), py::arg("seed") = 1, py::arg("model") = "", py::arg("polynomials") = "",
+      py::arg("intervals") = 30, py::arg("tracking_intervals") = 10, py::arg("force") = false,
+      py::arg("overrides") = std::vector<std::string>{});
   m.def("trial_info", [](const std::string& loads, const std::string& kinematics, const std::string& foot) {
     return tools::trial_info(loads, kinematics, foot, true);
   }, py::arg("loads"), py::arg("kinematics") = "", py::arg("foot") = "r");

@@ -11,6 +11,7 @@ from ._core import filtfilt_butter, read_emg_csv, run_inverse_dynamics, run_inve
 from ._core import trial_info as _trial_info  # noqa: E402
 from ._core import drag_force, muscle_curves, smooth_contact, write_default_foot_layout  # noqa: E402
 from ._core import run_study as _run_study  # noqa: E402
+from ._core import synth as _synth  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -52,6 +53,25 @@ def run_study(study, mode="track", output="", force=False, parameters="", overri
 
         r["report"] = make_report(r["output"])
     return r
+
+
+def bundled_path(*parts):
+    """A path inside the project's data folder, e.g. bundled_path("models", "sprintsim_sprinter.osim")."""
+    import pathlib
+
+    return str(pathlib.Path(__file__).resolve().parents[2].joinpath("data", *parts))
+
+
+def synth(phase, output, seed=1, model="", polynomials="", intervals=30, tracking_intervals=10, force=False,
+          overrides=()):
+    """A synthetic sprint trial with known effects, as `track_sprint synth` makes it
+    (docs/synthetic.md): phase "early-acceleration", "mid-acceleration" or "max-velocity".
+    The model defaults to the bundled sprinter. Returns a dict (folder, converged, status, speed,
+    contact_time, flight_time, step_length, peak_vertical_bw, peak_braking_bw,
+    peak_propulsive_bw, outside_published_ranges, files)."""
+    model = str(model) if model else bundled_path("models", "sprintsim_sprinter.osim")
+    return _synth(phase, str(output), int(seed), model, str(polynomials), int(intervals), int(tracking_intervals),
+                  bool(force), list(overrides))
 
 
 class Run:

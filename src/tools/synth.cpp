@@ -245,6 +245,23 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   Eigen::Vector3d low;
   const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
   const double x0 = 2.0;
+  struct {
+    int body = -1;
+    Eigen::Vector3d point;
+  } anchor;
+  for (const auto& sp : layout.spheres) {  // the lowest sphere at touchdown
+    const int b = spec.find_body(sp.body);
+    const Eigen::Vector3d p = mb.calc_station_position(q_td, b, sp.location);
+    if (anchor.body < 0 || p.y() < mb.calc_station_position(q_td, anchor.body, anchor.point).y())
+      anchor.body = b, anchor.point = sp.location;
+  }
+  const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
+  double anchor_x = 0;
+  {
+    Eigen::VectorXd q = q_td;
+    if (spec.find_coordinate("pelvis_tx") >= 0) q[spec.find_coordinate("pelvis_tx")] = x0;
+    anchor_x = mb.calc_station_position(q, anchor.body, anchor.point).x();
+  }
   const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
             iz = spec.find_coordinate("pelvis_tz");
   double m = 0;
@@ -257,26 +274,34 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     const int i = k * per;
     out.time[k] = out.grf_time[i];
     Eigen::VectorXd q = template_pose(mb, ph, T, R, L, out.time[k]);
-    if (ix >= 0) q[ix] = x0 + pos(i, 0);
-    if (iy >= 0) q[iy] = y0 + pos(i, 1);
-    if (iz >= 0) q[iz] = pos(i, 2);
-    // In stance, flex the knee where the template would push the foot into the floor (more
-    // than the 2 mm at touchdown): the stance leg's length follows the pelvis path.
+    // The GRF moves the centre of mass; the pelvis follows it less the limbs' shift of the COM.
+    const Eigen::Vector3d shift = mb.calc_com(q) - com_td;
+    if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
+    if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
+    if (iz >= 0) q[iz] = pos(i, 2) - shift.z();
+    // In stance the foot does not slide: hip flexion and knee angle of the stance leg are solved
+    // (Newton, two equations) so that the sphere that touched down first keeps its place on the
+    // floor, at the depth where two spheres carry the template's vertical force, while the
+    // pelvis follows the path the template GRF gives it.
     const double tau = out.time[k] - kTouchdown;
-    const int knee = spec.find_coordinate("knee_angle_r");
-    const int ankle = spec.find_coordinate("ankle_angle_r");
-    if (tau > 0 && tau < T.tc && knee >= 0 && ankle >= 0) {
-      // The depth at which two spheres carry the template's vertical force; knee flexion d with
-      // ankle dorsiflexion d (the foot's orientation kept) puts the lowest sphere there.
-      const double target = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y());
-      const double k0 = q[knee], a0 = q[ankle];
-      double lo = -20 * kDeg, hi = 45 * kDeg;
-      for (int it = 0; it < 40; ++it) {
-        const double d = 0.5 * (lo + hi);
-        q[knee] = k0 - d, q[ankle] = a0 + d;
-        (sphere_bottom(mb, q, layout) < target ? lo : hi) = d;
+    const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r");
+    if (tau > 0 && tau < T.tc && hip >= 0 && knee >= 0) {
+      const double target = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y()) + layout.params.radius;
+      for (int it = 0; it < 12; ++it) {
+        const Eigen::Vector3d p = mb.calc_station_position(q, anchor.body, anchor.point);
+        const Eigen::Vector2d r(p.x() - anchor_x, p.y() - target);
+        if (r.norm() < 1e-7) break;
+        Eigen::Matrix2d J;
+        for (int j = 0; j < 2; ++j) {
+          Eigen::VectorXd qp = q;
+          qp[j == 0 ? hip : knee] += 1e-6;
+          const Eigen::Vector3d pp = mb.calc_station_position(qp, anchor.body, anchor.point);
+          J.col(j) = Eigen::Vector2d(pp.x() - p.x(), pp.y() - p.y()) / 1e-6;
+        }
+        const Eigen::Vector2d d = J.fullPivLu().solve(-r);
+        q[hip] = std::clamp(q[hip] + std::clamp(d[0], -0.2, 0.2), -30 * kDeg, 90 * kDeg);
+        q[knee] = std::clamp(q[knee] + std::clamp(d[1], -0.2, 0.2), -110 * kDeg, -3 * kDeg);
       }
-      q[knee] = k0 - 0.5 * (lo + hi), q[ankle] = a0 + 0.5 * (lo + hi);
     }
     out.q.row(k) = q.transpose();
   }
@@ -402,7 +427,7 @@ SprintPhase sprint_phase(const std::string& name) {
   p.name = name;
   auto range = [](double* r, double a, double b) { r[0] = a, r[1] = b; };
   if (name == "max-velocity") {
-    p.speed = 9.5, p.contact_time = 0.100, p.flight_time = 0.120, p.acceleration = 0.0, p.braking_bw = 0.45;
+    p.speed = 9.5, p.contact_time = 0.100, p.flight_time = 0.120, p.acceleration = 0.0, p.braking_bw = 0.35;
     p.trunk_lean_deg = 8, p.hip_offset_deg = 0, p.knee_touchdown_deg = -25;
     range(p.range_speed, 8.5, 11.5), range(p.range_contact, 0.08, 0.12), range(p.range_flight, 0.10, 0.15);
     range(p.range_vertical_bw, 2.8, 4.8), range(p.range_propulsive_bw, 0.1, 0.6);

@@ -120,3 +120,16 @@ def test_a_coordinate_locked_in_the_data_is_untracked_and_has_no_rmsd(demo_study
     rmsd = dict(run.rmsd("demo").values)
     assert rmsd["q.lumbar_bending_deg"] != rmsd["q.lumbar_bending_deg"]  # NaN in the DataFrame
     assert rmsd["q.knee_angle_r_deg"] >= 0 and rmsd["q.lumbar_extension_deg"] >= 0
+
+
+def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):
+    r = sprintsim.synth("max-velocity", tmp_path / "syn", seed=3, model=MODEL, intervals=6, tracking_intervals=2,
+                        overrides=["solver.max_iterations=30", "solver.print_level=0"])
+    folder = pathlib.Path(r["folder"])
+    for f in ("sprint_kinematics.mot", "sprint_grf.mot", "sprint_grf.xml", "truth.toml", "study_truth.toml"):
+        assert (folder / f).exists(), f
+    assert r["contact_time"] > 0 and r["speed"] > 5
+    kin = sprintsim.read_storage(folder / "sprint_kinematics.mot", as_dataframe=True)
+    assert "pelvis_tx" in kin.columns
+    with pytest.raises(sprintsim.InputError, match="unknown sprint phase 'fast'"):
+        sprintsim.synth("fast", tmp_path / "bad", model=MODEL)
