@@ -30,14 +30,13 @@ trial max_velocity_1 max-velocity 1 || status=1
 trial max_velocity_2 max-velocity 2 || status=1
 trial mid_acceleration mid-acceleration 3 || status=1
 trial early_acceleration early-acceleration 4 || status=1
-if [ "$OUT" = data/trials.check ] && [ -z "$ONLY" ]; then
-  if diff -r data/trials data/trials.check > /dev/null; then
-    echo "make_trials: data/trials regenerated bit for bit"
-    rm -rf data/trials.check
-  else
-    diff -rq data/trials data/trials.check || true
-    echo "make_trials: data/trials.check differs from data/trials" >&2
-    status=1
-  fi
+if [ "$OUT" = data/trials.check ]; then
+  names=${ONLY:-max_velocity_1 max_velocity_2 mid_acceleration early_acceleration}
+  same=1
+  for n in $names; do
+    if diff -r "data/trials/$n" "data/trials.check/$n" > /dev/null; then echo "make_trials: $n regenerated bit for bit"
+    else diff -rq "data/trials/$n" "data/trials.check/$n" || true; echo "make_trials: $n differs" >&2; same=0; status=1; fi
+  done
+  if [ $same = 1 ]; then rm -rf data/trials.check; fi
 fi
 exit $status
