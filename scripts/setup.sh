@@ -37,4 +37,5 @@ if [ "${SPRINTSIM_SKIP_DEMO:-0}" = 1 ]; then exit 0; fi
 echo "setup: built. Running the demo (IK and ID on a small model, then the bundled sprinter tracking"
 echo "       its bundled maximum-velocity trial, contact calibrated):"
 ./build/track_sprint demo --output demo_output --force
-./build/track_sprint track data/trials/max_velocity_1/study.toml --output demo_output/max_velocity_track --force
+./build/track_sprint track data/trials/max_velocity_1/study.toml --output demo_output/max_velocity_track --force ||
+  echo "setup: the demo track ended with exit $? (1: not converged; results and report are still in demo_output/max_velocity_track)"
