@@ -30,7 +30,8 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
   o.intervals = 6;
   o.tracking_intervals = 2;
   o.force = true;
-  o.overrides = {"solver.max_iterations=40", "solver.print_level=0"};
+  // Gauss–Newton in both stages: the differenced Hessian of stage 2 is slow under the sanitizers.
+  o.overrides = {"solver.max_iterations=40", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
   return o;
 }
 }  // namespace
