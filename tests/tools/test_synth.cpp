@@ -54,7 +54,7 @@ TEST_CASE("synth: phases and bad options are named errors", "[unit]") {
   CHECK(slurp("synth_full/keep.txt") == "user file\n");
 }
 
-TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from its seed", "[unit]") {
+TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from its seed", "[unit][slow]") {
   const auto a = tools::synth_trial(small("synth_a", 7));
   const auto b = tools::synth_trial(small("synth_b", 7));
   const auto c = tools::synth_trial(small("synth_c", 8));
