@@ -333,6 +333,15 @@ MARKERS = [  # (name, body, location (right side; L* mirrored))
 ]
 
 
+def transform_axis(name, coordinate, axis):
+    """A TransformAxis: driven by `coordinate` (identity LinearFunction) or, when None, constant 0."""
+    if coordinate is None:
+        return (f'<TransformAxis name="{name}"><coordinates /><axis>{fmt(axis)}</axis>'
+                f'<Constant name="function"><value>0</value></Constant></TransformAxis>')
+    return (f'<TransformAxis name="{name}"><coordinates>{coordinate}</coordinates><axis>{fmt(axis)}</axis>'
+            f'<LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction></TransformAxis>')
+
+
 def spare_axes(used):
     """Unit axes completing the used rotation axes to three independent ones (OpenSim needs three)."""
     if len(used) == 3:
@@ -369,23 +378,12 @@ def model_xml(slack, lopt):
         axes = []
         names = ["rotation1", "rotation2", "rotation3"]
         spare = spare_axes([unit(a) for _, a, _, _ in rots])
-        for k in range(3):
-            if k < len(rots):
-                c, a, _, _ = rots[k]
-                axes.append(f'<TransformAxis name="{names[k]}"><coordinates>{c}</coordinates><axis>{fmt(unit(a))}</axis>'
-                            f'<LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction></TransformAxis>')
-            else:
-                axes.append(f'<TransformAxis name="{names[k]}"><coordinates /><axis>{fmt(spare[k - len(rots)])}</axis>'
-                            f'<Constant name="function"><value>0</value></Constant></TransformAxis>')
         tn = ["translation1", "translation2", "translation3"]
+        for k in range(3):
+            axes.append(transform_axis(names[k], *((rots[k][0], unit(rots[k][1])) if k < len(rots)
+                                                   else (None, spare[k - len(rots)]))))
         for k, default_axis in enumerate(((1, 0, 0), (0, 1, 0), (0, 0, 1))):
-            if k < len(trans):
-                c, a, _, _ = trans[k]
-                axes.append(f'<TransformAxis name="{tn[k]}"><coordinates>{c}</coordinates><axis>{fmt(a)}</axis>'
-                            f'<LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction></TransformAxis>')
-            else:
-                axes.append(f'<TransformAxis name="{tn[k]}"><coordinates /><axis>{fmt(default_axis)}</axis>'
-                            f'<Constant name="function"><value>0</value></Constant></TransformAxis>')
+            axes.append(transform_axis(tn[k], *((trans[k][0], trans[k][1]) if k < len(trans) else (None, default_axis))))
         X.append(f'<CustomJoint name="{name}"><socket_parent_frame>{pf}</socket_parent_frame>'
                  f'<socket_child_frame>{cf}</socket_child_frame><coordinates>{coords}</coordinates><frames>'
                  f'<PhysicalOffsetFrame name="{pf}"><socket_parent>/{"ground" if parent == "ground" else "bodyset/" + parent}'
