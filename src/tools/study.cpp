@@ -69,6 +69,7 @@ const std::vector<KeyDoc>& schema() {
       {"trial.intervals", "80", "mesh intervals over the window (the paper's 80)"},
       {"trial.kinematics_cutoff", "20.0", "[Hz] zero-lag Butterworth; <= 0: none"},
       {"trial.grf_cutoff", "20.0", "[Hz]"},
+      {"trial.grf_time_offset", "0.0", "[s] delay of the GRF record behind the kinematics; its times are moved back by it before processing"},
       {"trial.filter_order", "4", "Butterworth order"},
       {"trial.search_frames", "50", "GRF frames before touchdown and after take-off in the window"},
       {"trial.ik_locks", "{}", "inline table coordinate = value (degrees or m) held during IK"},
@@ -397,6 +398,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     if (s.intervals < 1) R.fail(t.get("intervals"), "'" + w + ".intervals' must be >= 1");
     s.kinematics_cutoff = R.number(t, "kinematics_cutoff", w + ".kinematics_cutoff", 20.0);
     s.grf_cutoff = R.number(t, "grf_cutoff", w + ".grf_cutoff", 20.0);
+    s.grf_time_offset = R.number(t, "grf_time_offset", w + ".grf_time_offset", 0.0);
+    if (!(std::abs(s.grf_time_offset) < 0.1))
+      R.fail(t.get("grf_time_offset"), "'" + w + ".grf_time_offset' must be a delay in seconds below 0.1 in magnitude");
     s.filter_order = R.integer(t, "filter_order", w + ".filter_order", 4);
     s.search_frames = R.integer(t, "search_frames", w + ".search_frames", 50);
     s.emg = R.strings(t, "emg", w + ".emg", {});
@@ -555,6 +559,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     to.stance = st.stance;
     to.kinematics_cutoff = st.kinematics_cutoff;
     to.grf_cutoff = st.grf_cutoff;
+    to.grf_time_offset = st.grf_time_offset;
     to.filter_order = st.filter_order;
     to.search_frames = st.search_frames;
     to.emg_files = st.emg;

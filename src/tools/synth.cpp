@@ -746,6 +746,8 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     s << "\n[effects.mtp_spring]\nenabled = true\nstiffness = " << (truth ? num(o.mtp_stiffness) : std::string("65.0"))
       << "\n\n[[trial]]\nname = \"" << name << "\"\nkinematics = \"" << name << "_kinematics.mot\"\nloads = \"" << name
       << "_grf.xml\"\nintervals = " << o.tracking_intervals << "\nsearch_frames = " << frames << "\n";
+    if (truth)  // nothing withheld: the record's delay is known, and the lab's low-pass is its only filter
+      s << "grf_time_offset = " << num(o.grf_time_offset) << "\ngrf_cutoff = 0\n";
     if (o.muscles) s << "emg = [\"" << name << "_emg.csv\"]\nemg_muscles = " << emg_map.str() << "\n";
     s << "\n[solver]\nmax_iterations = 3000\n";
     trial::write_file_atomic((out / file).string(), s.str());

@@ -83,6 +83,7 @@ Trial make_trial(const model::Multibody& model, const std::string& kin_path, con
   const auto loads = trial::read_external_loads(loads_path);
   if (loads.datafile.empty()) throw InputError(loads_path + ": <datafile> is empty, expected the GRF .mot");
   trial::Table grf = trial::read_storage(loads.datafile);
+  if (o.grf_time_offset != 0) grf.time.array() -= o.grf_time_offset;  // eq. 125
   const double fs_grf = trial::uniform_rate(grf), fs_kin = trial::uniform_rate(kin);
   T.stances = find_all_stances(loads, grf, o.threshold);
   std::string why;
@@ -93,6 +94,8 @@ Trial make_trial(const model::Multibody& model, const std::string& kin_path, con
                      (why.empty() ? std::string() : " (" + why + ")"));
   T.stance = candidates[o.stance].first;
   T.window = candidates[o.stance].second;
+  if (o.grf_time_offset != 0)
+    T.record.push_back("GRF times moved back by " + fmt(o.grf_time_offset, 4) + " s (the record's delay behind the kinematics)");
   T.record.push_back("events: vertical GRF threshold " + fmt(o.threshold, 1) + " N; " + o.foot + " stance " +
                      fmt(T.stance.touchdown) + "–" + fmt(T.stance.takeoff) + " s");
   T.record.push_back("window: " + std::to_string(o.search_frames) + " GRF frames before touchdown and after take-off, " +

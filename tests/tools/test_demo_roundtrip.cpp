@@ -122,6 +122,27 @@ TEST_CASE("make_trial on the demo trial, and its bad inputs named by file", "[un
   CHECK(T.window.end == Approx(0.345));    // 0.344 snapped
   CHECK(T.time.size() == 59);
   CHECK(T.record.size() >= 4);
+  {  // A known GRF delay moves the events and the resampled GRF back by it (eq. 125).
+    tools::TrialOptions o;
+    o.grf_time_offset = 0.004;
+    const auto S = tools::make_trial(mb, files.truth_mot, files.grf_xml, o);
+    CHECK(S.stance.touchdown == Approx(0.107 - 0.004));
+    CHECK(S.stance.takeoff == Approx(0.294 - 0.004));
+    const auto raw = trial::read_storage(trial::read_external_loads(files.grf_xml).datafile);
+    const auto loads = trial::read_external_loads(files.grf_xml);
+    // Unfiltered: the shifted series at a window time equals the record 4 ms later (linear interpolation).
+    o.grf_cutoff = 0;
+    const auto U = tools::make_trial(mb, files.truth_mot, files.grf_xml, o);
+    int fy = -1;
+    for (size_t c = 0; c < raw.labels.size(); ++c)
+      if (raw.labels[c] == loads.forces[0].force_identifier + "y") fy = static_cast<int>(c);
+    REQUIRE(fy >= 0);
+    const double t = U.time[30] + 0.004;
+    Eigen::Index i = 0;
+    while (raw.time[i + 1] < t) ++i;
+    const double w = (t - raw.time[i]) / (raw.time[i + 1] - raw.time[i]);
+    CHECK(U.grf[0].force(30, 1) == Approx((1 - w) * raw.data(i, fy) + w * raw.data(i + 1, fy)).margin(1e-9));
+  }
   auto truth = trial::read_storage(files.truth_mot);
   // NaN inside the window.
   auto bad = truth;

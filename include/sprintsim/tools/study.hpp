@@ -25,6 +25,7 @@ struct StudyTrial {
   int stance = 0;
   int intervals = 80;
   double kinematics_cutoff = 20, grf_cutoff = 20;
+  double grf_time_offset = 0;  ///< [s] the GRF record's delay behind the kinematics
   int filter_order = 4;
   int search_frames = 50;
   std::map<std::string, double> ik_locks;  ///< coordinate → value (degrees for rotations, m)

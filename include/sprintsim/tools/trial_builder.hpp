@@ -19,6 +19,7 @@ struct TrialOptions {
   int stance = 0;                  ///< which of that foot's complete stances inside the kinematics
   double kinematics_cutoff = 20;   ///< [Hz], ≤ 0: no filter
   double grf_cutoff = 20;          ///< [Hz], ≤ 0: no filter
+  double grf_time_offset = 0;      ///< [s] the GRF record lags the kinematics by this: its times are moved back
   int filter_order = 4;            ///< zero-lag Butterworth (scipy filtfilt conventions)
   double threshold = 20;           ///< vertical GRF threshold [N]
   int search_frames = 50;          ///< GRF frames before touchdown and after take-off
