@@ -73,12 +73,33 @@ void design_rows(const Eigen::MatrixXi& E, const Eigen::VectorXd& q, int order, 
 }
 }  // namespace
 
+namespace {
+PolynomialValue calc_terms(const MtuPolynomial& p, const Eigen::VectorXd& q, bool with_hessian);
+}  // namespace
+
 PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q, bool with_hessian) {
+  PolynomialValue v;
   if (p.switch_variable >= 0) {
     if (p.pieces.size() != 2 || q.size() <= p.switch_variable)
       throw std::logic_error("piecewise polynomial of " + p.muscle + " needs two pieces and its switch variable");
-    return calc_polynomial(p.pieces[q[p.switch_variable] <= p.switch_value ? 0 : 1], q, with_hessian);
+    v = calc_terms(p.pieces[q[p.switch_variable] <= p.switch_value ? 0 : 1], q, with_hessian);
+  } else {
+    v = calc_terms(p, q, with_hessian);
   }
+  if (!p.segment.empty()) {
+    // (78a) d = √(S + ε²): ∂d = ∂S / 2d, ∂²d = ∂²S / 2d − ∂S ∂Sᵀ / 4d³.
+    const auto S = calc_terms(p.segment.front(), q, with_hessian);
+    const double e = p.segment_smoothing;
+    const double d = std::sqrt(std::max(S.length + e * e, 1e-12));
+    v.length += d;
+    v.dlength += S.dlength / (2 * d);
+    if (with_hessian) v.d2length += S.d2length / (2 * d) - S.dlength * S.dlength.transpose() / (4 * d * d * d);
+  }
+  return v;
+}
+
+namespace {
+PolynomialValue calc_terms(const MtuPolynomial& p, const Eigen::VectorXd& q, bool with_hessian) {
   const Eigen::Index n = p.exponents.cols(), T = p.exponents.rows();
   if (q.size() != n)
     throw InputError("polynomial of " + p.muscle + " takes " + std::to_string(n) + " coordinates, got " + std::to_string(q.size()));
@@ -133,6 +154,7 @@ PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q
   }
   return v;
 }
+}  // namespace
 
 void calc_polynomial_errors(const MtuPolynomial& p, const Eigen::MatrixXd& Q, const Eigen::VectorXd& L,
                             const Eigen::MatrixXd& R, double& lrms, double& rrms, double* lmax, double* rmax) {
@@ -203,7 +225,8 @@ void write_polynomials(const std::string& path, const std::vector<MtuPolynomial>
   std::ostringstream o;
   o << "# sprintsim MTU length polynomials, version 1\n"
        "# L = sum_k c_k prod_j q_j^e_kj (q in radians or metres, L in metres); moment arm r_j = -dL/dq_j\n"
-       "# a 'switch NAME VALUE' line splits an MTU into two pieces (NAME <= VALUE, then above)\n";
+       "# a 'switch NAME VALUE' line splits an MTU into two pieces (NAME <= VALUE, then above)\n"
+       "# a 'segment FROM TO EPS' block adds sqrt(S + EPS^2), S = the squared length of that path segment\n";
   o << std::setprecision(17);
   for (const auto& p : polys) {
     o << "muscle " << p.muscle << "\ncoordinates";
@@ -214,6 +237,10 @@ void write_polynomials(const std::string& path, const std::vector<MtuPolynomial>
       for (const auto& piece : p.pieces) write_piece(o, piece);
     } else {
       write_piece(o, p);
+    }
+    if (!p.segment.empty()) {
+      o << "segment " << p.segment_from << " " << p.segment_to << " " << p.segment_smoothing << "\n";
+      write_piece(o, p.segment.front());
     }
     o << "end\n";
   }
@@ -302,6 +329,20 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
       read_piece(cur, cur.muscle, n);
     }
     need(cur.muscle);
+    if (tok[0] == "segment") {
+      expect("segment", 4);
+      cur.segment_from = tok[1];
+      cur.segment_to = tok[2];
+      cur.segment_smoothing = text::parse_double(tok[3], where(path, ln), "segment smoothing");
+      if (!(cur.segment_smoothing > 0))
+        throw InputError(where(path, ln) + ": segment smoothing of " + cur.muscle + " must be > 0, found " + tok[3]);
+      need(cur.muscle);
+      MtuPolynomial seg;
+      seg.coordinates = cur.coordinates;
+      read_piece(seg, cur.muscle, n);
+      cur.segment.push_back(std::move(seg));
+      need(cur.muscle);
+    }
     expect("end", 1);
     out.push_back(std::move(cur));
   }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -52,6 +53,89 @@ void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::Mo
     }
   }
 }
+
+namespace {
+/// Eq. 78a: for an MTU of fixed path points whose plain fit misses the tolerances, the
+/// segment between points on different bodies that comes shortest on the training poses
+/// gets its own polynomial S ≈ d² (smooth, unlike d near its minimum), and P is fitted to
+/// the rest, L − √(S + ε²). S's order is the lowest whose √(S + ε²) follows the segment
+/// within a fifth of the tolerances.
+template <class Search>
+std::optional<muscle::MtuPolynomial> fit_with_short_segment(const model::Multibody& model, int m,
+                                                            const std::vector<int>& use,
+                                                            const std::vector<std::string>& names,
+                                                            const Eigen::MatrixXd& Qfull, const Eigen::MatrixXd& q,
+                                                            const Eigen::VectorXd& l, const Eigen::MatrixXd& r,
+                                                            const PolynomialFitOptions& o, Search& search) {
+  const auto& path = model.spec().muscles[static_cast<size_t>(m)].path;
+  for (const auto& pt : path)
+    if (pt.type != model::PathPoint::Type::Fixed) return std::nullopt;
+  const Eigen::Index s = Qfull.rows(), nu = static_cast<Eigen::Index>(use.size());
+  int best = -1;
+  double shortest = 0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    if (path[k].body == path[k + 1].body) continue;
+    double mn = 1e300;
+    for (Eigen::Index i = 0; i < s; ++i) {
+      const Eigen::VectorXd qi = Qfull.row(i).transpose();
+      mn = std::min(mn, (model.calc_station_position(qi, path[k + 1].body, path[k + 1].location) -
+                         model.calc_station_position(qi, path[k].body, path[k].location)).squaredNorm());
+    }
+    if (best < 0 || mn < shortest) {
+      best = static_cast<int>(k);
+      shortest = mn;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  const auto& A = path[static_cast<size_t>(best)];
+  const auto& B = path[static_cast<size_t>(best) + 1];
+  Eigen::VectorXd d2(s);
+  Eigen::MatrixXd g2(s, nu);  // −∂d²/∂q (the fit's "moment arm" rows)
+  for (Eigen::Index i = 0; i < s; ++i) {
+    const Eigen::VectorXd qi = Qfull.row(i).transpose();
+    const Eigen::Vector3d x = model.calc_station_position(qi, B.body, B.location) - model.calc_station_position(qi, A.body, A.location);
+    const Eigen::MatrixXd J = model.calc_station_jacobian(qi, B.body, B.location) - model.calc_station_jacobian(qi, A.body, A.location);
+    d2[i] = x.squaredNorm();
+    for (Eigen::Index j = 0; j < nu; ++j) g2(i, j) = -2.0 * x.dot(J.col(use[static_cast<size_t>(j)]));
+  }
+  muscle::MtuPolynomial composite;
+  composite.segment_from = A.name;
+  composite.segment_to = B.name;
+  const double e2 = composite.segment_smoothing * composite.segment_smoothing;
+  muscle::MtuPolynomial S;
+  for (int order = 2; order <= o.max_order; ++order) {
+    S = muscle::fit_polynomial(model.spec().muscles[static_cast<size_t>(m)].name, names, q, d2, g2, order);
+    double el = 0, er = 0;
+    for (Eigen::Index i = 0; i < s; ++i) {
+      const auto v = muscle::calc_polynomial(S, q.row(i).transpose());
+      const double d = std::sqrt(std::max(v.length + e2, 1e-12)), dt = std::sqrt(d2[i] + e2);
+      el += (d - dt) * (d - dt);
+      er += (v.dlength / (2 * d) + g2.row(i).transpose() / (2 * dt)).squaredNorm();
+    }
+    if (std::sqrt(el / s) <= o.length_tolerance / 5 && std::sqrt(er / (s * nu)) <= o.moment_arm_tolerance / 5) break;
+  }
+  // The rest, L − √(S + ε²), with r + ∂√(S + ε²)/∂q.
+  Eigen::VectorXd lr = l;
+  Eigen::MatrixXd rr = r;
+  for (Eigen::Index i = 0; i < s; ++i) {
+    const auto v = muscle::calc_polynomial(S, q.row(i).transpose());
+    const double d = std::sqrt(std::max(v.length + e2, 1e-12));
+    lr[i] -= d;
+    rr.row(i) += (v.dlength / (2 * d)).transpose();
+  }
+  auto P = search(q, lr, rr);
+  composite.muscle = P.muscle;
+  composite.coordinates = names;
+  composite.order = P.order;
+  composite.exponents = P.exponents;
+  composite.coefficients = P.coefficients;
+  composite.samples = P.samples;
+  composite.segment = {S};
+  muscle::calc_polynomial_errors(composite, q, l, r, composite.length_rms, composite.moment_arm_rms,
+                                 &composite.length_max, &composite.moment_arm_max);
+  return composite;
+}
+}  // namespace
 
 PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& o) {
   const auto& spec = model.spec();
@@ -192,6 +276,11 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
         }
       }
       if (!piecewise) best = search(q, l, r);
+      const bool missed = best.length_rms > o.length_tolerance || best.moment_arm_rms > o.moment_arm_tolerance;
+      if (missed && !piecewise) {
+        auto with_segment = fit_with_short_segment(model, static_cast<int>(m), use, names, Qt, q, l, r, o, search);
+        if (with_segment && with_segment->moment_arm_rms < best.moment_arm_rms) best = std::move(*with_segment);
+      }
       muscle::calc_polynomial_errors(best, qv, lv, rv, best.validation_length_rms, best.validation_moment_arm_rms);
     }
     best.coordinate_index = use;
@@ -202,6 +291,9 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
     for (const auto& nn : names) rep << nn << " ";
     if (best.switch_variable >= 0)
       rep << " (two pieces, split at " << names[static_cast<size_t>(best.switch_variable)] << " = " << best.switch_value << ")";
+    if (!best.segment.empty())
+      rep << " (segment " << best.segment_from << "–" << best.segment_to << " as √(S + ε²), S of order "
+          << best.segment.front().order << ")";
     rep << "\n";
     out.polynomials.push_back(std::move(best));
   }

@@ -2,7 +2,9 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/muscle/polynomial.hpp"
@@ -111,4 +113,75 @@ TEST_CASE("a piecewise polynomial dispatches on its switch and round-trips", "[u
   CHECK(back[0].switch_value == 0.5);
   CHECK(muscle::calc_polynomial(back[0], Eigen::VectorXd::Constant(1, 0.6)).length == Approx(0.302));
   std::remove("pw.txt");
+}
+
+namespace {
+// L = P + √(S + ε²) with S the squared distance of a point (a, b) from (0.05, −0.02)
+// plus a small offset, as a short path segment gives (eq. 78a).
+muscle::MtuPolynomial short_segment_polynomial() {
+  muscle::MtuPolynomial p, S;
+  p.muscle = S.muscle = "seg";
+  p.coordinates = S.coordinates = {"a", "b"};
+  p.order = 1;
+  p.exponents = muscle::polynomial_exponents(2, 1);  // 1, b, a
+  p.coefficients = Eigen::Vector3d(0.2, -0.01, 0.03);
+  S.order = 2;
+  S.exponents = muscle::polynomial_exponents(2, 2);  // 1, b, b², a, ab, a²
+  // (a − 0.05)² + (b + 0.02)² + 1e-5 = a² − 0.1a + b² + 0.04b + 0.0029 + 1e-5
+  S.coefficients.resize(6);
+  S.coefficients << 0.0029 + 1e-5, 0.04, 1.0, -0.1, 0.0, 1.0;
+  p.segment = {S};
+  p.segment_from = "P2";
+  p.segment_to = "P3";
+  p.segment_smoothing = 2e-3;
+  return p;
+}
+}  // namespace
+
+TEST_CASE("a short-segment polynomial: value, first and second derivatives against central differences", "[derivative]") {
+  const auto p = short_segment_polynomial();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-0.2, 0.2);
+  for (int k = 0; k < 30; ++k) {
+    // Half the points close to the segment's near-zero length.
+    const Eigen::Vector2d q = k % 2 ? Eigen::Vector2d(U(rng), U(rng)) : Eigen::Vector2d(0.05 + 0.05 * U(rng), -0.02 + 0.05 * U(rng));
+    const auto v = muscle::calc_polynomial(p, q, true);
+    const double d2 = (q[0] - 0.05) * (q[0] - 0.05) + (q[1] + 0.02) * (q[1] + 0.02) + 1e-5;
+    CHECK(v.length == Approx(0.2 - 0.01 * q[1] + 0.03 * q[0] + std::sqrt(d2 + 4e-6)).epsilon(1e-13));
+    const double h = 1e-7;
+    for (int j = 0; j < 2; ++j) {
+      Eigen::Vector2d qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      const auto vp = muscle::calc_polynomial(p, qp), vm = muscle::calc_polynomial(p, qm);
+      CHECK(v.dlength[j] == Approx((vp.length - vm.length) / (2 * h)).epsilon(1e-6).margin(1e-9));
+      const Eigen::Vector2d col = (vp.dlength - vm.dlength) / (2 * h);
+      for (int i = 0; i < 2; ++i) CHECK(v.d2length(i, j) == Approx(col[i]).epsilon(1e-5).margin(1e-6));
+    }
+  }
+}
+
+TEST_CASE("a short-segment polynomial round-trips through its file; a bad smoothing is named", "[unit]") {
+  const auto p = short_segment_polynomial();
+  muscle::write_polynomials("seg.txt", {p});
+  const auto back = muscle::read_polynomials("seg.txt");
+  REQUIRE(back.size() == 1);
+  REQUIRE(back[0].segment.size() == 1);
+  CHECK(back[0].segment_from == "P2");
+  CHECK(back[0].segment_to == "P3");
+  CHECK(back[0].segment_smoothing == 2e-3);
+  const Eigen::Vector2d q(0.04, -0.01);
+  CHECK(muscle::calc_polynomial(back[0], q).length == muscle::calc_polynomial(p, q).length);
+  {
+    std::ifstream in("seg.txt");
+    std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = all.find("segment P2 P3 ");
+    REQUIRE(at != std::string::npos);
+    all.replace(at, all.find('\n', at) - at, "segment P2 P3 -1");
+    std::ofstream out("seg_bad.txt");
+    out << all;
+  }
+  CHECK_THROWS_WITH(muscle::read_polynomials("seg_bad.txt"), Catch::Contains("segment smoothing of seg must be > 0, found -1"));
+  std::remove("seg.txt");
+  std::remove("seg_bad.txt");
 }

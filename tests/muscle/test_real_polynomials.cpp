@@ -11,22 +11,22 @@ TEST_CASE("JA1: polynomials reproduce the exact geometry on held-out poses", "[m
   model::Multibody mb(model::read_osim(test::data_path("dorn2012_sprint/model/JA1_SCALED.osim")));
   const auto fit = tools::fit_muscle_polynomials(mb);
   REQUIRE(fit.polynomials.size() == 92);
-  int within = 0;
+  int within = 0, segments = 0;
   for (size_t m = 0; m < fit.polynomials.size(); ++m) {
     const auto& p = fit.polynomials[m];
     INFO(p.muscle);
-    const bool ok = p.validation_length_rms <= 1e-3 && p.validation_moment_arm_rms <= 1e-3;
-    within += ok;
-    if (!ok) {
-      // Known misses (issue 3 stays open for them): glut_max1 and glut_max2 of both legs, whose
-      // straight-segment paths have a sharp corner in the sampled hip range (moment-arm error up to
-      // 20 mm there); their lengths stay within 0.25 mm RMS.
-      CHECK(p.muscle.rfind("glut_max", 0) == 0);
-      CHECK(p.validation_length_rms <= 0.5e-3);
-      CHECK(p.validation_moment_arm_rms <= 2.5e-3);
-    }
+    CHECK(p.validation_length_rms <= 1e-3);
+    CHECK(p.validation_moment_arm_rms <= 1e-3);
+    within += p.validation_length_rms <= 1e-3 && p.validation_moment_arm_rms <= 1e-3;
+    segments += !p.segment.empty();
   }
-  CHECK(within >= 88);
+  CHECK(within == 92);
+  // glut_max1 and glut_max2 of both legs: their pelvis-to-femur segment comes within 7 mm
+  // of zero length, so that segment is represented as √(S + ε²) (eq. 78a); the erector
+  // spinae's plain fits miss the training tolerance too and get one.
+  CHECK(segments == 6);
+  for (const auto& p : fit.polynomials)
+    if (p.muscle.rfind("glut_max1", 0) == 0 || p.muscle.rfind("glut_max2", 0) == 0) CHECK(p.segment.size() == 1);
   // MTUs whose conditional points switch inside the sampled range are fitted in two pieces.
   int piecewise = 0;
   for (const auto& p : fit.polynomials) piecewise += p.switch_variable >= 0;

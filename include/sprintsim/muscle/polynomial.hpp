@@ -32,6 +32,15 @@ struct MtuPolynomial {
   int switch_variable = -1;
   double switch_value = 0;
   std::vector<MtuPolynomial> pieces;
+  /// Short-segment MTUs: when a straight segment of the path passes close to
+  /// zero length in the sampled range (glut_max1/2 of the Hamner-type models:
+  /// 7 mm), its length has a near-corner no low-order polynomial follows. Then
+  /// `segment` holds one polynomial S(q) ≈ d²(q) of that segment's squared
+  /// length (smooth), and L(q) = P(q) + √(S(q) + ε²) with ε = segment_smoothing
+  /// (eq. 78a); P is this polynomial (or its pieces). Empty otherwise.
+  std::vector<MtuPolynomial> segment;
+  std::string segment_from, segment_to;  ///< the segment's path points
+  double segment_smoothing = 1e-3;       ///< ε [m]
 };
 
 struct PolynomialValue {
