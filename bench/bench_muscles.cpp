@@ -58,14 +58,33 @@ int main(int argc, char** argv) {
           sink = sink + muscle::calc_equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, true).residual;
       },
       repeats);
+  const double t_ref1 = time_us(
+      [&] {
+        for (Eigen::Index i = 0; i < nm; ++i)
+          sink = sink + muscle::calc_equilibrium_reference(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1).residual;
+      },
+      repeats);
+  const double t_ref2 = time_us(
+      [&] {
+        for (Eigen::Index i = 0; i < nm; ++i)
+          sink = sink + muscle::calc_equilibrium_reference(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, true).residual;
+      },
+      repeats);
   int terms = 0;
-  for (const auto& p : set.paths) terms += static_cast<int>(p.coefficients.size());
+  for (const auto& p : set.paths) {
+    terms += static_cast<int>(p.coefficients.size());
+    for (const auto& piece : p.pieces) terms += static_cast<int>(piece.coefficients.size());
+    for (const auto& seg : p.segment) terms += static_cast<int>(seg.coefficients.size());
+  }
   std::printf("model %s: %ld MTUs, %d polynomial terms in all\n", path.c_str(), static_cast<long>(nm), terms);
   std::printf("%-62s %9.1f us\n", "polynomials: value, gradient, Hessian (all MTUs)", t_poly);
   std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient (all MTUs)", t_eq1);
   std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient + Hessian (all MTUs)", t_eq2);
+  std::printf("%-62s %9.1f us\n", "  baseline: all-input dual numbers, residual + gradient", t_ref1);
+  std::printf("%-62s %9.1f us\n", "  baseline: all-input nested dual numbers, + Hessian", t_ref2);
   std::printf("%-62s %9.1f us\n", "one node: evaluate_muscles (residuals, moments, 1st derivatives)", t_all);
   std::printf("per-node total with second derivatives (poly Hessian + eq Hessian): %.1f us (target 20 us)\n",
               t_poly + t_eq2);
+  std::printf("equilibrium Hessian speed-up over the baseline: %.1fx; gradient: %.1fx\n", t_ref2 / t_eq2, t_ref1 / t_eq1);
   return sink == 12345.0;
 }

@@ -120,8 +120,87 @@ CurveValue calc_tendon_length_from_force(double F, double kT) {
   return {std::log(u / kC1) / kT + kC2, 1.0 / (kT * u), -1.0 / (kT * u * u)};
 }
 
+namespace {
+/// G(a, x, y) = (a f_a(l̃ᴹ) f_v(ṽᴹ) + f_p(l̃ᴹ) + β ṽᴹ) cos α with x = lᴹᵀ − lᵀ (the fibre's length
+/// along the tendon) and y = vᴹᵀ − vᵀ: the part of eq. 69 that is not linear in F̃ᵀ (eq. 69a).
+template <class T>
+T fibre_term(const MuscleParameters& p, const T& a, const T& x, const T& y, double* out_lM, double* out_vM,
+             double* out_cos) {
+  const double w = p.optimal_fiber_length * std::sin(p.pennation_at_optimal);
+  const T lM = sqrt(x * x + w * w);
+  const T cos_a = x / lM;
+  const T lM_norm = lM / p.optimal_fiber_length;
+  const T vM_norm = y * cos_a / (p.max_contraction_velocity * p.optimal_fiber_length);
+  *out_lM = detail::value_of(lM_norm);
+  *out_vM = detail::value_of(vM_norm);
+  *out_cos = detail::value_of(cos_a);
+  return (a * active_fl(lM_norm) * force_velocity(vM_norm) + passive_fl(lM_norm) + p.fiber_damping * vM_norm) * cos_a;
+}
+}  // namespace
+
 EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F, double dF, double lMT, double vMT,
                                    bool with_hessian) {
+  // (69a) h = G(a, x, y) − F̃ᵀ with x = lᴹᵀ − lˢ l̃ᵀ(F̃ᵀ), y = vᴹᵀ − lˢ (dF̃ᵀ/dt) / (k_T (F̃ᵀ + c₃)):
+  // G's derivatives in its three arguments by dual numbers, then the chain rule through x and y.
+  check(p);
+  if (!(F + kC3 > 0)) {  // outside the tendon curve: the reference kernel's NaN behaviour
+    return calc_equilibrium_reference(p, a, F, dF, lMT, vMT, with_hessian);
+  }
+  const double kT = p.tendon_stiffness, ls = p.tendon_slack_length;
+  const double u = F + kC3;
+  EquilibriumResult r;
+  r.tendon_force = p.max_isometric_force * F;
+  r.tendon_length_norm = std::log(u / kC1) / kT + kC2;  // (64)
+  const double x = lMT - ls * r.tendon_length_norm, y = vMT - ls * dF / (kT * u);
+  // First and second derivatives of x and y in (F̃ᵀ, dF̃ᵀ/dt); ∂x/∂lᴹᵀ = ∂y/∂vᴹᵀ = 1.
+  const double xF = -ls / (kT * u), xFF = ls / (kT * u * u);
+  const double yF = ls * dF / (kT * u * u), yD = -ls / (kT * u);
+  const double yFF = -2.0 * ls * dF / (kT * u * u * u), yFD = ls / (kT * u * u);
+  // Inputs (a, F, dF, lMT, vMT) = indices 0..4; G's arguments (a, x, y).
+  double Gg[3], GH[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  if (!with_hessian) {
+    using D = Dual<3>;
+    D A(a), X(x), Y(y);
+    A.d[0] = X.d[1] = Y.d[2] = 1.0;
+    const D G = fibre_term<D>(p, A, X, Y, &r.fiber_length_norm, &r.fiber_velocity_norm, &r.cos_pennation);
+    r.residual = G.v - F;
+    for (int i = 0; i < 3; ++i) Gg[i] = G.d[i];
+  } else {
+    using D1 = Dual<3>;
+    using D2 = Dual<3, D1>;
+    D2 in[3];
+    const double x0[3] = {a, x, y};
+    detail::seed_hessian<3>(x0, in);
+    const D2 G = fibre_term<D2>(p, in[0], in[1], in[2], &r.fiber_length_norm, &r.fiber_velocity_norm, &r.cos_pennation);
+    r.residual = G.v.v - F;
+    for (int i = 0; i < 3; ++i) {
+      Gg[i] = G.v.d[i];
+      for (int j = 0; j < 3; ++j) GH[i][j] = G.d[i].d[j];
+    }
+  }
+  // J: ∂(a, x, y)/∂(a, F, dF, lMT, vMT).
+  const double J[3][5] = {{1, 0, 0, 0, 0}, {0, xF, 0, 1, 0}, {0, yF, yD, 0, 1}};
+  for (int c = 0; c < 5; ++c) r.jacobian(0, c) = Gg[0] * J[0][c] + Gg[1] * J[1][c] + Gg[2] * J[2][c];
+  r.jacobian(0, 1) -= 1.0;
+  if (!with_hessian) return r;
+  r.has_hessian = true;
+  for (int c = 0; c < 5; ++c)
+    for (int d = c; d < 5; ++d) {
+      double h = 0;
+      for (int i = 0; i < 3; ++i) {
+        if (J[i][c] == 0.0) continue;
+        for (int j = 0; j < 3; ++j) h += J[i][c] * GH[i][j] * J[j][d];
+      }
+      r.hessian(c, d) = r.hessian(d, c) = h;
+    }
+  r.hessian(1, 1) += Gg[1] * xFF + Gg[2] * yFF;
+  r.hessian(1, 2) += Gg[2] * yFD;
+  r.hessian(2, 1) += Gg[2] * yFD;
+  return r;
+}
+
+EquilibriumResult calc_equilibrium_reference(const MuscleParameters& p, double a, double F, double dF, double lMT,
+                                             double vMT, bool with_hessian) {
   check(p);
   constexpr int M = kEquilibriumInputs;
   const double x0[M] = {a, F, dF, lMT, vMT};

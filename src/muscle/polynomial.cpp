@@ -122,35 +122,47 @@ PolynomialValue calc_terms(const MtuPolynomial& p, const Eigen::VectorXd& q, boo
   PolynomialValue v;
   v.dlength = Eigen::VectorXd::Zero(n);
   if (with_hessian) v.d2length = Eigen::MatrixXd::Zero(n, n);
-  double f[kMaxVars], g[kMaxVars], h[kMaxVars];
+  // Per term: prefix and suffix products of the q_j^e_j, so that every "all factors but i"
+  // (and "but i and j") product costs one multiplication (O(n²) per term with the Hessian).
+  double f[kMaxVars], g[kMaxVars], h[kMaxVars], pre[kMaxVars + 1], suf[kMaxVars + 1];
+  bool has[kMaxVars];
+  double grad[kMaxVars] = {0}, hess[kMaxVars][kMaxVars] = {{0}};
+  const int* E = p.exponents.data();  // column-major: E[t + T j]
+  double value = 0;
   for (Eigen::Index t = 0; t < T; ++t) {
     const double c = p.coefficients[t];
+    if (c == 0.0) continue;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const int e = p.exponents(t, j);
+      const int e = E[t + T * j];
+      has[j] = e > 0;
       f[j] = D0[j][e];
       g[j] = D1[j][e];
       h[j] = D2[j][e];
     }
-    double m = c;
-    for (Eigen::Index j = 0; j < n; ++j) m *= f[j];
-    v.length += m;
+    pre[0] = c;
+    for (Eigen::Index j = 0; j < n; ++j) pre[j + 1] = pre[j] * f[j];
+    suf[n] = 1.0;
+    for (Eigen::Index j = n - 1; j >= 0; --j) suf[j] = suf[j + 1] * f[j];
+    value += pre[n];
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (g[i] == 0.0 && h[i] == 0.0) continue;
-      double others = c;
-      for (Eigen::Index k = 0; k < n; ++k)
-        if (k != i) others *= f[k];
-      v.dlength[i] += g[i] * others;
+      if (!has[i]) continue;  // e_i = 0: no derivative in q_i
+      const double others = pre[i] * suf[i + 1];
+      grad[i] += g[i] * others;
       if (!with_hessian) continue;
-      v.d2length(i, i) += h[i] * others;
+      hess[i][i] += h[i] * others;
+      double mid = pre[i] * g[i];  // c · Π_{k<i} f_k · g_i · Π_{i<k<j} f_k
       for (Eigen::Index j = i + 1; j < n; ++j) {
-        if (g[j] == 0.0) continue;
-        double rest = c * g[i] * g[j];
-        for (Eigen::Index k = 0; k < n; ++k)
-          if (k != i && k != j) rest *= f[k];
-        v.d2length(i, j) += rest;
-        v.d2length(j, i) += rest;
+        if (g[j] != 0.0) hess[i][j] += mid * g[j] * suf[j + 1];
+        mid *= f[j];
       }
     }
+  }
+  v.length = value;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    v.dlength[i] = grad[i];
+    if (!with_hessian) continue;
+    v.d2length(i, i) = hess[i][i];
+    for (Eigen::Index j = i + 1; j < n; ++j) v.d2length(i, j) = v.d2length(j, i) = hess[i][j];
   }
   return v;
 }

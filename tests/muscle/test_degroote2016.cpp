@@ -153,3 +153,28 @@ TEST_CASE("activation dynamics as two linear inequalities", "[unit]") {
   p.optimal_fiber_length = 0;
   CHECK_THROWS_WITH(muscle::calc_equilibrium(p, 0.5, 0.5, 0, 0.3, 0), Catch::Contains("optimal_fiber_length = 0"));
 }
+
+TEST_CASE("equilibrium: the chain-rule derivatives equal the all-input dual-number reference", "[derivative]") {
+  auto p = vastus();
+  p.fiber_damping = 0.01;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int k = 0; k < 200; ++k) {
+    p.pennation_at_optimal = k % 2 ? 0.0 : 0.3 * U(rng);
+    const double x[5] = {0.01 + 0.99 * U(rng), -0.2 + 2.0 * U(rng), -50 + 100 * U(rng),
+                         p.tendon_slack_length + p.optimal_fiber_length * (0.3 + 1.3 * U(rng)), -2.0 + 4.0 * U(rng)};
+    for (bool hess : {false, true}) {
+      const auto r = muscle::calc_equilibrium(p, x[0], x[1], x[2], x[3], x[4], hess);
+      const auto ref = muscle::calc_equilibrium_reference(p, x[0], x[1], x[2], x[3], x[4], hess);
+      INFO("case " << k << " hessian " << hess);
+      CHECK(r.residual == Approx(ref.residual).epsilon(1e-12).margin(1e-12));
+      CHECK((r.jacobian - ref.jacobian).norm() <= 1e-10 * (1 + ref.jacobian.norm()));
+      if (hess) CHECK((r.hessian - ref.hessian).norm() <= 1e-10 * (1 + ref.hessian.norm()));
+      CHECK(r.fiber_length_norm == Approx(ref.fiber_length_norm).epsilon(1e-12));
+      CHECK(r.fiber_velocity_norm == Approx(ref.fiber_velocity_norm).epsilon(1e-12).margin(1e-14));
+      CHECK(r.cos_pennation == Approx(ref.cos_pennation).epsilon(1e-12));
+      CHECK(r.tendon_length_norm == Approx(ref.tendon_length_norm).epsilon(1e-12));
+      CHECK(r.has_hessian == hess);
+    }
+  }
+}

@@ -185,3 +185,27 @@ TEST_CASE("a short-segment polynomial round-trips through its file; a bad smooth
   std::remove("seg.txt");
   std::remove("seg_bad.txt");
 }
+
+TEST_CASE("polynomial derivatives at a coordinate of exactly zero", "[derivative]") {
+  // L = 2 a² b + 3 a b² c at a = 0: ∂L/∂a = 3 b² c, ∂²L/∂a² = 4 b, ∂²L/∂a∂b = 6 b c, ∂²L/∂a∂c = 3 b².
+  muscle::MtuPolynomial p;
+  p.muscle = "zero";
+  p.coordinates = {"a", "b", "c"};
+  p.order = 4;
+  p.exponents = muscle::polynomial_exponents(3, 4);
+  p.coefficients = Eigen::VectorXd::Zero(p.exponents.rows());
+  for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) {
+    if (p.exponents.row(t) == Eigen::RowVector3i(2, 1, 0)) p.coefficients[t] = 2;
+    if (p.exponents.row(t) == Eigen::RowVector3i(1, 2, 1)) p.coefficients[t] = 3;
+  }
+  const double b = 0.7, c = -0.4;
+  const auto v = muscle::calc_polynomial(p, Eigen::Vector3d(0.0, b, c), true);
+  CHECK(v.length == 0.0);
+  CHECK(v.dlength[0] == Approx(3 * b * b * c));
+  CHECK(v.dlength[1] == 0.0);
+  CHECK(v.d2length(0, 0) == Approx(4 * b));
+  CHECK(v.d2length(0, 1) == Approx(6 * b * c));
+  CHECK(v.d2length(1, 0) == Approx(6 * b * c));
+  CHECK(v.d2length(0, 2) == Approx(3 * b * b));
+  CHECK(v.d2length(1, 1) == 0.0);
+}

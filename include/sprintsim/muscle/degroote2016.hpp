@@ -56,6 +56,14 @@ EquilibriumResult calc_equilibrium(const MuscleParameters& p, double activation,
                                    double tendon_force_norm_rate, double mtu_length, double mtu_speed,
                                    bool with_hessian = false);
 
+/// The same residual and derivatives by dual numbers over all five inputs
+/// (nested for the Hessian): the reference `calc_equilibrium` is tested
+/// against and the benchmark's baseline. `calc_equilibrium` differentiates
+/// only the fibre term G(a, x, y) (eq. 69a) and applies the chain rule.
+EquilibriumResult calc_equilibrium_reference(const MuscleParameters& p, double activation, double tendon_force_norm,
+                                             double tendon_force_norm_rate, double mtu_length, double mtu_speed,
+                                             bool with_hessian = false);
+
 /// De Groote et al. 2009 activation dynamics as two linear inequalities on the
 /// control ȧ (eqs. 70–71): g₁ = ȧ + a/τ_deact ≥ 0, g₂ = ȧ − (1 − a)/τ_act ≤ 0.
 struct ActivationConstraints {
