@@ -437,7 +437,7 @@ SprintPhase sprint_phase(const std::string& name) {
     range(p.range_speed, 7.0, 9.0), range(p.range_contact, 0.10, 0.15), range(p.range_flight, 0.08, 0.13);
     range(p.range_vertical_bw, 2.3, 3.6), range(p.range_propulsive_bw, 0.2, 0.8);
   } else if (name == "early-acceleration") {
-    p.speed = 5.8, p.contact_time = 0.160, p.flight_time = 0.075, p.acceleration = 4.0, p.braking_bw = 0.12;
+    p.speed = 5.8, p.contact_time = 0.175, p.flight_time = 0.075, p.acceleration = 4.0, p.braking_bw = 0.12;
     p.trunk_lean_deg = 40, p.hip_offset_deg = 12, p.knee_touchdown_deg = -40;
     range(p.range_speed, 4.5, 7.0), range(p.range_contact, 0.13, 0.20), range(p.range_flight, 0.04, 0.10);
     range(p.range_vertical_bw, 1.8, 2.8), range(p.range_propulsive_bw, 0.4, 1.1);
