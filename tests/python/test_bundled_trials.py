@@ -48,3 +48,9 @@ def test_bundled_trial_is_complete_and_in_its_phase(name):
     for f in ("study.toml", "study_truth.toml", "study_no_drag.toml", "polynomials.txt", "truth/model.osim",
               "truth/contact_layout.xml"):
         assert (folder / f).exists(), f
+    # Nothing withheld in the truth study: the record's delay is known, no further GRF filter.
+    study_truth = tomllib.loads((folder / "study_truth.toml").read_text())
+    assert study_truth["trial"][0]["grf_time_offset"] == truth["effects"]["grf_time_offset"]["seconds"]
+    assert study_truth["trial"][0]["grf_cutoff"] == 0
+    assert study_truth["effects"]["drag"]["enabled"] is True
+    assert tomllib.loads((folder / "study_no_drag.toml").read_text())["effects"]["drag"]["enabled"] is False
