@@ -81,6 +81,21 @@ PYBIND11_MODULE(_core, m) {
                                for (const auto& m : mb.spec().muscles) n.push_back(m.name);
                                return n;
                              })
+      .def("muscle_parameters",
+           [](const model::Multibody& mb) {
+             py::dict out;
+             for (const auto& m : mb.spec().muscles) {
+               py::dict d;
+               d["max_isometric_force"] = m.max_isometric_force;
+               d["optimal_fiber_length"] = m.optimal_fiber_length;
+               d["tendon_slack_length"] = m.tendon_slack_length;
+               d["pennation_angle"] = m.pennation_angle;
+               d["max_contraction_velocity"] = m.max_contraction_velocity;
+               out[py::str(m.name)] = d;
+             }
+             return out;
+           },
+           "the model file's muscle parameters by name [N, m, rad, optimal fibre lengths/s]")
       .def("muscle_paths",
            [](const model::Multibody& mb, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
              const auto g = model::calc_muscle_paths(mb, q, v);

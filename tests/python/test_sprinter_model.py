@@ -52,6 +52,13 @@ def test_size_mass_and_names(model):
         for body in ("calcn", "toes"):
             assert model.body_index(f"{body}_{side}") >= 0
     assert len(s["contact_forces"]) == 12
+    # Muscle parameters as written: Delp 1990's vastus lateralis x 2.5 x (72.2 / 75)^(2/3).
+    p = model.muscle_parameters()
+    assert set(p) == set(model.muscle_names)
+    assert p["vas_lat_r"]["max_isometric_force"] == pytest.approx(1871 * 2.5 * (72.2 / 75) ** (2 / 3), rel=1e-3)
+    assert p["vas_lat_r"]["optimal_fiber_length"] > 0.05
+    for key in ("max_isometric_force", "optimal_fiber_length", "pennation_angle"):
+        assert p["vas_lat_l"][key] == p["vas_lat_r"][key]  # tendon slack: from each side's sprint poses
 
 
 @pytest.mark.parametrize("side", ["r", "l"])
