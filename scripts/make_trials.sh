@@ -27,7 +27,7 @@ trial() {  # name phase seed
 }
 status=0
 trial max_velocity_1 max-velocity 1 || status=1
-trial max_velocity_2 max-velocity 5 || status=1
+trial max_velocity_2 max-velocity 6 || status=1
 trial mid_acceleration mid-acceleration 3 || status=1
 trial early_acceleration early-acceleration 4 || status=1
 if [ "$OUT" = data/trials.check ]; then
