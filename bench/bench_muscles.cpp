@@ -46,30 +46,19 @@ int main(int argc, char** argv) {
         }
       },
       repeats);
-  const double t_eq1 = time_us(
-      [&] {
-        for (Eigen::Index i = 0; i < nm; ++i)
-          sink = sink + muscle::calc_equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1).residual;
-      },
-      repeats);
-  const double t_eq2 = time_us(
-      [&] {
-        for (Eigen::Index i = 0; i < nm; ++i)
-          sink = sink + muscle::calc_equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, true).residual;
-      },
-      repeats);
-  const double t_ref1 = time_us(
-      [&] {
-        for (Eigen::Index i = 0; i < nm; ++i)
-          sink = sink + muscle::calc_equilibrium_reference(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1).residual;
-      },
-      repeats);
-  const double t_ref2 = time_us(
-      [&] {
-        for (Eigen::Index i = 0; i < nm; ++i)
-          sink = sink + muscle::calc_equilibrium_reference(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, true).residual;
-      },
-      repeats);
+  // All MTUs' equilibrium residuals by one of the two implementations, with or without Hessian.
+  const auto time_equilibrium = [&](auto equilibrium, bool hessian) {
+    return time_us(
+        [&] {
+          for (Eigen::Index i = 0; i < nm; ++i)
+            sink = sink + equilibrium(set.parameters[i], a[i], F[i], dF[i], 0.3, 0.1, hessian).residual;
+        },
+        repeats);
+  };
+  const double t_eq1 = time_equilibrium(muscle::calc_equilibrium, false);
+  const double t_eq2 = time_equilibrium(muscle::calc_equilibrium, true);
+  const double t_ref1 = time_equilibrium(muscle::calc_equilibrium_reference, false);
+  const double t_ref2 = time_equilibrium(muscle::calc_equilibrium_reference, true);
   int terms = 0;
   for (const auto& p : set.paths) {
     terms += static_cast<int>(p.coefficients.size());
