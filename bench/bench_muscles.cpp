@@ -37,12 +37,20 @@ int main(int argc, char** argv) {
   }
   volatile double sink = 0;
   const double t_all = time_us([&] { sink = sink + muscle::evaluate_muscles(set, q, v, a, F, dF).tau[0]; }, repeats);
+  // Polynomials: the kernels the evaluation uses, and the term-by-term form as the baseline.
+  muscle::PathGeometry g;
   const double t_poly = time_us(
       [&] {
+        muscle::calc_path_geometry(set, q, g, true);
+        sink = sink + g.length[0] + g.hessian[0];
+      },
+      repeats);
+  const double t_poly_ref = time_us(
+      [&] {
         for (const auto& p : set.paths) {
-          Eigen::VectorXd x(static_cast<Eigen::Index>(p.coordinate_index.size()));
-          for (size_t j = 0; j < p.coordinate_index.size(); ++j) x[static_cast<Eigen::Index>(j)] = q[p.coordinate_index[j]];
-          sink = sink + muscle::calc_polynomial(p, x, true).length;
+          Eigen::VectorXd xl(static_cast<Eigen::Index>(p.coordinate_index.size()));
+          for (size_t j = 0; j < p.coordinate_index.size(); ++j) xl[static_cast<Eigen::Index>(j)] = q[p.coordinate_index[j]];
+          sink = sink + muscle::calc_polynomial(p, xl, true).length;
         }
       },
       repeats);
@@ -67,13 +75,30 @@ int main(int argc, char** argv) {
   }
   std::printf("model %s: %ld MTUs, %d polynomial terms in all\n", path.c_str(), static_cast<long>(nm), terms);
   std::printf("%-62s %9.1f us\n", "polynomials: value, gradient, Hessian (all MTUs)", t_poly);
+  std::printf("%-62s %9.1f us\n", "  baseline: term by term (calc_polynomial)", t_poly_ref);
   std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient (all MTUs)", t_eq1);
   std::printf("%-62s %9.1f us\n", "equilibrium residual + gradient + Hessian (all MTUs)", t_eq2);
   std::printf("%-62s %9.1f us\n", "  baseline: all-input dual numbers, residual + gradient", t_ref1);
   std::printf("%-62s %9.1f us\n", "  baseline: all-input nested dual numbers, + Hessian", t_ref2);
+  // The node's whole second-order muscle work: kernels with Hessians, equilibrium with Hessian.
+  const double t_node = time_us(
+      [&] {
+        muscle::calc_path_geometry(set, q, g, true);
+        for (size_t m = 0; m < set.paths.size(); ++m) {
+          const auto& idx = set.paths[m].coordinate_index;
+          double speed = 0;
+          for (size_t j = 0; j < idx.size(); ++j) speed += g.dlength(m)[j] * v[idx[j]];
+          const auto i = static_cast<Eigen::Index>(m);
+          sink = sink +
+                 muscle::calc_equilibrium(set.parameters[m], a[i], F[i], dF[i], g.length[m], speed, true).residual;
+        }
+      },
+      repeats);
   std::printf("%-62s %9.1f us\n", "one node: evaluate_muscles (residuals, moments, 1st derivatives)", t_all);
-  std::printf("per-node total with second derivatives (poly Hessian + eq Hessian): %.1f us (target 20 us)\n",
-              t_poly + t_eq2);
-  std::printf("equilibrium Hessian speed-up over the baseline: %.1fx; gradient: %.1fx\n", t_ref2 / t_eq2, t_ref1 / t_eq1);
+  std::printf("per-node total with second derivatives (poly Hessian + eq Hessian): %.1f us (target 20 us)\n", t_node);
+  std::printf("  baseline (term-by-term polynomials + all-input nested duals): %.1f us; speed-up %.1fx\n",
+              t_poly_ref + t_ref2, (t_poly_ref + t_ref2) / t_node);
+  std::printf("speed-ups over the baselines: polynomials %.1fx, equilibrium Hessian %.1fx, gradient %.1fx\n",
+              t_poly_ref / t_poly, t_ref2 / t_eq2, t_ref1 / t_eq1);
   return sink == 12345.0;
 }

@@ -122,27 +122,74 @@ CurveValue calc_tendon_length_from_force(double F, double kT) {
 
 namespace {
 /// G(a, x, y) = (a f_a(l̃ᴹ) f_v(ṽᴹ) + f_p(l̃ᴹ) + β ṽᴹ) cos α with x = lᴹᵀ − lᵀ (the fibre's length
-/// along the tendon) and y = vᴹᵀ − vᵀ: the part of eq. 69 that is not linear in F̃ᵀ (eq. 69a).
-template <class T>
-T fibre_term(const MuscleParameters& p, const T& a, const T& x, const T& y, double* out_lM, double* out_vM,
-             double* out_cos) {
-  const double w = p.optimal_fiber_length * std::sin(p.pennation_at_optimal);
-  const T lM = sqrt(x * x + w * w);
-  const T cos_a = x / lM;
-  const T lM_norm = lM / p.optimal_fiber_length;
-  const T vM_norm = y * cos_a / (p.max_contraction_velocity * p.optimal_fiber_length);
-  *out_lM = detail::value_of(lM_norm);
-  *out_vM = detail::value_of(vM_norm);
-  *out_cos = detail::value_of(cos_a);
-  return (a * active_fl(lM_norm) * force_velocity(vM_norm) + passive_fl(lM_norm) + p.fiber_damping * vM_norm) * cos_a;
+/// along the tendon) and y = vᴹᵀ − vᵀ: the part of eq. 69 that is not linear in F̃ᵀ (eq. 69a),
+/// with its gradient and (when GH is not null) Hessian in closed form
+/// (eq. 69b): the curves' first and second derivatives and the chain rule
+/// through l̃ᴹ(x), cos α(x) and ṽᴹ(x, y).
+double fibre_term_derivatives(const MuscleParameters& p, double a, double x, double y, double Gg[3], double (*GH)[3],
+                              EquilibriumResult& r) {
+  const double l0 = p.optimal_fiber_length, il0 = 1.0 / l0;
+  const double w = l0 * std::sin(p.pennation_at_optimal), w2 = w * w;
+  const double lM = std::sqrt(x * x + w2), inv = 1.0 / lM, inv2 = inv * inv;
+  const double c = x * inv, c1 = w2 * inv2 * inv, c2 = -3.0 * x * c1 * inv2;  // cos α and its x-derivatives
+  const double l = lM * il0, l1 = c * il0, l2 = c1 * il0;                     // l̃ᴹ
+  const double k = il0 / p.max_contraction_velocity;
+  const double v = k * y * c, vx = k * y * c1, vy = k * c, vxx = k * y * c2, vxy = k * c1;  // ṽᴹ (v_yy = 0)
+  r.fiber_length_norm = l;
+  r.fiber_velocity_norm = v;
+  r.cos_pennation = c;
+  // Active force–length (60): three Gaussians g = b₀ exp(−u²/2), u = (l − b₁)/(b₂ + b₃ l).
+  double fa = 0, fa1 = 0, fa2 = 0;
+  for (const auto& b : kB) {
+    const double iden = 1.0 / (b[2] + b[3] * l), u = (l - b[1]) * iden;
+    const double u1 = (b[2] + b[1] * b[3]) * iden * iden, u2 = -2.0 * b[3] * u1 * iden;
+    const double g = b[0] * std::exp(-0.5 * u * u);
+    fa += g;
+    fa1 -= g * u * u1;
+    fa2 += g * (u * u * u1 * u1 - u1 * u1 - u * u2);
+  }
+  // Passive force–length (61) and force–velocity (62).
+  constexpr double kp = kPE / kE0;
+  static const double ipe = 1.0 / (std::exp(kPE) - 1.0);
+  const double ep = std::exp(kp * (l - 1.0)) * ipe;
+  const double fp = ep - ipe, fp1 = kp * ep, fp2 = kp * kp * ep;
+  const double z = kD2 * v + kD3, s = std::sqrt(z * z + 1.0), is = 1.0 / s;
+  const double fv = kD1 * std::log(z + s) + kD4, fv1 = kD1 * kD2 * is, fv2 = -fv1 * kD2 * z * is * is;
+  const double beta = p.fiber_damping;
+  // B = a f_a f_v + f_p + β ṽ; G = B cos α.
+  const double B = a * fa * fv + fp + beta * v;
+  const double Ba = fa * fv;
+  const double fal = fa1 * l1;  // ∂f_a/∂x
+  const double Bx = a * (fal * fv + fa * fv1 * vx) + fp1 * l1 + beta * vx;
+  const double By = (a * fa * fv1 + beta) * vy;
+  Gg[0] = Ba * c;
+  Gg[1] = Bx * c + B * c1;
+  Gg[2] = By * c;
+  if (GH) {
+    const double Bax = fal * fv + fa * fv1 * vx, Bay = fa * fv1 * vy;
+    const double Bxx = a * ((fa2 * l1 * l1 + fa1 * l2) * fv + 2.0 * fal * fv1 * vx + fa * (fv2 * vx * vx + fv1 * vxx)) +
+                       fp2 * l1 * l1 + fp1 * l2 + beta * vxx;
+    const double Bxy = a * (fal * fv1 * vy + fa * (fv2 * vx * vy + fv1 * vxy)) + beta * vxy;
+    const double Byy = a * fa * fv2 * vy * vy;
+    GH[0][0] = 0.0;
+    GH[0][1] = GH[1][0] = Bax * c + Ba * c1;
+    GH[0][2] = GH[2][0] = Bay * c;
+    GH[1][1] = Bxx * c + 2.0 * Bx * c1 + B * c2;
+    GH[1][2] = GH[2][1] = Bxy * c + By * c1;
+    GH[2][2] = Byy * c;
+  }
+  return B * c;
 }
+
 }  // namespace
 
 EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F, double dF, double lMT, double vMT,
                                    bool with_hessian) {
+  if (!(p.max_isometric_force > 0 && p.optimal_fiber_length > 0 && p.tendon_slack_length > 0 &&
+        p.max_contraction_velocity > 0 && p.tendon_stiffness > 0))
+    check(p);  // names the offending parameter
   // (69a) h = G(a, x, y) − F̃ᵀ with x = lᴹᵀ − lˢ l̃ᵀ(F̃ᵀ), y = vᴹᵀ − lˢ (dF̃ᵀ/dt) / (k_T (F̃ᵀ + c₃)):
-  // G's derivatives in its three arguments by dual numbers, then the chain rule through x and y.
-  check(p);
+  // G's derivatives in its three arguments in closed form (69b), then the chain rule through x and y.
   if (!(F + kC3 > 0)) {  // outside the tendon curve: the reference kernel's NaN behaviour
     return calc_equilibrium_reference(p, a, F, dF, lMT, vMT, with_hessian);
   }
@@ -150,34 +197,16 @@ EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F
   const double u = F + kC3;
   EquilibriumResult r;
   r.tendon_force = p.max_isometric_force * F;
-  r.tendon_length_norm = std::log(u / kC1) / kT + kC2;  // (64)
-  const double x = lMT - ls * r.tendon_length_norm, y = vMT - ls * dF / (kT * u);
+  const double iu = 1.0 / u, lk = ls * iu / kT;  // lˢ / (k_T (F̃ᵀ + c₃))
+  r.tendon_length_norm = std::log(u * (1.0 / kC1)) / kT + kC2;  // (64)
+  const double x = lMT - ls * r.tendon_length_norm, y = vMT - dF * lk;  // (65)
   // First and second derivatives of x and y in (F̃ᵀ, dF̃ᵀ/dt); ∂x/∂lᴹᵀ = ∂y/∂vᴹᵀ = 1.
-  const double xF = -ls / (kT * u), xFF = ls / (kT * u * u);
-  const double yF = ls * dF / (kT * u * u), yD = -ls / (kT * u);
-  const double yFF = -2.0 * ls * dF / (kT * u * u * u), yFD = ls / (kT * u * u);
+  const double xF = -lk, xFF = lk * iu;
+  const double yF = lk * dF * iu, yD = -lk;
+  const double yFF = -2.0 * yF * iu, yFD = lk * iu;
   // Inputs (a, F, dF, lMT, vMT) = indices 0..4; G's arguments (a, x, y).
   double Gg[3], GH[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-  if (!with_hessian) {
-    using D = Dual<3>;
-    D A(a), X(x), Y(y);
-    A.d[0] = X.d[1] = Y.d[2] = 1.0;
-    const D G = fibre_term<D>(p, A, X, Y, &r.fiber_length_norm, &r.fiber_velocity_norm, &r.cos_pennation);
-    r.residual = G.v - F;
-    for (int i = 0; i < 3; ++i) Gg[i] = G.d[i];
-  } else {
-    using D1 = Dual<3>;
-    using D2 = Dual<3, D1>;
-    D2 in[3];
-    const double x0[3] = {a, x, y};
-    detail::seed_hessian<3>(x0, in);
-    const D2 G = fibre_term<D2>(p, in[0], in[1], in[2], &r.fiber_length_norm, &r.fiber_velocity_norm, &r.cos_pennation);
-    r.residual = G.v.v - F;
-    for (int i = 0; i < 3; ++i) {
-      Gg[i] = G.v.d[i];
-      for (int j = 0; j < 3; ++j) GH[i][j] = G.d[i].d[j];
-    }
-  }
+  r.residual = fibre_term_derivatives(p, a, x, y, Gg, with_hessian ? GH : nullptr, r) - F;
   // J: ∂(a, x, y)/∂(a, F, dF, lMT, vMT).
   const double J[3][5] = {{1, 0, 0, 0, 0}, {0, xF, 0, 1, 0}, {0, yF, yD, 0, 1}};
   for (int c = 0; c < 5; ++c) r.jacobian(0, c) = Gg[0] * J[0][c] + Gg[1] * J[1][c] + Gg[2] * J[2][c];

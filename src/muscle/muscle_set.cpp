@@ -1,5 +1,6 @@
 #include "sprintsim/muscle/muscle_set.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "sprintsim/core/error.hpp"
@@ -7,19 +8,82 @@
 namespace sprintsim::muscle {
 
 namespace {
-Eigen::VectorXd local_q(const MtuPolynomial& p, const Eigen::VectorXd& q) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(p.coordinate_index.size()));
-  for (size_t j = 0; j < p.coordinate_index.size(); ++j) x[static_cast<Eigen::Index>(j)] = q[p.coordinate_index[j]];
-  return x;
-}
 void check_set(const MuscleSet& s) {
   if (s.names.size() != s.parameters.size() || s.names.size() != s.paths.size())
     throw std::logic_error("MuscleSet: names, parameters and paths must have one entry per MTU");
   for (const auto& p : s.paths)
     if (p.coordinate_index.size() != p.coordinates.size())
       throw InputError("polynomial of " + p.muscle + " is not bound to the model's coordinates");
+  if (s.kernels.size() != s.paths.size() || s.basis_of.size() != s.paths.size())
+    throw std::logic_error("MuscleSet: kernels missing (call prepare_muscle_set after filling the paths)");
+}
+// The spanned coordinates' values in the polynomial's order (at most 8).
+void local_q(const MtuPolynomial& p, const Eigen::VectorXd& q, double* x) {
+  for (size_t j = 0; j < p.coordinate_index.size(); ++j) x[j] = q[p.coordinate_index[j]];
 }
 }  // namespace
+
+void prepare_muscle_set(MuscleSet& s) {
+  s.kernels.clear();
+  s.bases.clear();
+  s.basis_coordinates.clear();
+  s.basis_of.clear();
+  std::vector<int> degree;
+  for (const auto& p : s.paths) {
+    if (p.coordinates.size() > PathGeometry::kMaxSpan)
+      throw InputError("polynomial of " + p.muscle + " spans " + std::to_string(p.coordinates.size()) +
+                       " coordinates, expected at most " + std::to_string(PathGeometry::kMaxSpan));
+    s.kernels.push_back(make_path_kernel(p));
+    const auto it = std::find(s.basis_coordinates.begin(), s.basis_coordinates.end(), p.coordinate_index);
+    if (it == s.basis_coordinates.end()) {
+      s.basis_of.push_back(static_cast<int>(s.basis_coordinates.size()));
+      s.basis_coordinates.push_back(p.coordinate_index);
+      degree.push_back(s.kernels.back().degree);
+    } else {
+      s.basis_of.push_back(static_cast<int>(it - s.basis_coordinates.begin()));
+      auto& d = degree[static_cast<size_t>(s.basis_of.back())];
+      d = std::max(d, s.kernels.back().degree);
+    }
+  }
+  for (size_t b = 0; b < s.basis_coordinates.size(); ++b)
+    s.bases.push_back(make_monomial_basis(static_cast<int>(s.basis_coordinates[b].size()), degree[b]));
+  check_set(s);
+}
+
+void calc_path_geometry(const MuscleSet& s, const Eigen::VectorXd& q, PathGeometry& g, bool with_hessian) {
+  check_set(s);
+  constexpr int S = PathGeometry::kMaxSpan;
+  const size_t nm = s.paths.size();
+  g.length.resize(nm);
+  g.gradient_at.resize(nm);
+  g.hessian_at.resize(nm);
+  size_t n1 = 0, n2 = 0;
+  for (size_t i = 0; i < nm; ++i) {
+    const size_t n = s.paths[i].coordinate_index.size();
+    g.gradient_at[i] = n1;
+    g.hessian_at[i] = n2;
+    n1 += n;
+    n2 += n * n;
+  }
+  g.gradient.resize(n1);
+  if (with_hessian) g.hessian.resize(n2);
+  std::vector<size_t> offset(s.bases.size() + 1, 0);
+  for (size_t b = 0; b < s.bases.size(); ++b) offset[b + 1] = offset[b] + static_cast<size_t>(s.bases[b].size());
+  g.monomials.resize(offset.back());
+  double x[S];
+  for (size_t b = 0; b < s.bases.size(); ++b) {
+    const auto& idx = s.basis_coordinates[b];
+    for (size_t j = 0; j < idx.size(); ++j) x[j] = q[idx[j]];
+    calc_monomials(s.bases[b], x, g.monomials.data() + offset[b]);
+  }
+  for (size_t i = 0; i < nm; ++i) {
+    const auto b = static_cast<size_t>(s.basis_of[i]);
+    const auto& idx = s.basis_coordinates[b];
+    for (size_t j = 0; j < idx.size(); ++j) x[j] = q[idx[j]];
+    calc_path_kernel(s.kernels[i], x, g.monomials.data() + offset[b], g.length[i], g.gradient.data() + g.gradient_at[i],
+                     with_hessian ? g.hessian.data() + g.hessian_at[i] : nullptr);
+  }
+}
 
 MuscleSetEvaluation evaluate_muscles(const MuscleSet& s, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                      const Eigen::VectorXd& a, const Eigen::VectorXd& F, const Eigen::VectorXd& dF) {
@@ -39,36 +103,41 @@ MuscleSetEvaluation evaluate_muscles(const MuscleSet& s, const Eigen::VectorXd& 
   e.tau = Eigen::VectorXd::Zero(nq);
   e.dtau_dq = Eigen::MatrixXd::Zero(nq, nq);
   e.dtau_dF = Eigen::MatrixXd::Zero(nq, nm);
+  PathGeometry g;
+  calc_path_geometry(s, q, g, true);
+  constexpr int S = PathGeometry::kMaxSpan;
+  double vl[S];
   for (Eigen::Index i = 0; i < nm; ++i) {
     const auto& P = s.paths[static_cast<size_t>(i)];
     const auto& idx = P.coordinate_index;
-    const auto pv = calc_polynomial(P, local_q(P, q), true);
+    const int n = static_cast<int>(idx.size());
+    local_q(P, v, vl);
+    const double L = g.length[static_cast<size_t>(i)];
+    const double* dL = g.dlength(static_cast<size_t>(i));
+    const double* d2L = g.d2length(static_cast<size_t>(i));
     double speed = 0;  // vᴹᵀ = Σ ∂L/∂q_j v_j (eq. 79)
-    for (size_t j = 0; j < idx.size(); ++j) speed += pv.dlength[static_cast<Eigen::Index>(j)] * v[idx[j]];
-    e.length[i] = pv.length;
+    for (int j = 0; j < n; ++j) speed += dL[j] * vl[j];
+    e.length[i] = L;
     e.speed[i] = speed;
     const auto& mp = s.parameters[static_cast<size_t>(i)];
-    const auto eq = calc_equilibrium(mp, a[i], F[i], dF[i], pv.length, speed);
+    const auto eq = calc_equilibrium(mp, a[i], F[i], dF[i], L, speed);
     e.residual[i] = eq.residual;
     e.dres_da[i] = eq.jacobian(0, 0);
     e.dres_dF[i] = eq.jacobian(0, 1);
     e.dres_ddF[i] = eq.jacobian(0, 2);
     const double dh_dl = eq.jacobian(0, 3), dh_dv = eq.jacobian(0, 4);
     const double FT = mp.max_isometric_force * F[i];
-    for (size_t j = 0; j < idx.size(); ++j) {
-      const auto jj = static_cast<Eigen::Index>(j);
-      const double r = -pv.dlength[jj];
+    for (int j = 0; j < n; ++j) {
+      const double r = -dL[j];
       e.moment_arms(i, idx[j]) = r;
       e.tau[idx[j]] += r * FT;  // (80)
       e.dtau_dF(idx[j], i) = r * mp.max_isometric_force;
-      // ∂vᴹᵀ/∂q_k = Σ_j ∂²L/∂q_j∂q_k v_j
+      // ∂vᴹᵀ/∂q_j = Σ_k ∂²L/∂q_j∂q_k v_k
       double dspeed_dqj = 0;
-      for (size_t k = 0; k < idx.size(); ++k)
-        dspeed_dqj += pv.d2length(static_cast<Eigen::Index>(k), jj) * v[idx[k]];
-      e.dres_dq(i, idx[j]) = dh_dl * pv.dlength[jj] + dh_dv * dspeed_dqj;  // (81)
-      e.dres_dv(i, idx[j]) = dh_dv * pv.dlength[jj];
-      for (size_t k = 0; k < idx.size(); ++k)
-        e.dtau_dq(idx[j], idx[k]) -= pv.d2length(jj, static_cast<Eigen::Index>(k)) * FT;
+      for (int k = 0; k < n; ++k) dspeed_dqj += d2L[j * n + k] * vl[k];
+      e.dres_dq(i, idx[j]) = dh_dl * dL[j] + dh_dv * dspeed_dqj;  // (81)
+      e.dres_dv(i, idx[j]) = dh_dv * dL[j];
+      for (int k = 0; k < n; ++k) e.dtau_dq(idx[j], idx[k]) -= d2L[j * n + k] * FT;
     }
   }
   return e;
@@ -78,9 +147,10 @@ Eigen::VectorXd calc_isometric_tendon_force(const MuscleSet& s, const Eigen::Vec
   check_set(s);
   const auto nm = static_cast<Eigen::Index>(s.names.size());
   Eigen::VectorXd F(nm);
+  PathGeometry g;
+  calc_path_geometry(s, q, g, false);
   for (Eigen::Index i = 0; i < nm; ++i) {
-    const auto& P = s.paths[static_cast<size_t>(i)];
-    const double L = calc_polynomial(P, local_q(P, q)).length;
+    const double L = g.length[static_cast<size_t>(i)];
     double f = 0.5;
     for (int it = 0; it < 100; ++it) {
       const auto eq = calc_equilibrium(s.parameters[static_cast<size_t>(i)], a, f, 0.0, L, 0.0);
@@ -96,12 +166,14 @@ Eigen::VectorXd calc_isometric_tendon_force(const MuscleSet& s, const Eigen::Vec
 Eigen::MatrixXd calc_moment_capacity(const MuscleSet& s, const Eigen::VectorXd& q) {
   const Eigen::VectorXd F = calc_isometric_tendon_force(s, q, 1.0);
   Eigen::MatrixXd cap = Eigen::MatrixXd::Zero(s.nq, 2);
+  PathGeometry g;
+  calc_path_geometry(s, q, g, false);
   for (size_t i = 0; i < s.names.size(); ++i) {
     const auto& P = s.paths[i];
-    const auto pv = calc_polynomial(P, local_q(P, q));
+    const double* dL = g.dlength(i);
     const double FT = s.parameters[i].max_isometric_force * F[static_cast<Eigen::Index>(i)];
     for (size_t j = 0; j < P.coordinate_index.size(); ++j) {
-      const double r = -pv.dlength[static_cast<Eigen::Index>(j)];
+      const double r = -dL[j];
       cap(P.coordinate_index[j], r > 0 ? 0 : 1) += r * FT;
     }
   }

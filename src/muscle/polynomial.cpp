@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <functional>
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -167,6 +168,260 @@ PolynomialValue calc_terms(const MtuPolynomial& p, const Eigen::VectorXd& q, boo
   return v;
 }
 }  // namespace
+
+MonomialBasis make_monomial_basis(int n, int degree) {
+  if (n < 1 || n > 8 || degree < 0)
+    throw InputError("monomial basis of " + std::to_string(n) + " variables and degree " + std::to_string(degree) +
+                     ", expected 1 to 8 variables");
+  // Graded order (eq. 77a): polynomial_exponents' order, stably sorted by total degree.
+  const Eigen::MatrixXi all = polynomial_exponents(n, degree);
+  std::vector<int> order(static_cast<size_t>(all.rows()));
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all.row(a).sum() < all.row(b).sum(); });
+  std::map<std::vector<int>, int> index;
+  std::vector<std::vector<int>> mono;
+  for (int r : order) {
+    std::vector<int> e(static_cast<size_t>(n));
+    for (int j = 0; j < n; ++j) e[static_cast<size_t>(j)] = all(r, j);
+    index.emplace(e, static_cast<int>(mono.size()));
+    mono.push_back(std::move(e));
+  }
+  MonomialBasis b;
+  b.n = n;
+  b.degree = degree;
+  b.parent.assign(mono.size(), 0);
+  b.variable.assign(mono.size(), 0);
+  for (size_t t = 1; t < mono.size(); ++t) {
+    auto e = mono[t];
+    int j = n - 1;
+    while (e[static_cast<size_t>(j)] == 0) --j;
+    --e[static_cast<size_t>(j)];
+    b.parent[t] = index.at(e);
+    b.variable[t] = j;
+  }
+  return b;
+}
+
+void calc_monomials(const MonomialBasis& b, const double* q, double* m) {
+  m[0] = 1.0;
+  const int* par = b.parent.data();
+  const int* var = b.variable.data();
+  for (int t = 1; t < b.size(); ++t) m[t] = m[par[t]] * q[var[t]];
+}
+
+PolynomialKernel make_polynomial_kernel(const MtuPolynomial& p) {
+  const int n = static_cast<int>(p.exponents.cols());
+  if (p.switch_variable >= 0 || !p.segment.empty())
+    throw std::logic_error("make_polynomial_kernel: one piece of " + p.muscle + " at a time (make_path_kernel)");
+  int degree = 0;
+  for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) degree = std::max(degree, p.exponents.row(t).sum());
+  const MonomialBasis basis = make_monomial_basis(n, degree);
+  std::map<std::vector<int>, int> index;  // monomial → its place in the basis
+  {
+    std::vector<std::vector<int>> mono(static_cast<size_t>(basis.size()));
+    mono[0].assign(static_cast<size_t>(n), 0);
+    for (int t = 1; t < basis.size(); ++t) {
+      mono[static_cast<size_t>(t)] = mono[static_cast<size_t>(basis.parent[static_cast<size_t>(t)])];
+      ++mono[static_cast<size_t>(t)][static_cast<size_t>(basis.variable[static_cast<size_t>(t)])];
+    }
+    for (int t = 0; t < basis.size(); ++t) index.emplace(mono[static_cast<size_t>(t)], t);
+  }
+  PolynomialKernel k;
+  k.n = n;
+  k.degree = degree;
+  k.monomials = basis.size();
+  k.rows = 1 + n + n * (n + 1) / 2;
+  k.padded_rows = (k.rows + 3) / 4 * 4;
+  // Monomials of degree ≤ j: C(n + j, n).
+  auto upto = [&](int j) {
+    if (j < 0) return 0;
+    double c = 1;
+    for (int i = 1; i <= n; ++i) c = c * (j + i) / i;
+    return static_cast<int>(std::lround(c));
+  };
+  k.all_rows_until = std::max(1, upto(degree - 2));  // monomial 0 always in the first block
+  k.gradient_until = std::max(k.all_rows_until, upto(degree - 1));
+  k.padded_gradient_rows = (1 + n + 3) / 4 * 4;
+  const auto A = static_cast<size_t>(k.all_rows_until), G = static_cast<size_t>(k.gradient_until);
+  k.by_monomial.assign(static_cast<size_t>(k.padded_rows) * A, 0.0);
+  k.gradient_block.assign(static_cast<size_t>(k.padded_gradient_rows) * (G - A), 0.0);
+  k.value_block.assign(static_cast<size_t>(k.monomials) - G, 0.0);
+  auto add = [&](int row, const std::vector<int>& e, double c) {
+    const auto t = static_cast<size_t>(index.at(e));
+    if (t < A) {
+      k.by_monomial[t * static_cast<size_t>(k.padded_rows) + static_cast<size_t>(row)] += c;
+    } else if (t < G && row <= n) {
+      k.gradient_block[(t - A) * static_cast<size_t>(k.padded_gradient_rows) + static_cast<size_t>(row)] += c;
+    } else if (row == 0) {
+      k.value_block[t - G] += c;
+    } else {
+      throw std::logic_error("polynomial kernel of " + p.muscle + ": a derivative term above its degree");
+    }
+  };
+  for (Eigen::Index t = 0; t < p.exponents.rows(); ++t) {
+    const double c = p.coefficients[t];
+    if (c == 0.0) continue;
+    std::vector<int> e(static_cast<size_t>(n));
+    for (int j = 0; j < n; ++j) e[static_cast<size_t>(j)] = p.exponents(t, j);
+    add(0, e, c);
+    int row = 1 + n;
+    for (int i = 0; i < n; ++i) {
+      const int ei = e[static_cast<size_t>(i)];
+      if (ei > 0) {
+        auto d = e;
+        --d[static_cast<size_t>(i)];
+        add(1 + i, d, c * ei);  // (76)
+      }
+      for (int j = i; j < n; ++j, ++row) {
+        auto d = e;
+        const int a = d[static_cast<size_t>(i)]--;
+        const int b = d[static_cast<size_t>(j)]--;
+        if (i == j ? a >= 2 : a >= 1 && b >= 1) add(row, d, c * a * (i == j ? a - 1 : b));  // (77)
+      }
+    }
+  }
+  return k;
+}
+
+PathKernel make_path_kernel(const MtuPolynomial& p) {
+  PathKernel k;
+  if (p.switch_variable >= 0) {
+    if (p.pieces.size() != 2) throw std::logic_error("piecewise polynomial of " + p.muscle + " needs two pieces");
+    k.switch_variable = p.switch_variable;
+    k.switch_value = p.switch_value;
+    for (const auto& piece : p.pieces) k.pieces.push_back(make_polynomial_kernel(piece));
+  } else {
+    MtuPolynomial plain = p;
+    plain.segment.clear();
+    k.pieces.push_back(make_polynomial_kernel(plain));
+  }
+  if (!p.segment.empty()) {
+    k.segment.push_back(make_polynomial_kernel(p.segment.front()));
+    k.segment_smoothing = p.segment_smoothing;
+  }
+  k.n = k.pieces.front().n;
+  for (const auto& v : {&k.pieces, &k.segment})
+    for (const auto& piece : *v) {
+      if (piece.n != k.n) throw std::logic_error("polynomial pieces of " + p.muscle + " span different coordinates");
+      k.degree = std::max(k.degree, piece.degree);
+    }
+  return k;
+}
+
+namespace {
+// out[r] = Σ_t by_monomial[t][r] m[t] over the kernel's monomials, r < rows (P = padded rows):
+// one short vector per monomial; two accumulators take alternate monomials so that
+// consecutive multiply–adds do not wait on each other. Compiled twice, for AVX2 and for
+// any x86-64, chosen at load time (GCC function multiversioning).
+template <int P, int PG>
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("fma", "default")))
+#endif
+void accumulate(const PolynomialKernel& k, const double* m, double* out) {
+  static_assert(P % 4 == 0 && PG % 4 == 0 && PG <= P);
+  constexpr int V = P / 4, VG = PG / 4;
+  typedef double v4 __attribute__((vector_size(32), aligned(8)));  // four doubles, any alignment
+  const int A = k.all_rows_until, G = k.gradient_until, M = k.monomials;
+  v4 a0[V], a1[V];
+  // Block 1: every row.
+  const v4* C = reinterpret_cast<const v4*>(k.by_monomial.data());
+  for (int r = 0; r < V; ++r) {
+    a0[r] = C[r];  // monomial 0 is 1
+    a1[r] = v4{0, 0, 0, 0};
+  }
+  int t = 1;
+  for (; t + 1 < A; t += 2) {
+    const double m0 = m[t], m1 = m[t + 1];
+    const v4* c0 = C + static_cast<size_t>(t) * V;
+    const v4* c1 = c0 + V;
+    for (int r = 0; r < V; ++r) {
+      a0[r] += c0[r] * m0;
+      a1[r] += c1[r] * m1;
+    }
+  }
+  if (t < A) {
+    const v4* c0 = C + static_cast<size_t>(t) * V;
+    for (int r = 0; r < V; ++r) a0[r] += c0[r] * m[t];
+  }
+  // Block 2: value and gradient.
+  const v4* D = reinterpret_cast<const v4*>(k.gradient_block.data()) - static_cast<size_t>(A) * VG;
+  for (t = A; t + 1 < G; t += 2) {
+    const double m0 = m[t], m1 = m[t + 1];
+    const v4* c0 = D + static_cast<size_t>(t) * VG;
+    const v4* c1 = c0 + VG;
+    for (int r = 0; r < VG; ++r) {
+      a0[r] += c0[r] * m0;
+      a1[r] += c1[r] * m1;
+    }
+  }
+  if (t < G) {
+    const v4* c0 = D + static_cast<size_t>(t) * VG;
+    for (int r = 0; r < VG; ++r) a0[r] += c0[r] * m[t];
+  }
+  // Block 3: the value.
+  const double* E = k.value_block.data() - G;
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (t = G; t + 3 < M; t += 4) {
+    s0 += E[t] * m[t];
+    s1 += E[t + 1] * m[t + 1];
+    s2 += E[t + 2] * m[t + 2];
+    s3 += E[t + 3] * m[t + 3];
+  }
+  for (; t < M; ++t) s0 += E[t] * m[t];
+  for (int r = 0; r < k.rows; ++r) out[r] = a0[r / 4][r % 4] + a1[r / 4][r % 4];
+  out[0] += (s0 + s1) + (s2 + s3);
+}
+
+void calc_kernel(const PolynomialKernel& k, const double* m, double* out) {
+  switch (k.n) {  // rows 3, 6, 10, 15, 21, 28, 36, 45; value and gradient 2 … 9
+    case 1: return accumulate<4, 4>(k, m, out);
+    case 2: return accumulate<8, 4>(k, m, out);
+    case 3: return accumulate<12, 4>(k, m, out);
+    case 4: return accumulate<16, 8>(k, m, out);
+    case 5: return accumulate<24, 8>(k, m, out);
+    case 6: return accumulate<28, 8>(k, m, out);
+    case 7: return accumulate<36, 8>(k, m, out);
+    case 8: return accumulate<48, 12>(k, m, out);
+    default: throw std::logic_error("polynomial kernel with " + std::to_string(k.n) + " variables");
+  }
+}
+}  // namespace
+
+void calc_path_kernel(const PathKernel& k, const double* q, const double* m, double& L, double* dL, double* d2L) {
+  const int n = k.n;
+  const bool hess = d2L != nullptr;
+  const PolynomialKernel& P =
+      k.switch_variable < 0 ? k.pieces.front() : k.pieces[q[k.switch_variable] <= k.switch_value ? 0 : 1];
+  double v[48], s[48];
+  calc_kernel(P, m, v);
+  auto unpack = [&](const double* src, double* H) {
+    int row = 1 + n;
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j, ++row) H[i * n + j] = H[j * n + i] = src[row];
+  };
+  L = v[0];
+  for (int i = 0; i < n; ++i) dL[i] = v[1 + i];
+  if (hess) unpack(v, d2L);
+  if (k.segment.empty()) return;
+  // (78a) d = √(S + ε²): ∂d = ∂S / 2d, ∂²d = ∂²S / 2d − ∂S ∂Sᵀ / 4d³.
+  calc_kernel(k.segment.front(), m, s);
+  const double e = k.segment_smoothing;
+  const double d = std::sqrt(std::max(s[0] + e * e, 1e-12));
+  L += d;
+  for (int i = 0; i < n; ++i) dL[i] += s[1 + i] / (2 * d);
+  if (!hess) return;
+  double H[64];
+  unpack(s, H);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) d2L[i * n + j] += H[i * n + j] / (2 * d) - s[1 + i] * s[1 + j] / (4 * d * d * d);
+}
+
+void calc_path_kernel(const PathKernel& k, const double* q, double& L, double* dL, double* d2L) {
+  const MonomialBasis b = make_monomial_basis(k.n, k.degree);
+  std::vector<double> m(static_cast<size_t>(b.size()));
+  calc_monomials(b, q, m.data());
+  calc_path_kernel(k, q, m.data(), L, dL, d2L);
+}
 
 void calc_polynomial_errors(const MtuPolynomial& p, const Eigen::MatrixXd& Q, const Eigen::VectorXd& L,
                             const Eigen::MatrixXd& R, double& lrms, double& rrms, double* lmax, double* rmax) {

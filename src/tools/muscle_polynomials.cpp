@@ -327,6 +327,7 @@ muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<musc
     s.parameters.push_back(mp);
     s.paths.push_back(std::move(p));
   }
+  muscle::prepare_muscle_set(s);
   return s;
 }
 

@@ -209,3 +209,99 @@ TEST_CASE("polynomial derivatives at a coordinate of exactly zero", "[derivative
   CHECK(v.d2length(0, 2) == Approx(3 * b * b));
   CHECK(v.d2length(1, 1) == 0.0);
 }
+
+namespace {
+muscle::MtuPolynomial random_polynomial(int n, int order, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1, 1);
+  muscle::MtuPolynomial p;
+  p.muscle = "random" + std::to_string(n);
+  for (int j = 0; j < n; ++j) p.coordinates.push_back("q" + std::to_string(j));
+  p.order = order;
+  p.exponents = muscle::polynomial_exponents(n, order);
+  p.coefficients.resize(p.exponents.rows());
+  for (Eigen::Index i = 0; i < p.coefficients.size(); ++i) p.coefficients[i] = 0.1 * U(rng);
+  return p;
+}
+// The kernel's L, ∂L and ∂²L at q against calc_polynomial's (the term-by-term form).
+void check_kernel(const muscle::MtuPolynomial& p, const Eigen::VectorXd& q) {
+  const auto k = muscle::make_path_kernel(p);
+  const auto n = q.size();
+  double L, dL[8], d2L[64];
+  muscle::calc_path_kernel(k, q.data(), L, dL, d2L);
+  const auto ref = muscle::calc_polynomial(p, q, true);
+  const double scale = 1.0 + ref.d2length.cwiseAbs().maxCoeff();
+  CHECK(L == Approx(ref.length).epsilon(1e-12).margin(1e-13 * scale));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    CHECK(dL[i] == Approx(ref.dlength[i]).epsilon(1e-12).margin(1e-13 * scale));
+    for (Eigen::Index j = 0; j < n; ++j) CHECK(d2L[i * n + j] == Approx(ref.d2length(i, j)).epsilon(1e-12).margin(1e-13 * scale));
+  }
+}
+}  // namespace
+
+TEST_CASE("polynomial kernels equal the term-by-term polynomial for 1 to 8 coordinates, pieces and segments", "[derivative]") {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int n = 1; n <= 8; ++n)
+    for (int order : {0, 1, 2, 3, 5}) {
+      if (n >= 6 && order > 3) continue;  // keeps the test fast
+      INFO("n = " << n << ", order " << order);
+      const auto p = random_polynomial(n, order, rng);
+      for (int r = 0; r < 3; ++r) {
+        Eigen::VectorXd q(n);
+        for (int j = 0; j < n; ++j) q[j] = U(rng);
+        check_kernel(p, q);
+      }
+    }
+  // Two pieces, each side of the switch; and a short segment (eq. 78a).
+  muscle::MtuPolynomial pw;
+  pw.muscle = "pieces";
+  pw.coordinates = {"a", "b", "c"};
+  pw.switch_variable = 1;
+  pw.switch_value = 0.1;
+  pw.pieces = {random_polynomial(3, 4, rng), random_polynomial(3, 2, rng)};
+  check_kernel(pw, Eigen::Vector3d(0.3, -0.5, 0.2));
+  check_kernel(pw, Eigen::Vector3d(0.3, 0.5, 0.2));
+  check_kernel(short_segment_polynomial(), Eigen::Vector2d(0.05, -0.02));
+  check_kernel(short_segment_polynomial(), Eigen::Vector2d(-0.1, 0.15));
+}
+
+TEST_CASE("a polynomial kernel's derivatives agree with central differences", "[derivative]") {
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const auto p = random_polynomial(4, 6, rng);
+  const auto k = muscle::make_path_kernel(p);
+  for (int r = 0; r < 10; ++r) {
+    double q[4], L, dL[4], d2L[16];
+    for (double& x : q) x = U(rng);
+    muscle::calc_path_kernel(k, q, L, dL, d2L);
+    const double h = 1e-6;
+    for (int j = 0; j < 4; ++j) {
+      double qp[4], qm[4], Lp, Lm, gp[4], gm[4];
+      std::copy(q, q + 4, qp);
+      std::copy(q, q + 4, qm);
+      qp[j] += h;
+      qm[j] -= h;
+      muscle::calc_path_kernel(k, qp, Lp, gp, nullptr);
+      muscle::calc_path_kernel(k, qm, Lm, gm, nullptr);
+      CHECK(dL[j] == Approx((Lp - Lm) / (2 * h)).epsilon(1e-7).margin(1e-9));
+      for (int i = 0; i < 4; ++i) CHECK(d2L[i * 4 + j] == Approx((gp[i] - gm[i]) / (2 * h)).epsilon(1e-6).margin(1e-8));
+    }
+  }
+}
+
+TEST_CASE("graded monomial bases: a lower degree is a leading part of a higher", "[unit]") {
+  const auto b4 = muscle::make_monomial_basis(3, 4), b6 = muscle::make_monomial_basis(3, 6);
+  REQUIRE(b4.size() == 35);
+  REQUIRE(b6.size() == 84);
+  for (int t = 0; t < b4.size(); ++t) {
+    CHECK(b4.parent[static_cast<size_t>(t)] == b6.parent[static_cast<size_t>(t)]);
+    CHECK(b4.variable[static_cast<size_t>(t)] == b6.variable[static_cast<size_t>(t)]);
+  }
+  const double q[3] = {0.5, -2.0, 3.0};
+  std::vector<double> m(84);
+  muscle::calc_monomials(b6, q, m.data());
+  CHECK(m[0] == 1.0);
+  CHECK(m[1] * m[2] * m[3] == Approx(0.5 * -2.0 * 3.0));  // degree 1: the three variables in some order
+  CHECK(m[83] == Approx(std::pow(q[b6.variable[83]], 6)).epsilon(1e-14));  // the last: one variable to the 6th
+  CHECK_THROWS_WITH(muscle::make_monomial_basis(9, 2), Catch::Contains("expected 1 to 8 variables"));
+}

@@ -51,15 +51,15 @@ struct EquilibriumResult {
 };
 
 /// The Hill-equilibrium residual with its exact first (and, on request,
-/// second) derivatives (forward-mode dual numbers, nested for the second).
+/// second) derivatives: the fibre term's in closed form (docs/theory.md eq.
+/// 69b) and the chain rule through the tendon (eq. 69a).
 EquilibriumResult calc_equilibrium(const MuscleParameters& p, double activation, double tendon_force_norm,
                                    double tendon_force_norm_rate, double mtu_length, double mtu_speed,
                                    bool with_hessian = false);
 
 /// The same residual and derivatives by dual numbers over all five inputs
 /// (nested for the Hessian): the reference `calc_equilibrium` is tested
-/// against and the benchmark's baseline. `calc_equilibrium` differentiates
-/// only the fibre term G(a, x, y) (eq. 69a) and applies the chain rule.
+/// against and the benchmark's baseline.
 EquilibriumResult calc_equilibrium_reference(const MuscleParameters& p, double activation, double tendon_force_norm,
                                              double tendon_force_norm_rate, double mtu_length, double mtu_speed,
                                              bool with_hessian = false);

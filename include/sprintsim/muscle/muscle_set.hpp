@@ -18,7 +18,37 @@ struct MuscleSet {
   std::vector<MuscleParameters> parameters;
   std::vector<MtuPolynomial> paths;  ///< coordinate_index bound to the model's q
   int nq = 0;
+  /// The paths prepared for evaluation (make_path_kernel), one per MTU; filled by
+  /// prepare_muscle_set (make_muscle_set calls it). Evaluation refuses a set
+  /// whose kernels are missing.
+  std::vector<PathKernel> kernels;
+  /// One monomial basis per distinct set of spanned coordinates (of the largest
+  /// degree its MTUs need), shared by those MTUs; basis_of[i] is MTU i's.
+  std::vector<MonomialBasis> bases;
+  std::vector<std::vector<int>> basis_coordinates;  ///< the coordinates (model q indices) of each basis
+  std::vector<int> basis_of;
 };
+
+/// Every MTU's length with its first and second derivatives at one pose.
+struct PathGeometry {
+  static constexpr int kMaxSpan = 8;  ///< coordinates one MTU may span
+  std::vector<double> length;         ///< nm
+  /// MTU i's ∂L/∂q_j (n_i values, j over its coordinates) and ∂²L/∂q_j∂q_k
+  /// (n_i × n_i, row-major), one MTU after the other.
+  const double* dlength(size_t i) const { return gradient.data() + gradient_at[i]; }
+  const double* d2length(size_t i) const { return hessian.data() + hessian_at[i]; }
+  std::vector<double> gradient, hessian;
+  std::vector<size_t> gradient_at, hessian_at;
+  std::vector<double> monomials;      ///< the bases' monomials, one after the other (scratch)
+};
+
+/// Path geometry of all MTUs at q: each basis's monomials once, then each MTU's
+/// kernel (docs/theory.md eq. 77a). Second derivatives only when asked.
+void calc_path_geometry(const MuscleSet& set, const Eigen::VectorXd& q, PathGeometry& g, bool with_hessian = true);
+
+/// Checks the set (one name, parameter set and bound path per MTU) and builds
+/// its kernels; call again after changing `paths`.
+void prepare_muscle_set(MuscleSet& set);
 
 struct MuscleSetEvaluation {
   Eigen::VectorXd length, speed;      ///< lᴹᵀ, vᴹᵀ (nm)

@@ -52,6 +52,58 @@ struct PolynomialValue {
 /// q_local: the spanned coordinates' values, in the polynomial's order.
 PolynomialValue calc_polynomial(const MtuPolynomial& p, const Eigen::VectorXd& q_local, bool with_hessian = false);
 
+/// Every monomial of total degree ≤ degree in n variables in graded order (by
+/// total degree; within a degree in polynomial_exponents' order), each the
+/// product of an earlier one and one variable (docs/theory.md eq. 77a). The
+/// basis of a lower degree is a leading part of it, so MTUs that span the same
+/// coordinates share one monomial vector.
+struct MonomialBasis {
+  int n = 0, degree = 0;
+  std::vector<int> parent, variable;  ///< monomial t = monomial parent[t] · q[variable[t]] (t ≥ 1)
+  int size() const { return static_cast<int>(parent.size()); }
+};
+MonomialBasis make_monomial_basis(int n, int degree);
+/// m[t] for every monomial of b at q (n values); m holds b.size() values.
+void calc_monomials(const MonomialBasis& b, const double* q, double* m);
+
+/// A polynomial prepared for fast evaluation (eq. 77a): its value, gradient and
+/// Hessian are linear in the monomials, so each monomial contributes one short
+/// vector of coefficients, c_t · [1, ∂, ∂²] of its term, accumulated over the
+/// monomials of the graded basis of its degree.
+struct PolynomialKernel {
+  int n = 0, degree = 0;
+  int monomials = 0;                   ///< the leading monomials of the graded basis it uses
+  int rows = 0;                        ///< 1 + n + n(n+1)/2: value, gradient, Hessian upper triangle by rows
+  int padded_rows = 0;                 ///< rows rounded up to a multiple of 4
+  /// Monomials of degree ≤ d − 2 reach every row, those of degree d − 1 only the
+  /// value and the gradient, those of degree d only the value: three blocks.
+  int all_rows_until = 0, gradient_until = 0;  ///< monomials [0, a) · [a, g) · [g, monomials)
+  int padded_gradient_rows = 0;        ///< 1 + n rounded up to a multiple of 4
+  std::vector<double> by_monomial;     ///< [0, a) × padded rows (row r of monomial t at t·padded_rows + r)
+  std::vector<double> gradient_block;  ///< [a, g) × padded gradient rows
+  std::vector<double> value_block;     ///< [g, monomials): the value's coefficients
+};
+PolynomialKernel make_polynomial_kernel(const MtuPolynomial& piece);
+
+/// An MTU's whole surrogate (pieces, short segment) as kernels.
+struct PathKernel {
+  int n = 0, degree = 0;                 ///< degree: the largest of its kernels'
+  int switch_variable = -1;
+  double switch_value = 0;
+  std::vector<PolynomialKernel> pieces;  ///< one, or two split at the switch
+  std::vector<PolynomialKernel> segment; ///< S of eq. 78a, or empty
+  double segment_smoothing = 1e-3;
+};
+PathKernel make_path_kernel(const MtuPolynomial& p);
+
+/// L, ∂L/∂q (n) and, when d2L is not null, ∂²L/∂q² (n × n, row-major) at the
+/// spanned coordinates q (n values, the polynomial's order), from the monomials
+/// m of a basis of these coordinates of degree ≥ k.degree; equal to
+/// calc_polynomial to rounding. n ≤ 8.
+void calc_path_kernel(const PathKernel& k, const double* q, const double* m, double& L, double* dL, double* d2L);
+/// The same, computing its own monomials.
+void calc_path_kernel(const PathKernel& k, const double* q, double& L, double* dL, double* d2L);
+
 /// Least-squares fit of order `order` to samples Q (s × n) with lengths L (s)
 /// and moment arms R (s × n, r = −∂L/∂q); moment-arm rows weighted by
 /// `moment_arm_weight`. Fills coefficients and the training errors.
