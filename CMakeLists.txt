@@ -49,6 +49,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/simbody_contact_reference.cpp
   src/contact/smooth_contact.cpp
   src/muscle/degroote2016.cpp
+  src/muscle/equilibrium_avx2.cpp
   src/muscle/polynomial.cpp
   src/muscle/muscle_set.cpp
   src/transcription/radau.cpp
@@ -95,6 +96,11 @@ target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
 # be compiled with NDEBUG undefined.
 set_source_files_properties(src/model/simbody_system.cpp src/model/simbody_contact_reference.cpp
   PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
+# The four-lane muscle equilibrium (docs/theory.md eq. 69b) is compiled for AVX2 and FMA and
+# called only where the CPU has both (checked at run time); elsewhere one MTU at a time.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/muscle/equilibrium_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+endif()
 set_target_properties(sprintsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 if(SPRINTSIM_BUILD_APPS)

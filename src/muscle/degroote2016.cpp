@@ -4,6 +4,7 @@
 #include <string>
 
 #include "../core/dual.hpp"
+#include "equilibrium_kernel.hpp"
 #include "sprintsim/core/error.hpp"
 
 namespace sprintsim::muscle {
@@ -11,15 +12,7 @@ namespace sprintsim::muscle {
 namespace {
 
 using detail::Dual;
-
-// De Groote et al. 2016, Table 1 (the same values as Falisse's Faparam/Fvparam).
-constexpr double kB[3][4] = {{0.814483478343008, 1.055033428970575, 0.162384573599574, 0.063303448465465},
-                             {0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188},
-                             {0.1, 1.0, 0.353553390593274 /* 0.5·√0.5 */, 0.0}};
-constexpr double kD1 = -0.318323436899127, kD2 = -8.149156043475250, kD3 = -0.374121508647863,
-                 kD4 = 0.885644059915004;
-constexpr double kPE = 4.0, kE0 = 0.6;
-constexpr double kC1 = 0.2, kC2 = 0.995, kC3 = 0.25;
+using namespace kernel;
 
 using std::exp;
 using std::log;
@@ -121,111 +114,109 @@ CurveValue calc_tendon_length_from_force(double F, double kT) {
 }
 
 namespace {
-/// G(a, x, y) = (a f_a(l̃ᴹ) f_v(ṽᴹ) + f_p(l̃ᴹ) + β ṽᴹ) cos α with x = lᴹᵀ − lᵀ (the fibre's length
-/// along the tendon) and y = vᴹᵀ − vᵀ: the part of eq. 69 that is not linear in F̃ᵀ (eq. 69a),
-/// with its gradient and (when GH is not null) Hessian in closed form
-/// (eq. 69b): the curves' first and second derivatives and the chain rule
-/// through l̃ᴹ(x), cos α(x) and ṽᴹ(x, y).
-double fibre_term_derivatives(const MuscleParameters& p, double a, double x, double y, double Gg[3], double (*GH)[3],
-                              EquilibriumResult& r) {
-  const double l0 = p.optimal_fiber_length, il0 = 1.0 / l0;
-  const double w = l0 * std::sin(p.pennation_at_optimal), w2 = w * w;
-  const double lM = std::sqrt(x * x + w2), inv = 1.0 / lM, inv2 = inv * inv;
-  const double c = x * inv, c1 = w2 * inv2 * inv, c2 = -3.0 * x * c1 * inv2;  // cos α and its x-derivatives
-  const double l = lM * il0, l1 = c * il0, l2 = c1 * il0;                     // l̃ᴹ
-  const double k = il0 / p.max_contraction_velocity;
-  const double v = k * y * c, vx = k * y * c1, vy = k * c, vxx = k * y * c2, vxy = k * c1;  // ṽᴹ (v_yy = 0)
-  r.fiber_length_norm = l;
-  r.fiber_velocity_norm = v;
-  r.cos_pennation = c;
-  // Active force–length (60): three Gaussians g = b₀ exp(−u²/2), u = (l − b₁)/(b₂ + b₃ l).
-  double fa = 0, fa1 = 0, fa2 = 0;
-  for (const auto& b : kB) {
-    const double iden = 1.0 / (b[2] + b[3] * l), u = (l - b[1]) * iden;
-    const double u1 = (b[2] + b[1] * b[3]) * iden * iden, u2 = -2.0 * b[3] * u1 * iden;
-    const double g = b[0] * std::exp(-0.5 * u * u);
-    fa += g;
-    fa1 -= g * u * u1;
-    fa2 += g * (u * u * u1 * u1 - u1 * u1 - u * u2);
-  }
-  // Passive force–length (61) and force–velocity (62).
-  constexpr double kp = kPE / kE0;
-  static const double ipe = 1.0 / (std::exp(kPE) - 1.0);
-  const double ep = std::exp(kp * (l - 1.0)) * ipe;
-  const double fp = ep - ipe, fp1 = kp * ep, fp2 = kp * kp * ep;
-  const double z = kD2 * v + kD3, s = std::sqrt(z * z + 1.0), is = 1.0 / s;
-  const double fv = kD1 * std::log(z + s) + kD4, fv1 = kD1 * kD2 * is, fv2 = -fv1 * kD2 * z * is * is;
-  const double beta = p.fiber_damping;
-  // B = a f_a f_v + f_p + β ṽ; G = B cos α.
-  const double B = a * fa * fv + fp + beta * v;
-  const double Ba = fa * fv;
-  const double fal = fa1 * l1;  // ∂f_a/∂x
-  const double Bx = a * (fal * fv + fa * fv1 * vx) + fp1 * l1 + beta * vx;
-  const double By = (a * fa * fv1 + beta) * vy;
-  Gg[0] = Ba * c;
-  Gg[1] = Bx * c + B * c1;
-  Gg[2] = By * c;
-  if (GH) {
-    const double Bax = fal * fv + fa * fv1 * vx, Bay = fa * fv1 * vy;
-    const double Bxx = a * ((fa2 * l1 * l1 + fa1 * l2) * fv + 2.0 * fal * fv1 * vx + fa * (fv2 * vx * vx + fv1 * vxx)) +
-                       fp2 * l1 * l1 + fp1 * l2 + beta * vxx;
-    const double Bxy = a * (fal * fv1 * vy + fa * (fv2 * vx * vy + fv1 * vxy)) + beta * vxy;
-    const double Byy = a * fa * fv2 * vy * vy;
-    GH[0][0] = 0.0;
-    GH[0][1] = GH[1][0] = Bax * c + Ba * c1;
-    GH[0][2] = GH[2][0] = Bay * c;
-    GH[1][1] = Bxx * c + 2.0 * Bx * c1 + B * c2;
-    GH[1][2] = GH[2][1] = Bxy * c + By * c1;
-    GH[2][2] = Byy * c;
-  }
-  return B * c;
+
+struct ScalarMath {
+  static double exp(double x) { return std::exp(x); }
+  static double log(double x) { return std::log(x); }
+  static double sqrt(double x) { return std::sqrt(x); }
+};
+
+void fill(const double* out, bool hessian, EquilibriumResult& r) {
+  r.residual = out[kRes];
+  for (int c = 0; c < 5; ++c) r.jacobian(0, c) = out[kJac + c];
+  r.fiber_length_norm = out[kLM];
+  r.fiber_velocity_norm = out[kVM];
+  r.cos_pennation = out[kCos];
+  r.tendon_length_norm = out[kLT];
+  if (!hessian) return;
+  r.has_hessian = true;
+  int s = kHess;
+  for (int c = 0; c < 5; ++c)
+    for (int d = c; d < 5; ++d, ++s) r.hessian(c, d) = r.hessian(d, c) = out[s];
+}
+
+bool valid(const MuscleParameters& p) {
+  return p.max_isometric_force > 0 && p.optimal_fiber_length > 0 && p.tendon_slack_length > 0 &&
+         p.max_contraction_velocity > 0 && p.tendon_stiffness > 0;
 }
 
 }  // namespace
 
 EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F, double dF, double lMT, double vMT,
                                    bool with_hessian) {
-  if (!(p.max_isometric_force > 0 && p.optimal_fiber_length > 0 && p.tendon_slack_length > 0 &&
-        p.max_contraction_velocity > 0 && p.tendon_stiffness > 0))
-    check(p);  // names the offending parameter
-  // (69a) h = G(a, x, y) − F̃ᵀ with x = lᴹᵀ − lˢ l̃ᵀ(F̃ᵀ), y = vᴹᵀ − lˢ (dF̃ᵀ/dt) / (k_T (F̃ᵀ + c₃)):
-  // G's derivatives in its three arguments in closed form (69b), then the chain rule through x and y.
-  if (!(F + kC3 > 0)) {  // outside the tendon curve: the reference kernel's NaN behaviour
+  if (!valid(p)) check(p);  // names the offending parameter
+  if (!(F + kC3 > 0)) {     // outside the tendon curve: the reference kernel's NaN behaviour
     return calc_equilibrium_reference(p, a, F, dF, lMT, vMT, with_hessian);
   }
-  const double kT = p.tendon_stiffness, ls = p.tendon_slack_length;
-  const double u = F + kC3;
+  double out[kOut];
+  equilibrium_kernel<double, ScalarMath>(p.optimal_fiber_length, p.optimal_fiber_length * std::sin(p.pennation_at_optimal),
+                                         p.max_contraction_velocity, p.tendon_slack_length, p.tendon_stiffness,
+                                         p.fiber_damping, a, F, dF, lMT, vMT, with_hessian, out);
   EquilibriumResult r;
   r.tendon_force = p.max_isometric_force * F;
-  const double iu = 1.0 / u, lk = ls * iu / kT;  // lˢ / (k_T (F̃ᵀ + c₃))
-  r.tendon_length_norm = std::log(u * (1.0 / kC1)) / kT + kC2;  // (64)
-  const double x = lMT - ls * r.tendon_length_norm, y = vMT - dF * lk;  // (65)
-  // First and second derivatives of x and y in (F̃ᵀ, dF̃ᵀ/dt); ∂x/∂lᴹᵀ = ∂y/∂vᴹᵀ = 1.
-  const double xF = -lk, xFF = lk * iu;
-  const double yF = lk * dF * iu, yD = -lk;
-  const double yFF = -2.0 * yF * iu, yFD = lk * iu;
-  // Inputs (a, F, dF, lMT, vMT) = indices 0..4; G's arguments (a, x, y).
-  double Gg[3], GH[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-  r.residual = fibre_term_derivatives(p, a, x, y, Gg, with_hessian ? GH : nullptr, r) - F;
-  // J: ∂(a, x, y)/∂(a, F, dF, lMT, vMT).
-  const double J[3][5] = {{1, 0, 0, 0, 0}, {0, xF, 0, 1, 0}, {0, yF, yD, 0, 1}};
-  for (int c = 0; c < 5; ++c) r.jacobian(0, c) = Gg[0] * J[0][c] + Gg[1] * J[1][c] + Gg[2] * J[2][c];
-  r.jacobian(0, 1) -= 1.0;
-  if (!with_hessian) return r;
-  r.has_hessian = true;
-  for (int c = 0; c < 5; ++c)
-    for (int d = c; d < 5; ++d) {
-      double h = 0;
-      for (int i = 0; i < 3; ++i) {
-        if (J[i][c] == 0.0) continue;
-        for (int j = 0; j < 3; ++j) h += J[i][c] * GH[i][j] * J[j][d];
-      }
-      r.hessian(c, d) = r.hessian(d, c) = h;
-    }
-  r.hessian(1, 1) += Gg[1] * xFF + Gg[2] * yFF;
-  r.hessian(1, 2) += Gg[2] * yFD;
-  r.hessian(2, 1) += Gg[2] * yFD;
+  fill(out, with_hessian, r);
   return r;
+}
+
+static_assert(int(kEquilibriumValues) == int(kOut) && int(kResidual) == int(kRes) && int(kGradient) == int(kJac) &&
+              int(kHessianUpper) == int(kHess) && int(kFiberVelocityNorm) == int(kVM) && int(kCosPennation) == int(kCos) &&
+              int(kFiberLengthNorm) == int(kLM) && int(kTendonLengthNorm) == int(kLT));
+
+EquilibriumSet make_equilibrium_set(std::vector<MuscleParameters> parameters) {
+  EquilibriumSet s;
+  s.parameters = std::move(parameters);
+  const size_t n = s.parameters.size(), groups = (n + 3) / 4;
+  s.packed.assign(groups * 24, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& p = s.parameters[i];
+    check(p);
+    double* g = s.packed.data() + (i / 4) * 24 + i % 4;
+    g[0] = p.optimal_fiber_length;
+    g[4] = p.optimal_fiber_length * std::sin(p.pennation_at_optimal);
+    g[8] = p.max_contraction_velocity;
+    g[12] = p.tendon_slack_length;
+    g[16] = p.tendon_stiffness;
+    g[20] = p.fiber_damping;
+  }
+  return s;
+}
+
+void calc_equilibria(const EquilibriumSet& set, const double* a, const double* F, const double* dF, const double* lMT,
+                     const double* vMT, bool hessian, double* out) {
+  const int count = static_cast<int>(set.parameters.size());
+  // One MTU: the scalar kernel, or outside the tendon curve the reference's NaNs.
+  auto one = [&](int i) {
+    double* o = out + static_cast<size_t>(i) * kOut;
+    if (F[i] + kC3 > 0) {
+      const double* g = set.packed.data() + static_cast<size_t>(i / 4) * 24 + i % 4;
+      equilibrium_kernel<double, ScalarMath>(g[0], g[4], g[8], g[12], g[16], g[20], a[i], F[i], dF[i], lMT[i], vMT[i],
+                                             hessian, o);
+      return;
+    }
+    const auto r = calc_equilibrium_reference(set.parameters[static_cast<size_t>(i)], a[i], F[i], dF[i], lMT[i], vMT[i],
+                                              hessian);
+    o[kRes] = r.residual;
+    for (int c = 0; c < 5; ++c) o[kJac + c] = r.jacobian(0, c);
+    for (int c = 0, k = kHess; c < 5; ++c)
+      for (int d = c; d < 5; ++d, ++k) o[k] = r.hessian(c, d);
+    o[kLM] = r.fiber_length_norm;
+    o[kVM] = r.fiber_velocity_norm;
+    o[kCos] = r.cos_pennation;
+    o[kLT] = r.tendon_length_norm;
+  };
+  int i = 0;
+#ifdef SPRINTSIM_AVX2_KERNELS
+  static const bool vector = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (vector)
+    for (; i + 4 <= count; i += 4) {
+      if (F[i] + kC3 > 0 && F[i + 1] + kC3 > 0 && F[i + 2] + kC3 > 0 && F[i + 3] + kC3 > 0)
+        kernel::equilibria4_avx2(set.packed.data() + static_cast<size_t>(i / 4) * 24, a + i, F + i, dF + i, lMT + i,
+                                 vMT + i, hessian, out + static_cast<size_t>(i) * kOut);
+      else
+        for (int j = i; j < i + 4; ++j) one(j);
+    }
+#endif
+  for (; i < count; ++i) one(i);
 }
 
 EquilibriumResult calc_equilibrium_reference(const MuscleParameters& p, double a, double F, double dF, double lMT,

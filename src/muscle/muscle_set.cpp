@@ -14,7 +14,9 @@ void check_set(const MuscleSet& s) {
   for (const auto& p : s.paths)
     if (p.coordinate_index.size() != p.coordinates.size())
       throw InputError("polynomial of " + p.muscle + " is not bound to the model's coordinates");
-  if (s.kernels.size() != s.paths.size() || s.basis_of.size() != s.paths.size())
+  if (s.kernels.size() != s.paths.size() || s.basis_of.size() != s.paths.size() ||
+      s.gradient_at.size() != s.paths.size() + 1 || s.monomial_at.size() != s.bases.size() + 1 ||
+      s.equilibria.parameters.size() != s.paths.size())
     throw std::logic_error("MuscleSet: kernels missing (call prepare_muscle_set after filling the paths)");
 }
 // The spanned coordinates' values in the polynomial's order (at most 8).
@@ -45,8 +47,19 @@ void prepare_muscle_set(MuscleSet& s) {
       d = std::max(d, s.kernels.back().degree);
     }
   }
-  for (size_t b = 0; b < s.basis_coordinates.size(); ++b)
+  s.monomial_at.assign(1, 0);
+  for (size_t b = 0; b < s.basis_coordinates.size(); ++b) {
     s.bases.push_back(make_monomial_basis(static_cast<int>(s.basis_coordinates[b].size()), degree[b]));
+    s.monomial_at.push_back(s.monomial_at.back() + static_cast<size_t>(s.bases.back().size()));
+  }
+  s.equilibria = make_equilibrium_set(s.parameters);
+  s.gradient_at.assign(1, 0);
+  s.hessian_at.assign(1, 0);
+  for (const auto& p : s.paths) {
+    const size_t n = p.coordinate_index.size();
+    s.gradient_at.push_back(s.gradient_at.back() + n);
+    s.hessian_at.push_back(s.hessian_at.back() + n * n);
+  }
   check_set(s);
 }
 
@@ -55,20 +68,11 @@ void calc_path_geometry(const MuscleSet& s, const Eigen::VectorXd& q, PathGeomet
   constexpr int S = PathGeometry::kMaxSpan;
   const size_t nm = s.paths.size();
   g.length.resize(nm);
-  g.gradient_at.resize(nm);
-  g.hessian_at.resize(nm);
-  size_t n1 = 0, n2 = 0;
-  for (size_t i = 0; i < nm; ++i) {
-    const size_t n = s.paths[i].coordinate_index.size();
-    g.gradient_at[i] = n1;
-    g.hessian_at[i] = n2;
-    n1 += n;
-    n2 += n * n;
-  }
-  g.gradient.resize(n1);
-  if (with_hessian) g.hessian.resize(n2);
-  std::vector<size_t> offset(s.bases.size() + 1, 0);
-  for (size_t b = 0; b < s.bases.size(); ++b) offset[b + 1] = offset[b] + static_cast<size_t>(s.bases[b].size());
+  g.gradient_at = s.gradient_at;
+  g.hessian_at = s.hessian_at;
+  g.gradient.resize(s.gradient_at.back());
+  if (with_hessian) g.hessian.resize(s.hessian_at.back());
+  const auto& offset = s.monomial_at;
   g.monomials.resize(offset.back());
   double x[S];
   for (size_t b = 0; b < s.bases.size(); ++b) {
@@ -109,23 +113,28 @@ MuscleSetEvaluation evaluate_muscles(const MuscleSet& s, const Eigen::VectorXd& 
   double vl[S];
   for (Eigen::Index i = 0; i < nm; ++i) {
     const auto& P = s.paths[static_cast<size_t>(i)];
+    const double* dL = g.dlength(static_cast<size_t>(i));
+    double speed = 0;  // vᴹᵀ = Σ ∂L/∂q_j v_j (eq. 79)
+    for (size_t j = 0; j < P.coordinate_index.size(); ++j) speed += dL[j] * v[P.coordinate_index[j]];
+    e.length[i] = g.length[static_cast<size_t>(i)];
+    e.speed[i] = speed;
+  }
+  std::vector<double> eqs(static_cast<size_t>(nm) * kEquilibriumValues);
+  calc_equilibria(s.equilibria, a.data(), F.data(), dF.data(), e.length.data(), e.speed.data(), false, eqs.data());
+  for (Eigen::Index i = 0; i < nm; ++i) {
+    const auto& P = s.paths[static_cast<size_t>(i)];
     const auto& idx = P.coordinate_index;
     const int n = static_cast<int>(idx.size());
     local_q(P, v, vl);
-    const double L = g.length[static_cast<size_t>(i)];
     const double* dL = g.dlength(static_cast<size_t>(i));
     const double* d2L = g.d2length(static_cast<size_t>(i));
-    double speed = 0;  // vᴹᵀ = Σ ∂L/∂q_j v_j (eq. 79)
-    for (int j = 0; j < n; ++j) speed += dL[j] * vl[j];
-    e.length[i] = L;
-    e.speed[i] = speed;
     const auto& mp = s.parameters[static_cast<size_t>(i)];
-    const auto eq = calc_equilibrium(mp, a[i], F[i], dF[i], L, speed);
-    e.residual[i] = eq.residual;
-    e.dres_da[i] = eq.jacobian(0, 0);
-    e.dres_dF[i] = eq.jacobian(0, 1);
-    e.dres_ddF[i] = eq.jacobian(0, 2);
-    const double dh_dl = eq.jacobian(0, 3), dh_dv = eq.jacobian(0, 4);
+    const double* eq = eqs.data() + static_cast<size_t>(i) * kEquilibriumValues;
+    e.residual[i] = eq[kResidual];
+    e.dres_da[i] = eq[kGradient + 0];
+    e.dres_dF[i] = eq[kGradient + 1];
+    e.dres_ddF[i] = eq[kGradient + 2];
+    const double dh_dl = eq[kGradient + 3], dh_dv = eq[kGradient + 4];
     const double FT = mp.max_isometric_force * F[i];
     for (int j = 0; j < n; ++j) {
       const double r = -dL[j];

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/muscle/degroote2016.hpp"
@@ -177,4 +178,54 @@ TEST_CASE("equilibrium: the chain-rule derivatives equal the all-input dual-numb
       CHECK(r.has_hessian == hess);
     }
   }
+}
+
+TEST_CASE("equilibria in batches (four lanes where the CPU has AVX2) equal one MTU at a time", "[derivative]") {
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> U(0, 1);
+  const int n = 23;  // five groups of four and a remainder of three
+  std::vector<muscle::MuscleParameters> params;
+  std::vector<double> a(n), F(n), dF(n), L(n), V(n);
+  for (int i = 0; i < n; ++i) {
+    auto p = vastus();
+    p.optimal_fiber_length *= 0.5 + U(rng);
+    p.tendon_slack_length *= 0.5 + U(rng);
+    p.pennation_at_optimal = i % 3 ? 0.4 * U(rng) : 0.0;
+    p.max_contraction_velocity = 10 + 4 * U(rng);
+    params.push_back(p);
+    a[i] = 0.01 + 0.99 * U(rng);
+    F[i] = -0.2 + 2.0 * U(rng);
+    dF[i] = -50 + 100 * U(rng);
+    L[i] = p.tendon_slack_length + p.optimal_fiber_length * (0.3 + 1.3 * U(rng));
+    V[i] = -2.0 + 4.0 * U(rng);
+  }
+  F[6] = -0.3;  // outside the tendon curve: that group of four goes one at a time (NaNs like the reference)
+  const auto set = muscle::make_equilibrium_set(params);
+  for (bool hess : {false, true}) {
+    std::vector<double> out(static_cast<size_t>(n) * muscle::kEquilibriumValues, 0.0);
+    muscle::calc_equilibria(set, a.data(), F.data(), dF.data(), L.data(), V.data(), hess, out.data());
+    for (int i = 0; i < n; ++i) {
+      INFO("MTU " << i << " hessian " << hess);
+      const auto r = muscle::calc_equilibrium(params[static_cast<size_t>(i)], a[i], F[i], dF[i], L[i], V[i], hess);
+      const double* o = out.data() + static_cast<size_t>(i) * muscle::kEquilibriumValues;
+      if (i == 6) {
+        CHECK(std::isnan(o[muscle::kResidual]) == std::isnan(r.residual));
+        continue;
+      }
+      CHECK(o[muscle::kResidual] == Approx(r.residual).epsilon(1e-12).margin(1e-12));
+      for (int c = 0; c < 5; ++c)
+        CHECK(o[muscle::kGradient + c] == Approx(r.jacobian(0, c)).epsilon(1e-11).margin(1e-11 * (1 + r.jacobian.norm())));
+      if (hess)
+        for (int c = 0, k = muscle::kHessianUpper; c < 5; ++c)
+          for (int d = c; d < 5; ++d, ++k)
+            CHECK(o[k] == Approx(r.hessian(c, d)).epsilon(1e-11).margin(1e-11 * (1 + r.hessian.norm())));
+      CHECK(o[muscle::kFiberLengthNorm] == Approx(r.fiber_length_norm).epsilon(1e-13));
+      CHECK(o[muscle::kFiberVelocityNorm] == Approx(r.fiber_velocity_norm).epsilon(1e-12).margin(1e-14));
+      CHECK(o[muscle::kCosPennation] == Approx(r.cos_pennation).epsilon(1e-13));
+      CHECK(o[muscle::kTendonLengthNorm] == Approx(r.tendon_length_norm).epsilon(1e-13));
+    }
+  }
+  auto bad = params;
+  bad[5].tendon_slack_length = 0;
+  CHECK_THROWS_WITH(muscle::make_equilibrium_set(bad), Catch::Contains("tendon_slack_length = 0"));
 }

@@ -5,6 +5,7 @@
 /// activation dynamics as two linear inequalities (docs/theory.md section 9,
 /// eqs. 60–72).
 #include <Eigen/Core>
+#include <vector>
 
 namespace sprintsim::muscle {
 
@@ -56,6 +57,36 @@ struct EquilibriumResult {
 EquilibriumResult calc_equilibrium(const MuscleParameters& p, double activation, double tendon_force_norm,
                                    double tendon_force_norm_rate, double mtu_length, double mtu_speed,
                                    bool with_hessian = false);
+
+/// Per-MTU outputs of calc_equilibria, kEquilibriumValues doubles each: the
+/// residual, its gradient over (a, F̃ᵀ, dF̃ᵀ/dt, lᴹᵀ, vᴹᵀ), the upper triangle of its
+/// Hessian ((0,0), (0,1) … (0,4), (1,1) … (4,4); when asked), l̃ᴹ, ṽᴹ, cos α, l̃ᵀ.
+enum EquilibriumValue : int {
+  kResidual = 0,
+  kGradient = 1,
+  kHessianUpper = 6,
+  kFiberLengthNorm = 21,
+  kFiberVelocityNorm = 22,
+  kCosPennation = 23,
+  kTendonLengthNorm = 24,
+  kEquilibriumValues = 25
+};
+
+/// Parameters of many MTUs, checked, with the per-MTU constants of the kernel
+/// packed four MTUs at a time.
+struct EquilibriumSet {
+  std::vector<MuscleParameters> parameters;
+  std::vector<double> packed;  ///< per group of four: lᴹ₀, w = lᴹ₀ sin α₀, vᴹmax, lᵀₛ, k_T, β (× 4 lanes)
+};
+/// Throws (naming the field) when a parameter is missing or non-positive.
+EquilibriumSet make_equilibrium_set(std::vector<MuscleParameters> parameters);
+
+/// The equilibria of all MTUs of `set` at once: out[i · kEquilibriumValues + k]
+/// for MTU i. On CPUs with AVX2 and FMA four at a time (the same closed form on
+/// four lanes, glibc's vector exp and log); equal to calc_equilibrium to rounding.
+void calc_equilibria(const EquilibriumSet& set, const double* activation, const double* tendon_force_norm,
+                     const double* tendon_force_norm_rate, const double* mtu_length, const double* mtu_speed,
+                     bool with_hessian, double* out);
 
 /// The same residual and derivatives by dual numbers over all five inputs
 /// (nested for the Hessian): the reference `calc_equilibrium` is tested

@@ -27,6 +27,9 @@ struct MuscleSet {
   std::vector<MonomialBasis> bases;
   std::vector<std::vector<int>> basis_coordinates;  ///< the coordinates (model q indices) of each basis
   std::vector<int> basis_of;
+  std::vector<size_t> monomial_at;               ///< where each basis's monomials start in PathGeometry::monomials
+  std::vector<size_t> gradient_at, hessian_at;   ///< where each MTU's derivatives start in PathGeometry
+  EquilibriumSet equilibria;                     ///< the parameters packed for calc_equilibria
 };
 
 /// Every MTU's length with its first and second derivatives at one pose.
