@@ -344,10 +344,10 @@ void accumulate(const PolynomialKernel& k, const double* m, double* out) {
     for (int r = 0; r < V; ++r) a0[r] += c0[r] * m[t];
   }
   // Block 2: value and gradient.
-  const v4* D = reinterpret_cast<const v4*>(k.gradient_block.data()) - static_cast<size_t>(A) * VG;
+  const v4* D = reinterpret_cast<const v4*>(k.gradient_block.data());  // row t − A
   for (t = A; t + 1 < G; t += 2) {
     const double m0 = m[t], m1 = m[t + 1];
-    const v4* c0 = D + static_cast<size_t>(t) * VG;
+    const v4* c0 = D + static_cast<size_t>(t - A) * VG;
     const v4* c1 = c0 + VG;
     for (int r = 0; r < VG; ++r) {
       a0[r] += c0[r] * m0;
@@ -355,19 +355,21 @@ void accumulate(const PolynomialKernel& k, const double* m, double* out) {
     }
   }
   if (t < G) {
-    const v4* c0 = D + static_cast<size_t>(t) * VG;
+    const v4* c0 = D + static_cast<size_t>(t - A) * VG;
     for (int r = 0; r < VG; ++r) a0[r] += c0[r] * m[t];
   }
   // Block 3: the value.
-  const double* E = k.value_block.data() - G;
+  const double* E = k.value_block.data();  // entry t − G
+  const double* mG = m + G;
+  const int top = M - G;
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-  for (t = G; t + 3 < M; t += 4) {
-    s0 += E[t] * m[t];
-    s1 += E[t + 1] * m[t + 1];
-    s2 += E[t + 2] * m[t + 2];
-    s3 += E[t + 3] * m[t + 3];
+  for (t = 0; t + 3 < top; t += 4) {
+    s0 += E[t] * mG[t];
+    s1 += E[t + 1] * mG[t + 1];
+    s2 += E[t + 2] * mG[t + 2];
+    s3 += E[t + 3] * mG[t + 3];
   }
-  for (; t < M; ++t) s0 += E[t] * m[t];
+  for (; t < top; ++t) s0 += E[t] * mG[t];
   for (int r = 0; r < k.rows; ++r) out[r] = a0[r / 4][r % 4] + a1[r / 4][r % 4];
   out[0] += (s0 + s1) + (s2 + s3);
 }
