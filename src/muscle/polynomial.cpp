@@ -311,7 +311,7 @@ PathKernel make_path_kernel(const MtuPolynomial& p) {
 namespace {
 // out[r] = Σ_t by_monomial[t][r] m[t] over the kernel's monomials, r < rows (P = padded rows):
 // one short vector per monomial; two accumulators take alternate monomials so that
-// consecutive multiply–adds do not wait on each other. Compiled twice, for AVX2 and for
+// consecutive multiply–adds do not wait on each other. Compiled twice, for FMA (with AVX) and for
 // any x86-64, chosen at load time (GCC function multiversioning).
 template <int P, int PG>
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
