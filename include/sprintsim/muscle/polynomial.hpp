@@ -101,7 +101,8 @@ PathKernel make_path_kernel(const MtuPolynomial& p);
 /// m of a basis of these coordinates of degree ≥ k.degree; equal to
 /// calc_polynomial to rounding. n ≤ 8.
 void calc_path_kernel(const PathKernel& k, const double* q, const double* m, double& L, double* dL, double* d2L);
-/// The same, computing its own monomials.
+/// The same, computing its own monomials (it builds the basis on every call: for
+/// one-off evaluations and tests; per-node work goes through calc_path_geometry).
 void calc_path_kernel(const PathKernel& k, const double* q, double& L, double* dL, double* d2L);
 
 /// Least-squares fit of order `order` to samples Q (s × n) with lengths L (s)
