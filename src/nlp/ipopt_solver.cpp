@@ -114,7 +114,7 @@ public:
       Eigen::Map<Eigen::VectorXd>(values, nele) = v;
     });
   }
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj, Number inf_pr, Number inf_du, Number mu,
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj, Number inf_pr, Number inf_du, Number mu,
                              Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
@@ -125,6 +125,7 @@ public:
     info.infeasibility = inf_pr;
     info.dual_infeasibility = inf_du;
     info.mu = mu;
+    info.restoration = mode == Ipopt::RestorationPhaseMode;
     info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     return o_.progress(info);
   }

@@ -91,6 +91,7 @@ const std::vector<KeyDoc>& schema() {
       {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint curvature) or \"limited-memory\""},
       {"solver.warm_start", "\"\"", "start from a previous run: its folder or solution.csv (values interpolated in time onto this mesh; parameters by name)"},
       {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
+      {"solver.stop_at_infeasibility", "0.0", "stop (not converged) at the first iteration after the start with inf_pr at most this; <= 0: off (a continuation's first stage)"},
       {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
       {"solver.ipopt", "{}", "any other Ipopt option: name = value"},
       {"output.folder", "\"run\"", "run folder (relative to the study file); --output overrides"},
@@ -344,6 +345,7 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.solver.hessian = h == "limited-memory" ? h : "exact";
     st.options.hessian = h == "limited-memory" ? "differenced" : h;
     st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
+    st.stop_at_infeasibility = R.number(*s, "stop_at_infeasibility", "solver.stop_at_infeasibility", 0.0);
     st.warm_start = resolve(st.directory, R.string(*s, "warm_start", "solver.warm_start", ""));
     if (!st.warm_start.empty()) {
       if (exists(st.warm_start + "/solution.csv")) st.warm_start += "/solution.csv";
@@ -846,6 +848,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   };
   const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
   progress_log << header << "\n";
+  bool stopped_early = false;
   if (log) *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n"
                 << header << "\n";
   so.progress = [&](const nlp::IterationInfo& it) {
@@ -854,9 +857,19 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
     if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
     else if (log && keep) *log << l << std::endl;
+    if (study.stop_at_infeasibility > 0 && !it.restoration && it.iteration > 0 &&
+        it.infeasibility <= study.stop_at_infeasibility) {
+      stopped_early = true;
+      return false;
+    }
     return true;
   };
-  const auto res = nlp::solve(scaled, so);
+  auto res = nlp::solve(scaled, so);
+  if (stopped_early) {
+    std::ostringstream s;
+    s << "stopped at inf_pr <= " << study.stop_at_infeasibility << " (solver.stop_at_infeasibility)";
+    res.status = s.str();
+  }
   if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
   const Eigen::VectorXd x = scaled.to_inner(res.x);
   write_solution(out + "/solution.csv", P, x);

@@ -47,6 +47,19 @@ def test_run_study_and_read_the_run_folder(demo_study):
         run.table("demo", "kinematic")
 
 
+def test_stop_at_infeasibility_ends_the_solve_early_and_says_so(demo_study, tmp_path):
+    # A threshold every iterate meets: the solve stops after its first iteration, not converged,
+    # and the status names the rule; the run folder is still written.
+    out = tmp_path / "run_stop"
+    r = sprintsim.run_study(demo_study, "track", output=out, report=False,
+                            overrides=["solver.stop_at_infeasibility=1e9"])
+    assert r["iterations"] == 1 and r["converged"] is False
+    assert "solver.stop_at_infeasibility" in r["status"]
+    assert sprintsim.read_run(out).summary["status"] == r["status"]
+    free = sprintsim.run_study(demo_study, "track", output=tmp_path / "run_free", report=False)
+    assert free["iterations"] > 1  # without the rule the same solve goes on
+
+
 def test_bad_study_key_raises_input_error(demo_study):
     bad = demo_study.parent / "bad.toml"
     bad.write_text(demo_study.read_text().replace("max_iterations", "max_iteration"))

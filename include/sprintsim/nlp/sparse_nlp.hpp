@@ -43,6 +43,7 @@ public:
 struct IterationInfo {
   int iteration = 0;
   double objective = 0, infeasibility = 0, dual_infeasibility = 0, mu = 0, elapsed_s = 0;
+  bool restoration = false;  ///< an iteration of Ipopt's feasibility restoration phase
 };
 
 struct SolverOptions {

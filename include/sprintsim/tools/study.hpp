@@ -57,6 +57,9 @@ struct Study {
   problem::TrackingOptions options;
   nlp::SolverOptions solver;
   std::string warm_start;  ///< solver.warm_start: a run folder (its solution.csv) or a solution.csv
+  /// solver.stop_at_infeasibility: stop (not converged) at the first regular iteration after the
+  /// start whose inf_pr is at most this; ≤ 0: off. For the first stage of a continuation.
+  double stop_at_infeasibility = 0;
   std::string output;
 };
 
