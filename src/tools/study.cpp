@@ -72,6 +72,8 @@ const std::vector<KeyDoc>& schema() {
       {"trial.grf_time_offset", "0.0", "[s] delay of the GRF record behind the kinematics; its times are moved back by it before processing"},
       {"trial.filter_order", "4", "Butterworth order"},
       {"trial.search_frames", "50", "GRF frames before touchdown and after take-off in the window"},
+      {"trial.start", "(from the events)", "[s] explicit window start (with trial.end; snapped to motion-capture samples; must hold the stance)"},
+      {"trial.end", "(from the events)", "[s] explicit window end"},
       {"trial.ik_locks", "{}", "inline table coordinate = value (degrees or m) held during IK"},
       {"trial.emg", "[]", "EMG CSV files (envelopes compared with activations)"},
       {"trial.emg_muscles", "{}", "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: the MTU named like the channel)"},
@@ -405,6 +407,15 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
       R.fail(t.get("grf_time_offset"), "'" + w + ".grf_time_offset' must be a delay in seconds below 0.1 in magnitude");
     s.filter_order = R.integer(t, "filter_order", w + ".filter_order", 4);
     s.search_frames = R.integer(t, "search_frames", w + ".search_frames", 50);
+    if (t.contains("start") || t.contains("end")) {
+      if (!t.contains("start") || !t.contains("end"))
+        R.fail(t.get(t.contains("start") ? "start" : "end"), "'" + w + ".start' and '" + w + ".end' go together (an explicit window)");
+      s.window_start = R.number(t, "start", w + ".start", 0.0);
+      s.window_end = R.number(t, "end", w + ".end", 0.0);
+      if (!(s.window_end > s.window_start))
+        R.fail(t.get("end"), "'" + w + ".end' = " + std::to_string(s.window_end) + " must be after '" + w + ".start' = " +
+                                 std::to_string(s.window_start));
+    }
     s.emg = R.strings(t, "emg", w + ".emg", {});
     for (auto& f : s.emg) f = resolve(st.directory, f);
     if (const auto* locks = R.table(t, "ik_locks", w + ".ik_locks"))
@@ -564,6 +575,8 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     to.grf_time_offset = st.grf_time_offset;
     to.filter_order = st.filter_order;
     to.search_frames = st.search_frames;
+    to.window_start = st.window_start;
+    to.window_end = st.window_end;
     to.emg_files = st.emg;
     trials.push_back(make_trial(mb, kin, st.loads, to));
     tracked.push_back(make_tracked_trial(trials.back(), st.intervals, st.name));

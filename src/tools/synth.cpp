@@ -746,8 +746,10 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     s << "\n[effects.mtp_spring]\nenabled = true\nstiffness = " << (truth ? num(o.mtp_stiffness) : std::string("65.0"))
       << "\n\n[[trial]]\nname = \"" << name << "\"\nkinematics = \"" << name << "_kinematics.mot\"\nloads = \"" << name
       << "_grf.xml\"\nintervals = " << o.tracking_intervals << "\nsearch_frames = " << frames << "\n";
-    if (truth)  // nothing withheld: the record's delay is known, and the lab's low-pass is its only filter
-      s << "grf_time_offset = " << num(o.grf_time_offset) << "\ngrf_cutoff = 0\n";
+    if (truth)  // nothing withheld: the record's delay is known, and the lab's low-pass is its only filter;
+                // the truth's window, so that the mesh points fall on the truth's (every k-th for a coarser mesh)
+      s << "grf_time_offset = " << num(o.grf_time_offset) << "\ngrf_cutoff = 0\nstart = " << num(w0) << "\nend = " << num(w1)
+        << "\n";
     if (o.muscles) s << "emg = [\"" << name << "_emg.csv\"]\nemg_muscles = " << emg_map.str() << "\n";
     s << "\n[solver]\nmax_iterations = 3000\n";
     trial::write_file_atomic((out / file).string(), s.str());
@@ -762,7 +764,7 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   t << std::setprecision(10);
   t << "# Truth of a synthetic sprint trial (track_sprint synth). Every effect of the truth model and its value.\n"
     << "phase = \"" << ph.name << "\"\nseed = " << o.seed << "\nconverged = " << (res.converged ? "true" : "false")
-    << "\nstatus = \"" << res.status << "\"\ntruth_mesh_intervals = " << o.intervals << "\nmodel = \"truth/model.osim\"\n"
+    << "\nstatus = \"" << res.status << "\"\ntruth_mesh_intervals = " << o.intervals << "\ntruth_window_s = [" << num(w0) << ", " << num(w1) << "]\nmodel = \"truth/model.osim\"\n"
     << "base_model = " << toml_string(fs::relative(fs::absolute(base_model), out).string()) << "\nbody_mass_kg = " << mass
     << "\n\n[template]\nspeed = " << ph.speed << "\ncontact_time = " << T.tc << "\nflight_time = " << T.tf
     << "\nacceleration = " << ph.acceleration << "\nbraking_bw = " << ph.braking_bw << "\ntrunk_lean_deg = " << ph.trunk_lean_deg

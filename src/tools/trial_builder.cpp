@@ -98,8 +98,30 @@ Trial make_trial(const model::Multibody& model, const std::string& kin_path, con
     T.record.push_back("GRF times moved back by " + fmt(o.grf_time_offset, 4) + " s (the record's delay behind the kinematics)");
   T.record.push_back("events: vertical GRF threshold " + fmt(o.threshold, 1) + " N; " + o.foot + " stance " +
                      fmt(T.stance.touchdown) + "–" + fmt(T.stance.takeoff) + " s");
-  T.record.push_back("window: " + std::to_string(o.search_frames) + " GRF frames before touchdown and after take-off, " +
-                     "snapped to motion-capture samples: " + fmt(T.window.start) + "–" + fmt(T.window.end) + " s");
+  if (std::isfinite(o.window_start) || std::isfinite(o.window_end)) {
+    if (!std::isfinite(o.window_start) || !std::isfinite(o.window_end))
+      throw InputError(kin_path + ": an explicit window needs both its start and its end");
+    auto snap = [&](double t) {
+      Eigen::Index best = 0;
+      for (Eigen::Index i = 1; i < kin.time.size(); ++i)
+        if (std::abs(kin.time[i] - t) < std::abs(kin.time[best] - t)) best = i;
+      return kin.time[best];
+    };
+    const double dt = 0.5 / fs_kin;
+    if (o.window_start < kin.time[0] - dt || o.window_end > kin.time[kin.time.size() - 1] + dt)
+      throw InputError(kin_path + ": window " + fmt(o.window_start) + "–" + fmt(o.window_end) + " s runs past the kinematics (" +
+                       fmt(kin.time[0]) + "–" + fmt(kin.time[kin.time.size() - 1]) + " s)");
+    const double a = snap(o.window_start), b = snap(o.window_end);
+    if (!(a < T.stance.touchdown && b > T.stance.takeoff))
+      throw InputError(kin_path + ": window " + fmt(a) + "–" + fmt(b) + " s does not hold the " + o.foot + " stance " +
+                       fmt(T.stance.touchdown) + "–" + fmt(T.stance.takeoff) + " s");
+    T.window.start = a;
+    T.window.end = b;
+    T.record.push_back("window: given, snapped to motion-capture samples: " + fmt(T.window.start) + "–" + fmt(T.window.end) + " s");
+  } else {
+    T.record.push_back("window: " + std::to_string(o.search_frames) + " GRF frames before touchdown and after take-off, " +
+                       "snapped to motion-capture samples: " + fmt(T.window.start) + "–" + fmt(T.window.end) + " s");
+  }
   // Kinematics: filter the whole record, spline, keep the window.
   const Eigen::MatrixXd q_raw = coordinates_from_table(spec, kin);
   const auto win = rows_in(kin.time, T.window.start, T.window.end);

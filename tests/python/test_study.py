@@ -60,6 +60,24 @@ def test_stop_at_infeasibility_ends_the_solve_early_and_says_so(demo_study, tmp_
     assert free["iterations"] > 1  # without the rule the same solve goes on
 
 
+def test_an_explicit_window_is_used_and_bad_windows_are_refused(demo_study, tmp_path):
+    base = demo_study.read_text()
+    study = demo_study.parent / "window.toml"
+    study.write_text(base.replace("intervals = 4\n", "intervals = 4\nstart = 0.06\nend = 0.32\n"))
+    r = sprintsim.run_study(study, "track", output=tmp_path / "run_window", report=False,
+                            overrides=["solver.max_iterations=1"])
+    kin = sprintsim.read_run(r["output"]).table("demo", "kinematics")
+    assert abs(kin.index[0] - 0.06) < 1e-9 and abs(kin.index[-1] - 0.32) < 1e-9
+    half = demo_study.parent / "half.toml"
+    half.write_text(base.replace("intervals = 4\n", "intervals = 4\nstart = 0.06\n"))
+    with pytest.raises(sprintsim.InputError, match="go together"):
+        sprintsim.run_study(half, "track", output=tmp_path / "run_half")
+    backwards = demo_study.parent / "backwards.toml"
+    backwards.write_text(base.replace("intervals = 4\n", "intervals = 4\nstart = 0.3\nend = 0.1\n"))
+    with pytest.raises(sprintsim.InputError, match="must be after"):
+        sprintsim.run_study(backwards, "track", output=tmp_path / "run_backwards")
+
+
 def test_bad_study_key_raises_input_error(demo_study):
     bad = demo_study.parent / "bad.toml"
     bad.write_text(demo_study.read_text().replace("max_iterations", "max_iteration"))

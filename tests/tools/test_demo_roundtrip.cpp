@@ -143,6 +143,26 @@ TEST_CASE("make_trial on the demo trial, and its bad inputs named by file", "[un
     const double w = (t - raw.time[i]) / (raw.time[i + 1] - raw.time[i]);
     CHECK(U.grf[0].force(30, 1) == Approx((1 - w) * raw.data(i, fy) + w * raw.data(i + 1, fy)).margin(1e-9));
   }
+  {  // An explicit window, snapped to the 200 Hz samples; the time series cover it exactly.
+    tools::TrialOptions o;
+    o.window_start = 0.0612;
+    o.window_end = 0.3207;
+    const auto W = tools::make_trial(mb, files.truth_mot, files.grf_xml, o);
+    CHECK(W.window.start == Approx(0.060));
+    CHECK(W.window.end == Approx(0.320));
+    CHECK(W.time[0] == Approx(0.060));
+    CHECK(W.time[W.time.size() - 1] == Approx(0.320));
+    CHECK(W.time.size() == 53);
+    CHECK(W.stance.touchdown == Approx(0.107));
+    o.window_end = 0.25;  // before take-off
+    CHECK_THROWS_WITH(tools::make_trial(mb, files.truth_mot, files.grf_xml, o),
+                      Catch::Contains("does not hold the r stance"));
+    o.window_end = 5.0;  // past the kinematics
+    CHECK_THROWS_WITH(tools::make_trial(mb, files.truth_mot, files.grf_xml, o),
+                      Catch::Contains("runs past the kinematics"));
+    o.window_end = std::numeric_limits<double>::quiet_NaN();  // only one end
+    CHECK_THROWS_WITH(tools::make_trial(mb, files.truth_mot, files.grf_xml, o), Catch::Contains("needs both its start and its end"));
+  }
   auto truth = trial::read_storage(files.truth_mot);
   // NaN inside the window.
   auto bad = truth;

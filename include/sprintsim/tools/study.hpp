@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <ostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct StudyTrial {
   double grf_time_offset = 0;  ///< [s] the GRF record's delay behind the kinematics
   int filter_order = 4;
   int search_frames = 50;
+  double window_start = std::numeric_limits<double>::quiet_NaN();  ///< trial.start / trial.end [s]: explicit window
+  double window_end = std::numeric_limits<double>::quiet_NaN();
   std::map<std::string, double> ik_locks;  ///< coordinate → value (degrees for rotations, m)
   std::vector<std::string> emg;
   /// EMG channel → the MTUs its envelope is compared with (mean activation);

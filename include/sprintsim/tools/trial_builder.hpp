@@ -3,6 +3,7 @@
 /// processed as the seed paper processes it, with names, units and a record
 /// of what was done (docs/theory.md section 8).
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct TrialOptions {
   int filter_order = 4;            ///< zero-lag Butterworth (scipy filtfilt conventions)
   double threshold = 20;           ///< vertical GRF threshold [N]
   int search_frames = 50;          ///< GRF frames before touchdown and after take-off
+  /// An explicit window [s] (both or neither; NaN: from the events and search_frames), snapped
+  /// to the nearest motion-capture samples; it must hold the chosen stance.
+  double window_start = std::numeric_limits<double>::quiet_NaN();
+  double window_end = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> emg_files;  ///< CSVs; envelopes normalised to their common maxima
   trial::EmgOptions emg;
 };
