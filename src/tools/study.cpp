@@ -91,7 +91,7 @@ const std::vector<KeyDoc>& schema() {
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
       {"solver.max_iterations", "3000", "Ipopt max_iter"},
       {"solver.hessian", "\"differenced\"", "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint curvature) or \"limited-memory\""},
-      {"solver.warm_start", "\"\"", "start from a previous run: its folder or solution.csv (values interpolated in time onto this mesh; parameters by name)"},
+      {"solver.warm_start", "\"\"", "start from a previous run: its folder or solution.csv (values interpolated in time onto this mesh; parameters by name); or an array of them (e.g. one run per trial for a calibration; the first that has a variable gives it)"},
       {"solver.mu_strategy", "\"adaptive\"", "Ipopt mu_strategy"},
       {"solver.stop_at_infeasibility", "0.0", "stop (not converged) at the first iteration after the start with inf_pr at most this; <= 0: off (a continuation's first stage)"},
       {"solver.print_level", "5", "Ipopt print level of the solver log in the run folder"},
@@ -348,11 +348,17 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.options.hessian = h == "limited-memory" ? "differenced" : h;
     st.solver.mu_strategy = R.string(*s, "mu_strategy", "solver.mu_strategy", "adaptive");
     st.stop_at_infeasibility = R.number(*s, "stop_at_infeasibility", "solver.stop_at_infeasibility", 0.0);
-    st.warm_start = resolve(st.directory, R.string(*s, "warm_start", "solver.warm_start", ""));
-    if (!st.warm_start.empty()) {
-      if (exists(st.warm_start + "/solution.csv")) st.warm_start += "/solution.csv";
-      else if (!exists(st.warm_start))
-        R.fail(s->get("warm_start"), "'solver.warm_start': " + st.warm_start + " does not exist (expected a run folder or its solution.csv)");
+    const toml::node* ws = s->get("warm_start");
+    std::vector<std::string> starts =
+        ws && ws->is_array() ? R.strings(*s, "warm_start", "solver.warm_start", {})
+                             : std::vector<std::string>{R.string(*s, "warm_start", "solver.warm_start", "")};
+    for (auto& f : starts) {
+      if (f.empty()) continue;
+      f = resolve(st.directory, f);
+      if (exists(f + "/solution.csv")) f += "/solution.csv";
+      else if (!exists(f))
+        R.fail(ws, "'solver.warm_start': " + f + " does not exist (expected a run folder or its solution.csv)");
+      st.warm_start.push_back(f);
     }
     st.options.initial_guess = R.string(*s, "initial_guess", "solver.initial_guess", "paper");
     if (st.options.initial_guess != "paper" && st.options.initial_guess != "consistent")
@@ -727,9 +733,11 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   if (!study.warm_start.empty()) {
     int matched = 0;
     ps.problem->set_initial_guess(warm_start_guess(*ps.problem, study.warm_start, &matched));
-    if (log)
-      *log << "warm start: " << matched << " of " << ps.problem->num_variables() << " variables from " << study.warm_start
-           << "\n";
+    if (log) {
+      *log << "warm start: " << matched << " of " << ps.problem->num_variables() << " variables from";
+      for (const auto& f : study.warm_start) *log << " " << f;
+      *log << "\n";
+    }
   }
   return ps;
 }
@@ -796,7 +804,18 @@ SolutionSeries read_solution_csv(const std::string& file) {
 }
 
 Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::string& file, int* matched) {
-  const SolutionSeries sol = read_solution_csv(file);
+  return warm_start_guess(P, std::vector<std::string>{file}, matched);
+}
+
+Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& P, const std::vector<std::string>& files, int* matched) {
+  if (files.empty()) throw std::invalid_argument("warm_start_guess: no solution file");
+  SolutionSeries sol;
+  for (const auto& f : files) {  // the first file that has a series or parameter gives it
+    SolutionSeries one = read_solution_csv(f);
+    sol.series.insert(one.series.begin(), one.series.end());
+    sol.fixed.insert(one.fixed.begin(), one.fixed.end());
+  }
+  const std::string file = files.size() == 1 ? files.front() : files.front() + " (and " + std::to_string(files.size() - 1) + " more)";
   const auto& series = sol.series;
   const auto& fixed = sol.fixed;
   Eigen::VectorXd x = P.initial_guess();

@@ -195,6 +195,39 @@ TEST_CASE("warm start: a solution written and read back, onto the same and onto 
   CHECK(std::isnan(tt3[p3.num_variables() - 1]));
 }
 
+TEST_CASE("warm start from several runs: each trial from its own, parameters from the first", "[unit]") {
+  Fixture f(2);
+  problem::TrackedTrial tb = f.trial;
+  tb.name = "demo_b";
+  problem::TrackingProblem pa(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
+  problem::TrackingProblem pb(f.mb, &f.muscles, f.contact(true), {}, {tb});
+  problem::TrackingProblem both(f.mb, &f.muscles, f.contact(true), {}, {f.trial, tb});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  VectorXd xa = pa.initial_guess(), xb = pb.initial_guess();
+  for (Eigen::Index k = 0; k < xa.size(); ++k) xa[k] += 1e-2 * U(rng);
+  for (Eigen::Index k = 0; k < xb.size(); ++k) xb[k] += 1e-2 * U(rng);
+  tools::write_solution("tracking_fixture/run_a.csv", pa, xa);
+  tools::write_solution("tracking_fixture/run_b.csv", pb, xb);
+  int matched = 0;
+  const VectorXd y = tools::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_a.csv", "tracking_fixture/run_b.csv"}, &matched);
+  CHECK(matched == both.num_variables());
+  const auto& L = both.layout();
+  for (const char* c : {"knee_angle_r", "pelvis_ty"})
+    for (int p : {0, 3, 6}) {
+      CHECK(y[L.variable("q", "demo", p, c)] == xa[pa.layout().variable("q", "demo", p, c)]);
+      CHECK(y[L.variable("q", "demo_b", p, c)] == xb[pb.layout().variable("q", "demo_b", p, c)]);
+    }
+  CHECK((both.parameter_values(y) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() == 0.0);
+  // The other order: the parameters now come from run b.
+  const VectorXd z = tools::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_b.csv", "tracking_fixture/run_a.csv"});
+  CHECK((both.parameter_values(z) - pb.parameter_values(xb)).cwiseAbs().maxCoeff() == 0.0);
+  CHECK((both.parameter_values(z) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() > 0.0);
+  // One run alone covers only its trial.
+  tools::warm_start_guess(both, "tracking_fixture/run_a.csv", &matched);
+  CHECK(matched < both.num_variables());
+}
+
 TEST_CASE("warm start: malformed or foreign solution files are named errors", "[unit]") {
   Fixture f(2);
   problem::TrackingProblem p(f.mb, &f.muscles, f.contact(false), {}, {f.trial});

@@ -59,7 +59,9 @@ struct Study {
   std::vector<StudyTrial> trials;
   problem::TrackingOptions options;
   nlp::SolverOptions solver;
-  std::string warm_start;  ///< solver.warm_start: a run folder (its solution.csv) or a solution.csv
+  /// solver.warm_start: solution.csv files (given as run folders or files); the first that has a
+  /// variable gives its start value (one run per trial for a calibration).
+  std::vector<std::string> warm_start;
   /// solver.stop_at_infeasibility: stop (not converged) at the first regular iteration after the
   /// start whose inf_pr is at most this; ≤ 0: off. For the first stage of a continuation.
   double stop_at_infeasibility = 0;
@@ -127,6 +129,10 @@ SolutionSeries read_solution_csv(const std::string& solution_csv);
 /// `matched` (optional) receives how many variables came from the file.
 /// InputError naming the file and line for a malformed row, or when nothing matches.
 Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& problem, const std::string& solution_csv,
+                                 int* matched = nullptr);
+/// The same from several solution.csv files: the first file that has a series (or parameter)
+/// gives it, e.g. one run per trial as the start of a simultaneous calibration.
+Eigen::VectorXd warm_start_guess(const problem::TrackingProblem& problem, const std::vector<std::string>& solution_csvs,
                                  int* matched = nullptr);
 
 /// The largest violation of each constraint group (the layout's name up to '[') of `nlp`, a
