@@ -12,8 +12,9 @@
 #   INTERVALS applies to every trial of the study.
 # Extra --set arguments for every stage: SPRINTSIM_SET="--set model.polynomials=\"FILE\"".
 # Stage 1 stops early once Ipopt's inf_pr is at most STAGE1_STOP (default 0.05;
-# solver.stop_at_infeasibility), so that where stage 2 starts depends less on where 300
-# unconverged iterations happen to end.
+# solver.stop_at_infeasibility). In the Dorn runs so far the Gauss–Newton stage never got below
+# inf_pr 0.08, so it ran all 300 iterations, and where it ends moves with the last digits of the
+# arithmetic (docs/benchmarks.md): stage 2 converged from one such end and stalled from another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-runs/continuation}
