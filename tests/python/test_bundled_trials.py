@@ -54,3 +54,10 @@ def test_bundled_trial_is_complete_and_in_its_phase(name):
     assert study_truth["trial"][0]["grf_cutoff"] == 0
     assert study_truth["effects"]["drag"]["enabled"] is True
     assert tomllib.loads((folder / "study_no_drag.toml").read_text())["effects"]["drag"]["enabled"] is False
+    # ... and the truth's window, which the lab's kinematics span exactly: the truth studies'
+    # mesh points fall on the truth solve's.
+    w0, w1 = truth["truth_window_s"]
+    for f in ("study_truth.toml", "study_no_drag.toml"):
+        t = tomllib.loads((folder / f).read_text())["trial"][0]
+        assert (t["start"], t["end"]) == (w0, w1), f
+    assert kin.index[0] == pytest.approx(w0, abs=1e-9) and kin.index[-1] == pytest.approx(w1, abs=1e-9)

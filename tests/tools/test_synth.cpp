@@ -65,6 +65,13 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     CHECK(slurp(std::string("synth_a/") + f) == slurp(std::string("synth_b/") + f));
   }
   CHECK(slurp("synth_a/sprint_grf.mot") != slurp("synth_c/sprint_grf.mot"));
+  // The truth studies track on the truth's window (mesh points on the truth's).
+  CHECK_THAT(slurp("synth_a/truth.toml"), Catch::Contains("truth_window_s = ["));
+  for (const char* f : {"synth_a/study_truth.toml", "synth_a/study_no_drag.toml"}) {
+    INFO(f);
+    CHECK_THAT(slurp(f), Catch::Contains("\nstart = ") && Catch::Contains("\nend = "));
+  }
+  CHECK_THAT(slurp("synth_a/study.toml"), !Catch::Contains("\nstart = "));
   // Rates of the lab: kinematics 250 Hz in degrees, GRF 2000 Hz, zero below the 20 N threshold.
   const auto kin = trial::read_storage("synth_a/sprint_kinematics.mot");
   CHECK(kin.in_degrees);
