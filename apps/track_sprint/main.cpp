@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -521,6 +523,16 @@ int cmd_report(const Args& a) {
   return rc == 0 ? 0 : (rc == 2 ? 2 : 3);
 }
 
+// Ctrl-C (or SIGTERM) during a solve: stop at the next iteration and write the run folder from
+// the last iterate; a second signal ends the program at once (the default action).
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_interrupt(int sig) {
+  g_interrupt.store(true);
+  static const char msg[] = "\ntrack_sprint: interrupted: stopping at the next iteration to write the run folder (again to quit now)\n";
+  [[maybe_unused]] const auto n = write(2, msg, sizeof msg - 1);
+  std::signal(sig, SIG_DFL);
+}
+
 int cmd_study(const Args& a, tools::StudyMode mode) {
   if (a.positional.size() != 1) throw InputError(a.command + ": expected one study file, got " + std::to_string(a.positional.size()));
   std::vector<std::string> overrides;
@@ -534,7 +546,12 @@ int cmd_study(const Args& a, tools::StudyMode mode) {
     throw InputError("validate: option --parameters CALIBRATION_RUN/parameters.toml is required");
   ro.progress = &std::cerr;
   ro.live = isatty(fileno(stderr)) != 0;
+  ro.interrupt = &g_interrupt;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   const auto r = tools::run_study(study, mode, ro);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   std::cout << r.summary_table;
   if (!a.flag("no-report")) {
     // The figures are a convenience on top of the written results: a report that cannot be
@@ -544,7 +561,7 @@ int cmd_study(const Args& a, tools::StudyMode mode) {
       std::cerr << "track_sprint: warning: the report was not written (exit " << rc << "); the results are in " << r.output
                 << "; retry with: track_sprint report " << r.output << "\n";
   }
-  return r.converged ? 0 : 1;
+  return r.interrupted ? 130 : r.converged ? 0 : 1;
 }
 
 }  // namespace

@@ -880,7 +880,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   };
   const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
   progress_log << header << "\n";
-  bool stopped_early = false;
+  bool stopped_early = false, interrupted = false;
   if (log) *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n"
                 << header << "\n";
   so.progress = [&](const nlp::IterationInfo& it) {
@@ -889,6 +889,10 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
     if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
     else if (log && keep) *log << l << std::endl;
+    if (ro.interrupt && ro.interrupt->load()) {
+      interrupted = true;
+      return false;
+    }
     if (study.stop_at_infeasibility > 0 && !it.restoration && it.iteration > 0 &&
         it.infeasibility <= study.stop_at_infeasibility) {
       stopped_early = true;
@@ -897,7 +901,9 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     return true;
   };
   auto res = nlp::solve(scaled, so);
-  if (stopped_early) {
+  if (interrupted) {
+    res.status = "interrupted: the last iterate is written";
+  } else if (stopped_early) {
     std::ostringstream s;
     s << "stopped at inf_pr <= " << study.stop_at_infeasibility << " (solver.stop_at_infeasibility)";
     res.status = s.str();
@@ -919,6 +925,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   RunResult rr;
   rr.converged = res.converged;
   rr.status = res.status;
+  rr.interrupted = interrupted;
   rr.iterations = res.iterations;
   rr.objective = res.objective;
   rr.output = out;

@@ -78,6 +78,29 @@ def test_an_explicit_window_is_used_and_bad_windows_are_refused(demo_study, tmp_
         sprintsim.run_study(backwards, "track", output=tmp_path / "run_backwards")
 
 
+def test_ctrl_c_during_a_solve_writes_the_last_iterate_marked_interrupted(demo_study, tmp_path):
+    import json
+    import signal
+
+    study = demo_study.parent / "long.toml"
+    study.write_text(demo_study.read_text().replace("max_iterations = 10", "max_iterations = 3000")
+                     .replace("intervals = 4", "intervals = 12"))
+    out = tmp_path / "run_int"
+    p = subprocess.Popen([str(TRACK_SPRINT), "track", str(study), "--output", str(out), "--no-report"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:  # the first iterations are printed as they happen
+        if line.split()[:1] == ["1"]:
+            p.send_signal(signal.SIGINT)
+            break
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 130, err
+    assert "interrupted" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is False and summary["status"].startswith("interrupted")
+    assert 1 <= summary["iterations"] < 3000
+    assert (out / "solution.csv").exists() and (out / "demo_kinematics.mot").exists()
+
+
 def test_bad_study_key_raises_input_error(demo_study):
     bad = demo_study.parent / "bad.toml"
     bad.write_text(demo_study.read_text().replace("max_iterations", "max_iteration"))

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <ostream>
+#include <atomic>
 #include <limits>
 #include <string>
 #include <vector>
@@ -85,10 +86,14 @@ struct RunOptions {
   /// Progress on a terminal: the current iteration's line is rewritten in place
   /// (carriage return) and kept every 10 iterations; otherwise one line per 10.
   bool live = false;
+  /// When set and true (e.g. from a SIGINT handler), the solve stops at its next iteration and
+  /// the run folder is written from the last iterate, marked not converged and interrupted.
+  const std::atomic<bool>* interrupt = nullptr;
 };
 
 struct RunResult {
   bool converged = false;
+  bool interrupted = false;  ///< stopped through RunOptions::interrupt
   std::string status, output;
   int iterations = 0;
   double wall_seconds = 0, objective = 0, max_pelvis_residual_bw = 0;
