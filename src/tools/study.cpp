@@ -683,6 +683,13 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     } catch (const toml::parse_error& e) {
       throw InputError(ro.parameters + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
     }
+    {  // a calibration that did not converge marks its parameters file so (its first line)
+      std::ifstream in(ro.parameters);
+      std::string first;
+      std::getline(in, first);
+      if (log && first.find("NOT CONVERGED") != std::string::npos)
+        *log << "warning: " << ro.parameters << " comes from a calibration that did not converge\n";
+    }
     std::vector<effects::Effect*> all = {&contact};
     for (auto& e : effects) all.push_back(e.get());
     for (auto&& [ename, node] : pt) {

@@ -141,6 +141,9 @@ endif()
 expect(2 "'solver.warm_start': ./nope does not exist" track study.toml --output run_ws2 --set "solver.warm_start=\"nope\"")
 expect(2 "already holds a run (summary.json); use --force" track study.toml --output run)
 expect(1 "NOT CONVERGED" validate study.toml --parameters run/parameters.toml --output run_v --set solver.max_iterations=2)
+# Parameters of a calibration that did not converge (run_vt stopped after one iteration): a warning.
+expect(1 "run_vt/parameters.toml comes from a calibration that did not converge" validate study.toml
+  --parameters run_vt/parameters.toml --output run_v2 --no-report --set solver.max_iterations=2)
 
 file(READ ${S} one_trial)
 file(WRITE ${WORK_DIR}/two_trials.toml "${one_trial}\n[[trial]]\nname = \"demo2\"\nkinematics = \"demo/demo_truth.mot\"\nloads = \"demo/demo_grf.xml\"\n")
