@@ -53,9 +53,14 @@ commands:
       errors). --lock fixes a coordinate (degrees; metres for translations).
       --weights: 'MARKER WEIGHT' lines, or an OpenSim IK task set .xml.
   id --model MODEL.osim --kinematics IK.mot --loads EXTERNAL_LOADS.xml
-     --cutoff HZ --output ID.sto [--json]
+     --cutoff HZ --output ID.sto [--scan-grf-offset MAX[:STEP] [--start T --end T]]
+     [--json]
       Inverse dynamics; the kinematics are low-pass filtered at HZ and
       differentiated as OpenSim's ID tool does (--cutoff -1: no filter).
+      --scan-grf-offset also delays the GRF by -MAX..MAX s (step 1 ms) and
+      prints the pelvis residual RMS for each offset (over --start..--end):
+      the offset with the smallest force residual estimates the GRF record's
+      lag behind the kinematics (trial.grf_time_offset).
   trial-info --loads EXTERNAL_LOADS.xml [--kinematics IK.mot] [--foot r|l]
      [--threshold N] [--search-frames K] [--json]
       Touchdown and take-off of every stance of each foot (vertical GRF
@@ -136,6 +141,7 @@ struct Args {
     auto it = options.find(k);
     return it == options.end() ? fallback : it->second;
   }
+  bool has(const std::string& k) const { return options.count(k) > 0; }
   std::string need(const std::string& k) const {
     auto it = options.find(k);
     if (it == options.end()) throw InputError(command + ": option --" + k + " is required (see track_sprint --help)");
@@ -332,12 +338,48 @@ int cmd_id(const Args& a) {
   const auto tau = tools::run_inverse_dynamics(mb, k, loads_path.empty() ? nullptr : &loads,
                                                loads_path.empty() ? nullptr : &grf, o);
   trial::write_storage(out, tau);
+  tools::GrfOffsetScan scan;
+  if (a.has("scan-grf-offset")) {
+    if (loads_path.empty()) throw InputError("id --scan-grf-offset: needs --loads (the GRF to shift)");
+    const std::string v = a.get("scan-grf-offset");
+    const auto colon = v.find(':');
+    const double mx = text::parse_double(v.substr(0, colon), "--scan-grf-offset", "largest offset [s] (MAX or MAX:STEP)");
+    const double st = colon == std::string::npos
+                          ? 0.001
+                          : text::parse_double(v.substr(colon + 1), "--scan-grf-offset", "step [s] (MAX:STEP)");
+    const double t0 = a.has("start") ? text::parse_double(a.get("start"), "--start", "time [s]") : 0.0;
+    const double t1 = a.has("end") ? text::parse_double(a.get("end"), "--end", "time [s]") : 0.0;
+    if (a.has("start") != a.has("end") || (a.has("end") && !(t1 > t0)))
+      throw InputError("id --scan-grf-offset: --start and --end go together, with end > start; found start " +
+                       a.get("start", "-") + ", end " + a.get("end", "-"));
+    scan = tools::scan_grf_offset(mb, k, loads, grf, o, mx, st, t0, t1);
+  }
   if (a.flag("json")) {
     std::cout << "{\"output\":" << model::json_escape(out) << ",\"rows\":" << tau.time.size()
-              << ",\"columns\":" << tau.labels.size() << "}\n";
+              << ",\"columns\":" << tau.labels.size();
+    if (scan.best >= 0) {
+      std::cout << ",\"grf_offset_scan\":{\"best_offset_s\":" << scan.rows[static_cast<size_t>(scan.best)].offset
+                << ",\"body_weight_n\":" << scan.body_weight << ",\"rows\":[";
+      for (size_t r = 0; r < scan.rows.size(); ++r)
+        std::cout << (r ? "," : "") << "{\"offset_s\":" << scan.rows[r].offset << ",\"force_rms_n\":" << scan.rows[r].force_rms
+                  << ",\"moment_rms_nm\":" << scan.rows[r].moment_rms << ",\"frames\":" << scan.rows[r].frames << "}";
+      std::cout << "]}";
+    }
+    std::cout << "}\n";
   } else {
     std::printf("id: %d rows x %zu generalized forces -> %s\n", static_cast<int>(tau.time.size()), tau.labels.size(),
                 out.c_str());
+    if (scan.best >= 0) {
+      std::printf("GRF time offset scan (the GRF record delayed by the offset; pelvis residual RMS):\n");
+      std::printf("  %10s %12s %10s %14s %7s\n", "offset [s]", "force [N]", "[BW]", "moment [N m]", "frames");
+      for (size_t r = 0; r < scan.rows.size(); ++r) {
+        const auto& row = scan.rows[r];
+        std::printf("  %10.4f %12.1f %10.3f %14.1f %7d%s\n", row.offset, row.force_rms, row.force_rms / scan.body_weight,
+                    row.moment_rms, row.frames, static_cast<int>(r) == scan.best ? "  <- smallest force residual" : "");
+      }
+      const double best = scan.rows[static_cast<size_t>(scan.best)].offset;
+      std::printf("smallest pelvis force residual at offset %.4f s: in a study, trial.grf_time_offset = %.4f\n", best, best);
+    }
   }
   return 0;
 }
@@ -570,7 +612,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::vector<std::string>> valid{
       {"model-info", {"json"}},
       {"ik", {"model", "markers", "output", "lock", "weights", "marker-errors", "start", "end", "json"}},
-      {"id", {"model", "kinematics", "loads", "cutoff", "output", "json"}},
+      {"id", {"model", "kinematics", "loads", "cutoff", "output", "json", "scan-grf-offset", "start", "end"}},
       {"trial-info", {"loads", "kinematics", "foot", "threshold", "search-frames", "json"}},
       {"fit-polynomials",
        {"model", "output", "report", "samples", "validation-samples", "max-order", "seed", "strength-scale", "pose"}},

@@ -1,6 +1,7 @@
 #include "sprintsim/tools/id_tool.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/tools/loads.hpp"
@@ -84,6 +85,57 @@ trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Ta
                                                   pk.a.row(i).transpose(), L)
                           .transpose();
   }
+  return out;
+}
+
+GrfOffsetScan scan_grf_offset(const model::Multibody& model, const trial::Table& kinematics,
+                              const trial::ExternalLoadsSpec& loads, const trial::Table& grf, const IdToolOptions& options,
+                              double max_offset, double step, double start, double end) {
+  const auto& spec = model.spec();
+  if (!(step > 0) || !(max_offset >= 0) || max_offset / step > 1000)
+    throw InputError("GRF offset scan: range " + std::to_string(max_offset) + " s in steps of " + std::to_string(step) +
+                     " s, expected a step > 0 and at most 1000 steps each side");
+  // The root joint's coordinates: translations give the force residual, rotations the moment.
+  std::vector<int> force_rows, moment_rows;
+  for (const auto& j : spec.joints)
+    if (j.parent == model::kGround && j.coordinates.size() == 6)
+      for (int c : j.coordinates)
+        (spec.coordinates[static_cast<size_t>(c)].motion == model::MotionType::Translational ? force_rows : moment_rows)
+            .push_back(c);
+  if (force_rows.size() != 3)
+    throw InputError("GRF offset scan: the model has no free root joint (6 coordinates, parent ground), expected one "
+                     "whose residuals measure the mismatch");
+  const ProcessedKinematics pk = process_kinematics(spec, kinematics, options);
+  GrfOffsetScan out;
+  out.body_weight = spec.total_mass() * 9.80665;
+  const int ns = static_cast<int>(std::llround(max_offset / step));
+  for (int k = -ns; k <= ns; ++k) {
+    const double d = k * step;
+    trial::Table g = grf;
+    g.time.array() -= d;
+    const auto forces = resolve_external_loads(loads, spec, g);
+    GrfOffsetScanRow r;
+    r.offset = d;
+    double sf = 0, sm = 0;
+    for (Eigen::Index i = 0; i < pk.time.size(); ++i) {
+      const double t = pk.time[i];
+      if (end > start && (t < start - 1e-9 || t > end + 1e-9)) continue;
+      if (t < g.time[0] - 1e-9 || t > g.time[g.time.size() - 1] + 1e-9) continue;
+      const Eigen::VectorXd tau = model.calc_inverse_dynamics(pk.q.row(i).transpose(), pk.v.row(i).transpose(),
+                                                              pk.a.row(i).transpose(), loads_at(forces, g, t));
+      for (int c : force_rows) sf += tau[c] * tau[c];
+      for (int c : moment_rows) sm += tau[c] * tau[c];
+      ++r.frames;
+    }
+    if (r.frames == 0) continue;
+    r.force_rms = std::sqrt(sf / r.frames);
+    r.moment_rms = std::sqrt(sm / r.frames);
+    out.rows.push_back(r);
+    if (out.best < 0 || r.force_rms < out.rows[static_cast<size_t>(out.best)].force_rms)
+      out.best = static_cast<int>(out.rows.size()) - 1;
+  }
+  if (out.rows.empty())
+    throw InputError(kinematics.file + ": no kinematics frame in the scanned window is covered by the GRF of " + grf.file);
   return out;
 }
 

@@ -189,3 +189,40 @@ TEST_CASE("make_trial on the demo trial, and its bad inputs named by file", "[un
   trial::write_storage("demo_trial/short.mot", short_kin);
   CHECK_THROWS_WITH(tools::make_trial(mb, "demo_trial/short.mot", files.grf_xml), Catch::Contains("runs off the kinematics"));
 }
+
+TEST_CASE("the GRF offset scan recovers a known delay of the GRF record", "[unit]") {
+  model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_demo.osim")));
+  mkdir("demo_offset", 0755);
+  const auto files = tools::make_demo_trial(mb, "demo_offset");
+  const auto truth = trial::read_storage(files.truth_mot);
+  tools::IdToolOptions o;
+  o.cutoff_hz = -1;
+  // The force that balances the pelvis translations exactly (applied to the pelvis), recorded
+  // 6 ms late: the scan must find 6 ms, with a residual at rounding level there.
+  const auto free = tools::run_inverse_dynamics(mb, truth, nullptr, nullptr, o);
+  trial::Table grf;
+  grf.file = "delayed_grf.mot";
+  grf.labels = {"f_vx", "f_vy", "f_vz", "f_px", "f_py", "f_pz"};
+  grf.time = truth.time.array() + 0.006;
+  grf.data = Eigen::MatrixXd::Zero(truth.time.size(), 6);
+  grf.data.col(0) = free.column("pelvis_tx_force");
+  grf.data.col(1) = free.column("pelvis_ty_force");
+  grf.data.col(2) = free.column("pelvis_tz_force");
+  trial::ExternalLoadsSpec loads;
+  loads.file = "delayed.xml";
+  loads.forces.push_back({"balance", "pelvis", "f_v", "f_p", "", 1});
+  const auto scan = tools::scan_grf_offset(mb, truth, loads, grf, o, 0.012, 0.002);
+  REQUIRE(scan.best >= 0);
+  REQUIRE(scan.rows.size() == 13);
+  const auto& best = scan.rows[static_cast<size_t>(scan.best)];
+  CHECK(best.offset == Approx(0.006).margin(1e-12));
+  CHECK(best.force_rms < 1e-6 * scan.body_weight);
+  for (const auto& r : scan.rows)
+    if (std::abs(r.offset - 0.006) > 1e-9) CHECK(r.force_rms > 1e-3 * scan.body_weight);
+  CHECK(scan.body_weight == Approx(mb.spec().total_mass() * 9.80665));
+  // Frames the shifted record does not cover are left out; a window with none is refused.
+  CHECK(scan.rows.front().frames < static_cast<int>(truth.time.size()));
+  CHECK_THROWS_WITH(tools::scan_grf_offset(mb, truth, loads, grf, o, 0.002, 0.001, 50.0, 51.0),
+                    Catch::Contains(truth.file) && Catch::Contains("no kinematics frame"));
+  CHECK_THROWS_WITH(tools::scan_grf_offset(mb, truth, loads, grf, o, 0.01, 0.0), Catch::Contains("expected a step > 0"));
+}

@@ -40,4 +40,27 @@ trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Ta
                                   const trial::ExternalLoadsSpec* loads, const trial::Table* grf,
                                   const IdToolOptions& options);
 
+/// One candidate GRF-to-kinematics time offset δ (the GRF record lags the
+/// kinematics by δ: its times are moved back by δ, as `trial.grf_time_offset`
+/// does) and the RMS of the pelvis (root joint) residuals of the inverse
+/// dynamics over the frames the shifted GRF covers (docs/theory.md eq. 27a).
+struct GrfOffsetScanRow {
+  double offset = 0;       ///< δ [s]
+  double force_rms = 0;    ///< RMS of |root force residual| [N]
+  double moment_rms = 0;   ///< RMS of |root moment residual| [N m]
+  int frames = 0;
+};
+struct GrfOffsetScan {
+  std::vector<GrfOffsetScanRow> rows;
+  int best = -1;           ///< the row of the smallest force RMS
+  double body_weight = 0;  ///< [N], the model's total mass × |g|
+};
+/// The residual-based estimate of the GRF time offset: for δ from −max to max
+/// in steps of `step` [s], the inverse dynamics of the (filtered) kinematics
+/// with the GRF shifted by δ, over the frames in [start, end] (all when end ≤ start).
+/// Throws when the model has no free root joint or no frame is covered.
+GrfOffsetScan scan_grf_offset(const model::Multibody& model, const trial::Table& kinematics,
+                              const trial::ExternalLoadsSpec& loads, const trial::Table& grf, const IdToolOptions& options,
+                              double max_offset, double step, double start = 0, double end = 0);
+
 }  // namespace sprintsim::tools
