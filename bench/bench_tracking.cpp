@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
     std::printf("study %s, %d intervals: %d variables, %d constraints, %zu Jacobian, %zu Hessian entries\n",
                 study_file.c_str(), intervals, P.num_variables(), P.num_constraints(), P.jacobian_pattern().size(),
                 P.hessian_pattern().size());
+    std::printf("differenced Hessian: %d node evaluations per interval start (eq. 110b)\n", P.hessian_directions());
     Eigen::VectorXd y = S.initial_guess(), g, jv, hv;
     const Eigen::VectorXd lambda = Eigen::VectorXd::Constant(P.num_constraints(), 0.1);
     int k = 0;

@@ -354,6 +354,7 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       for (int k = 0; k < np_; ++k) add(rplane0_ + r, p0_ + k, 0.0);
   }
   build_hessian_pattern();
+  build_hessian_groups();
 }
 
 std::vector<std::string> TrackingProblem::parameter_names() const {
@@ -999,6 +1000,165 @@ void TrackingProblem::build_hessian_pattern() {
   for (int j = 0; j < num_variables(); ++j) at(j, j);  // every diagonal (Ipopt's regularisation lands there)
 }
 
+void TrackingProblem::build_hessian_groups() {
+  const auto& spec = model_.spec();
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const int cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cU = cdF + 2 * nm_ + nr + nt, cP = cU + 3 * ns_;
+  const int ncols = cP + np_;
+  // Joint of each coordinate and the joint ancestry (parents come before children).
+  std::vector<int> joint_of(static_cast<size_t>(n_), -1);
+  for (size_t j = 0; j < spec.joints.size(); ++j)
+    for (int c : spec.joints[j].coordinates) joint_of[static_cast<size_t>(c)] = static_cast<int>(j);
+  auto parent_joint = [&](int j) {
+    const int pb = spec.joints[static_cast<size_t>(j)].parent;
+    return pb == model::kGround ? -1 : spec.bodies[static_cast<size_t>(pb)].joint;
+  };
+  auto ancestor_or_self = [&](int ja, int jb) {  // joint ja on the path from the root to jb
+    for (int j = jb; j >= 0; j = parent_joint(j))
+      if (j == ja) return true;
+    return false;
+  };
+  std::vector<std::vector<char>> related(static_cast<size_t>(n_), std::vector<char>(static_cast<size_t>(n_), 0));
+  for (int a = 0; a < n_; ++a)
+    for (int b = 0; b < n_; ++b) {
+      const int ja = joint_of[static_cast<size_t>(a)], jb = joint_of[static_cast<size_t>(b)];
+      related[a][b] = ja < 0 || jb < 0 || ancestor_or_self(ja, jb) || ancestor_or_self(jb, ja);
+    }
+  for (const auto& sp : spanned_)  // an MTU couples every pair of its coordinates
+    for (int a : sp)
+      for (int b : sp) related[a][b] = 1;
+  // Effects other than the built-in ones may couple any coordinates: then no grouping.
+  bool known_effects = o_.hessian_column_groups;
+  for (const auto& e : effects_)
+    known_effects &= dynamic_cast<const effects::AerodynamicDrag*>(e.get()) != nullptr ||
+                     dynamic_cast<const effects::MtpSpring*>(e.get()) != nullptr;
+  // Coordinates every branch shares (an unrelated pair among their descendants): the pelvis
+  // and lumbar of a sprinter. Their q, v get one direction each and their v̇ one too.
+  std::vector<char> solo(static_cast<size_t>(n_), known_effects ? 0 : 1);
+  for (int c = 0; c < n_; ++c) {
+    std::vector<int> below;
+    for (int d = 0; d < n_; ++d)
+      if (d != c && joint_of[d] >= 0 && joint_of[c] >= 0 && joint_of[d] != joint_of[c] &&
+          ancestor_or_self(joint_of[c], joint_of[d]))
+        below.push_back(d);
+    for (size_t i = 0; i < below.size() && !solo[c]; ++i)
+      for (size_t k = i + 1; k < below.size(); ++k)
+        if (!related[below[i]][below[k]]) {
+          solo[c] = 1;
+          break;
+        }
+    if (joint_of[c] < 0) solo[c] = 1;
+  }
+  // Rows a q or v column of coordinate c can reach (structurally): q, v of related
+  // coordinates; v̇ of related coordinates (q columns: ∂M/∂q); the u_GRF of spheres below c;
+  // F̃ᵀ, a, dF̃ᵀ/dt of the MTUs spanning c; every parameter (conservative). Reserves and
+  // actuators enter linearly with constant coefficients: their rows are zero.
+  std::vector<std::vector<int>> sphere_coords(static_cast<size_t>(ns_));
+  for (int k = 0; k < ns_; ++k) {
+    const int body = spec.find_body(contact_.layout().spheres[static_cast<size_t>(k)].body);
+    for (int j = body >= 0 ? spec.bodies[static_cast<size_t>(body)].joint : -1; j >= 0; j = parent_joint(j))
+      for (int c : spec.joints[static_cast<size_t>(j)].coordinates) sphere_coords[k].push_back(c);
+  }
+  // A sphere-position parameter reaches the q, v of its sphere's chain only; the stiffness,
+  // the dissipation and other effects' parameters are taken as reaching every column.
+  auto sphere_of = [&](int j) {
+    const auto [e, k] = param_[static_cast<size_t>(j)];
+    return e < 0 && k < 3 * ns_ ? k / 3 : -1;
+  };
+  auto sphere_param = [&](int j) { return sphere_of(j) >= 0; };
+  auto sphere_coord_below = [&](int k, int c) {
+    return std::find(sphere_coords[k].begin(), sphere_coords[k].end(), c) != sphere_coords[k].end();
+  };
+  auto rows_of = [&](int col) {
+    const int c = col % n_;
+    const bool is_q = col < n_;
+    std::vector<char> r(static_cast<size_t>(ncols), 0);
+    for (int d = 0; d < n_; ++d)
+      if (related[c][d]) {
+        r[d] = r[n_ + d] = 1;
+        if (is_q) r[2 * n_ + d] = 1;
+      }
+    for (int k = 0; k < ns_; ++k)
+      if (std::find(sphere_coords[k].begin(), sphere_coords[k].end(), c) != sphere_coords[k].end())
+        for (int a = 0; a < 3; ++a) r[cU + 3 * k + a] = 1;
+    for (int m = 0; m < nm_; ++m) {
+      const auto& sp = spanned_[static_cast<size_t>(m)];
+      if (std::find(sp.begin(), sp.end(), c) != sp.end()) r[cF + m] = r[cA + m] = r[cdF + m] = 1;
+    }
+    for (int j = 0; j < np_; ++j) r[cP + j] = !sphere_param(j) || sphere_coord_below(sphere_of(j), c);
+    return r;
+  };
+  std::vector<std::vector<char>> R;
+  for (int col = 0; col < 2 * n_; ++col) R.push_back(rows_of(col));
+  // Rows that other directions recover: q, v, v̇ of solo coordinates, and the parameters.
+  std::vector<char> elsewhere(static_cast<size_t>(ncols), 0);
+  for (int c = 0; c < n_; ++c)
+    if (solo[c]) elsewhere[c] = elsewhere[n_ + c] = elsewhere[2 * n_ + c] = 1;
+  for (int j = 0; j < np_; ++j) elsewhere[cP + j] = !sphere_param(j);  // solo parameter directions
+  hes_group_.assign(static_cast<size_t>(2 * n_), -1);
+  hes_members_.clear();
+  for (int col = 0; col < 2 * n_; ++col) {
+    int g = -1;
+    if (!solo[col % n_])
+      for (size_t k = 0; k < hes_members_.size() && g < 0; ++k) {
+        if (solo[hes_members_[k].front() % n_]) continue;
+        bool ok = true;
+        for (int m : hes_members_[k])
+          for (int r = 0; r < ncols && ok; ++r) ok = !(R[col][r] && R[m][r] && !elsewhere[r]);
+        if (ok) g = static_cast<int>(k);
+      }
+    if (g < 0) {
+      g = static_cast<int>(hes_members_.size());
+      hes_members_.emplace_back();
+    }
+    hes_members_[g].push_back(col);
+    hes_group_[col] = g;
+  }
+  hes_owner_.assign(hes_members_.size(), std::vector<int>(static_cast<size_t>(ncols), -1));
+  for (size_t g = 0; g < hes_members_.size(); ++g)
+    for (int m : hes_members_[g])
+      for (int r = 0; r < ncols; ++r)
+        if (R[m][r] || hes_members_[g].size() == 1) hes_owner_[g][r] = hes_owner_[g][r] == -1 ? m : -2;
+  // Parameter directions: the sphere positions grouped by axis (one sphere's x with the other
+  // spheres' x, …): they reach their own sphere's u_GRF and the q, v of its chain, whose pairs the
+  // q/v groups recover; the rest one direction each.
+  hes_pgroup_.assign(static_cast<size_t>(np_), -1);
+  hes_pmembers_.clear();
+  std::vector<int> axis_group(3, -1);
+  for (int j = 0; j < np_; ++j) {
+    const int sph = sphere_of(j);
+    const bool group_axis = known_effects && sph >= 0;
+    int& g = group_axis ? axis_group[static_cast<size_t>(param_[static_cast<size_t>(j)].second % 3)] : hes_pgroup_[j];
+    if (g < 0) {
+      g = static_cast<int>(hes_pmembers_.size());
+      hes_pmembers_.emplace_back();
+    }
+    hes_pgroup_[j] = g;
+    hes_pmembers_[static_cast<size_t>(g)].push_back(j);
+  }
+  // Rows of a parameter direction: for a sphere position, its sphere's u_GRF, the q, v of the
+  // sphere's chain and every parameter row; all rows for a parameter alone in its direction.
+  hes_powner_.assign(hes_pmembers_.size(), std::vector<int>(static_cast<size_t>(ncols), -1));
+  for (size_t g = 0; g < hes_pmembers_.size(); ++g)
+    for (int j : hes_pmembers_[g]) {
+      const int sph = sphere_of(j);
+      for (int r = 0; r < ncols; ++r) {
+        bool reach = hes_pmembers_[g].size() == 1 ||
+                     (r >= cP && (sphere_of(r - cP) < 0 || sphere_of(r - cP) == sph));  // its own sphere's x, y, z
+        if (!reach && sph >= 0 && r < cP) {
+          if (r < 2 * n_) reach = sphere_coord_below(sph, r % n_);
+          else if (r >= cU && r < cU + 3 * ns_) reach = (r - cU) / 3 == sph;
+        }
+        if (reach) hes_powner_[g][r] = hes_powner_[g][r] == -1 ? cP + j : -2;
+      }
+    }
+  hes_vd_dir_.assign(static_cast<size_t>(n_), -1);
+  hes_vd_count_ = 0;
+  for (int c = 0; c < n_; ++c)
+    if (solo[c] && std::any_of(hes_members_.begin(), hes_members_.end(), [](const auto& v) { return v.size() > 1; }))
+      hes_vd_dir_[c] = hes_vd_count_++;
+}
+
 Eigen::VectorXd TrackingProblem::node_lagrangian_gradient(const NodeEval& e, const VectorXd& lambda_local,
                                                           const VectorXd& mu_tau, const VectorXd& mu_grf) const {
   VectorXd g = e.J.transpose() * lambda_local;
@@ -1023,7 +1183,11 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
   for (size_t t = 0; t < blocks_.size(); ++t)
     for (int i = 0; i < blocks_[t].N; ++i) tasks.push_back({static_cast<int>(t), i, {}, {}, {}, {}, {}, {}});
   apply_parameters(x);
-  const int ND = 2 * n_ + np_ + 3;
+  // Directions (columns of T.H): the q/v groups, the solo v̇ directions, the parameters, the
+  // three muscle groups (eq. 110b).
+  const int G = static_cast<int>(hes_members_.size()), dV = G, dP = dV + hes_vd_count_,
+            dM = dP + static_cast<int>(hes_pmembers_.size());
+  const int ND = dM + 3;
   const bool gauss_newton = o_.hessian == "gauss-newton";
   auto eps_of = [](double v) { return 1e-7 * std::max(1.0, std::abs(v)); };
   // Base point: multipliers, fixed objective weights μ, base gradients, Gauss–Newton terms.
@@ -1075,44 +1239,83 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] = x[cols[static_cast<size_t>(c)]];
       T.H.col(d) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0;
     };
-    for (int j = 0; j < 2 * n_; ++j) {
-      const double h = eps_of(x[cols[static_cast<size_t>(j)]]);
-      column(j, {{j, h}});
-      T.H.col(j) /= h;
+    auto step_of = [&](int local) { return eps_of(x[cols[static_cast<size_t>(local)]]); };
+    for (int g = 0; g < G; ++g) {
+      const auto& members = hes_members_[static_cast<size_t>(g)];
+      std::vector<std::pair<int, double>> steps;
+      for (int m : members) steps.emplace_back(m, step_of(m));
+      column(g, steps);
+      // Each row belongs to the one member that reaches it (rows several reach are never read).
+      const auto& owner = hes_owner_[static_cast<size_t>(g)];
+      for (Eigen::Index r = 0; r < T.H.rows(); ++r) {
+        const int o = owner[static_cast<size_t>(r)];
+        if (o != -2) T.H(r, g) /= step_of(o >= 0 ? o : members.front());
+      }
     }
+    for (int c = 0; c < n_; ++c)
+      if (hes_vd_dir_[static_cast<size_t>(c)] >= 0) {
+        const int d = dV + hes_vd_dir_[static_cast<size_t>(c)];
+        // g_L is linear in v̇ (eq. 102: τ_ID = M(q) v̇ + …), so a large step has no truncation
+        // error and keeps the rounding of the large q rows (contact stiffness) small.
+        const double h = std::max(1.0, std::abs(x[cols[static_cast<size_t>(2 * n_ + c)]]));
+        column(d, {{2 * n_ + c, h}});
+        T.H.col(d) /= h;
+      }
     for (int g = 0; g < 3 && nm_ > 0; ++g) {
       const int c0 = g == 0 ? cF : g == 1 ? cA : cdF;
       std::vector<std::pair<int, double>> steps;
-      for (int m = 0; m < nm_; ++m) steps.emplace_back(c0 + m, eps_of(x[cols[static_cast<size_t>(c0 + m)]]));
-      column(2 * n_ + np_ + g, steps);
+      for (int m = 0; m < nm_; ++m) steps.emplace_back(c0 + m, step_of(c0 + m));
+      column(dM + g, steps);
       // Row m of the group's difference belongs to muscle m's own column: divide by its step.
       for (int m = 0; m < nm_; ++m)
-        for (int r : {cF + m, cA + m, cdF + m}) T.H(r, 2 * n_ + np_ + g) /= steps[static_cast<size_t>(m)].second;
+        for (int r : {cF + m, cA + m, cdF + m}) T.H(r, dM + g) /= steps[static_cast<size_t>(m)].second;
     }
   }
   // Parameter directions: the effects hold the parameters, so one direction at a time over all nodes.
-  for (int j = 0; j < (gauss_newton ? 0 : np_); ++j) {
+  const int npd = gauss_newton ? 0 : static_cast<int>(hes_pmembers_.size());
+  for (int g = 0; g < npd; ++g) {
     VectorXd xp = x;
-    const double h = eps_of(x[p0_ + j]);
-    xp[p0_ + j] += h;
+    const auto& members = hes_pmembers_[static_cast<size_t>(g)];
+    for (int j : members) xp[p0_ + j] += eps_of(x[p0_ + j]);
     apply_parameters(xp);
+    const auto& owner = hes_powner_[static_cast<size_t>(g)];
 #pragma omp parallel for schedule(dynamic)
     for (size_t k = 0; k < tasks.size(); ++k) {
       Task& T = tasks[k];
       NodeEval ep;
       node(xp, T.t, T.i, true, ep);
-      T.H.col(2 * n_ + j) = (node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0) / h;
+      T.H.col(dP + g) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0;
+      for (Eigen::Index r = 0; r < T.H.rows(); ++r) {  // each row by the step of the member it belongs to
+        const int o = owner[static_cast<size_t>(r)];
+        if (o != -2) T.H(r, dP + g) /= eps_of(x[p0_ + (o >= 0 ? o - cP : members.front())]);
+      }
     }
   }
   apply_parameters(x);
-  // Scatter: a pair's value from the direction(s) that cover it (averaged when both do).
-  auto dir_of = [&](int c) -> int {
-    if (c < 2 * n_) return c;
-    if (c >= cP) return 2 * n_ + (c - cP);
-    if (c >= cF && c < cF + nm_) return -(1 + 0);
-    if (c >= cA && c < cA + nm_) return -(1 + 1);
-    if (c >= cdF && c < cdF + nm_) return -(1 + 2);
-    return -100;
+  // Scatter: a pair's value from the direction(s) that cover it (averaged when several do).
+  // From a q/v group only where the row belongs to that member (eq. 110b); solo v̇ and
+  // parameter directions always; a group whose members do not reach the row (a structural
+  // zero) only when nothing else covers the pair.
+  auto sources = [&](int a, int b, const MatrixXd& H, double& sum, int& count, double& weak, int& nweak) {
+    if (a < 2 * n_) {
+      const int g = hes_group_[static_cast<size_t>(a)];
+      const int o = hes_owner_[static_cast<size_t>(g)][static_cast<size_t>(b)];
+      if (o == a) sum += H(b, g), ++count;
+      else if (o == -1) weak += H(b, g), ++nweak;
+    } else if (a < 3 * n_ && hes_vd_dir_[static_cast<size_t>(a - 2 * n_)] >= 0) {
+      sum += H(b, dV + hes_vd_dir_[static_cast<size_t>(a - 2 * n_)]), ++count;
+    } else if (a >= cP) {
+      const int g = hes_pgroup_[static_cast<size_t>(a - cP)];
+      const int o = hes_powner_[static_cast<size_t>(g)][static_cast<size_t>(b)];
+      if (o == a) sum += H(b, dP + g), ++count;
+      else if (o == -1) weak += H(b, dP + g), ++nweak;
+    }
+  };
+  auto muscle_group = [&](int c) -> int {  // 0, 1, 2 for F̃ᵀ, a, dF̃ᵀ/dt; −1 otherwise
+    if (c >= cF && c < cF + nm_) return 0;
+    if (c >= cA && c < cA + nm_) return 1;
+    if (c >= cdF && c < cdF + nm_) return 2;
+    return -1;
   };
   auto muscle_of = [&](int c) { return c < cA ? c - cF : c < cdF ? c - cA : c - cdF; };
   for (size_t k = 0; k < tasks.size(); ++k) {
@@ -1120,13 +1323,14 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
     const auto& slots = hes_slot_[static_cast<size_t>(T.t)][static_cast<size_t>(T.i)];
     for (size_t s = 0; s < hes_local_.size(); ++s) {
       const auto [a, b] = hes_local_[s];
-      const int da = dir_of(a), db = dir_of(b);
-      double v = 0;
-      int n = 0;
-      if (da >= 0) v += T.H(b, da), ++n;
-      if (db >= 0) v += T.H(a, db), ++n;
-      if (n == 0 && da > -100 && db > -100 && muscle_of(a) == muscle_of(b)) {  // within one muscle's block
-        v = 0.5 * (T.H(b, 2 * n_ + np_ - da - 1) + T.H(a, 2 * n_ + np_ - db - 1));
+      double v = 0, weak = 0;
+      int n = 0, nweak = 0;
+      sources(a, b, T.H, v, n, weak, nweak);
+      sources(b, a, T.H, v, n, weak, nweak);
+      if (n == 0 && nweak > 0) v = weak, n = nweak;
+      const int ga = muscle_group(a), gb = muscle_group(b);
+      if (n == 0 && ga >= 0 && gb >= 0 && muscle_of(a) == muscle_of(b)) {  // within one muscle's block
+        v = 0.5 * (T.H(b, dM + ga) + T.H(a, dM + gb));
         n = 1;
       }
       if (n > 0) values[slots[s]] += v / n;

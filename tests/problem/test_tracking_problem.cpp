@@ -150,6 +150,51 @@ TEST_CASE("muscle-driven tracking: the Gauss-Newton Hessian is the objective's, 
   CHECK((h2 - 2 * h1).cwiseAbs().maxCoeff() < 1e-12 * h1.cwiseAbs().maxCoeff());
 }
 
+TEST_CASE("differenced Hessian: grouped directions give the one-column-at-a-time values", "[derivative]") {
+  Fixture f(2);
+  effects::AerodynamicDrag::Options d;
+  auto drag = std::make_shared<effects::AerodynamicDrag>(f.mb, d);
+  drag->set_calibrate("drag_coefficient", true);
+  auto spring = std::make_shared<effects::MtpSpring>(f.mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
+  spring->set_calibrate("stiffness", true);
+  problem::TrackingOptions one;
+  one.hessian_column_groups = false;
+  problem::TrackingProblem grouped(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial});
+  problem::TrackingProblem single(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial}, one);
+  // 18 coordinates, 4 spheres × 3 + 2 contact + 2 effect parameters. One at a time: 36 q/v,
+  // 16 parameters, 3 muscle groups, the base point. Grouped: the pelvis's 6 q and 6 v alone, the
+  // two legs' and the lumbar's q in 5 groups and their v in 5, the pelvis's 6 v̇, the spheres'
+  // x, y, z in 3 and the other 4 parameters alone, 3 muscle groups, the base point.
+  CHECK(single.hessian_directions() == 2 * 18 + 16 + 3 + 1);
+  CHECK(grouped.hessian_directions() == 12 + 5 + 5 + 6 + 3 + 4 + 3 + 1);
+  VectorXd x = grouped.initial_guess();
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-3 * U(rng) * std::max(1.0, std::abs(x[k]));
+  for (int i = 0; i < 2; ++i)
+    for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[grouped.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
+  VectorXd lambda(grouped.num_constraints());
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
+  VectorXd hg, hs;
+  grouped.hessian_values(x, 1.0, lambda, hg);
+  single.hessian_values(x, 1.0, lambda, hs);
+  REQUIRE(hg.size() == hs.size());
+  // The same forward differences of the same gradients (rounding apart), except the v̇ pairs of
+  // the pelvis, differenced along v̇ instead of along q: every entry to 1e-8 of the largest
+  // plus 1e-6 of its own size.
+  const double scale = hs.cwiseAbs().maxCoeff();
+  int off = 0;
+  Eigen::Index worst = -1;
+  for (Eigen::Index k = 0; k < hs.size(); ++k)
+    if (std::abs(hg[k] - hs[k]) > 1e-8 * scale + 1e-6 * std::abs(hs[k])) {
+      ++off;
+      if (worst < 0 || std::abs(hg[k] - hs[k]) > std::abs(hg[worst] - hs[worst])) worst = k;
+    }
+  if (worst >= 0) INFO("worst slot " << worst << ": grouped " << hg[worst] << ", one at a time " << hs[worst]);
+  CHECK(off == 0);
+  CHECK(scale > 0);
+}
+
 TEST_CASE("warm start: a solution written and read back, onto the same and onto a finer mesh", "[unit]") {
   Fixture f(2);
   problem::TrackingProblem p2(f.mb, &f.muscles, f.contact(true), {}, {f.trial});

@@ -70,6 +70,9 @@ struct TrackingOptions {
   /// constant terms) or "gauss-newton" (only the objective's Gauss–Newton and constant terms:
   /// positive semidefinite, no constraint curvature, one node evaluation per interval).
   std::string hessian = "differenced";
+  /// Differenced Hessian: group the q/v columns of different branches and the sphere
+  /// positions by axis into shared directions (eq. 110b); false: one direction per column.
+  bool hessian_column_groups = true;
 };
 
 /// Per trial, the solution at the mesh points (rows = mesh points t₀ … t_N;
@@ -126,6 +129,11 @@ public:
   /// parts of the objective (docs/theory.md section 14.6). Sparse, lower triangle.
   bool has_hessian() const override { return true; }
   nlp::SparsityPattern hessian_pattern() const override { return hes_; }
+  /// Node evaluations per interval start of one differenced Hessian: its q/v groups, solo v̇,
+  /// parameter and muscle-group directions (eq. 110b), plus the base point.
+  int hessian_directions() const {
+    return static_cast<int>(hes_members_.size()) + hes_vd_count_ + static_cast<int>(hes_pmembers_.size()) + 3 + 1;
+  }
   void hessian_values(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda,
                       Eigen::VectorXd& values) const override;
 
@@ -198,6 +206,18 @@ private:
   Eigen::VectorXd node_lagrangian_gradient(const NodeEval& e, const Eigen::VectorXd& lambda_local,
                                            const Eigen::VectorXd& mu_tau, const Eigen::VectorXd& mu_grf) const;
   nlp::SparsityPattern hes_;
+  // Differenced Hessian directions (docs/theory.md eq. 110b): the q and v columns of a node
+  // grouped so that columns of one group touch disjoint rows except rows recovered from
+  // another direction; solo v̇ directions for the coordinates every branch shares.
+  void build_hessian_groups();
+  std::vector<int> hes_group_;                 ///< per local q/v column (0..2n−1): its group
+  std::vector<std::vector<int>> hes_members_;  ///< per group: its local q/v columns
+  std::vector<std::vector<int>> hes_owner_;    ///< per group, per local row: the member it belongs to, −1 none, −2 several
+  std::vector<int> hes_vd_dir_;                ///< per coordinate: its v̇ direction (0..), −1 none
+  int hes_vd_count_ = 0;
+  std::vector<int> hes_pgroup_;                ///< per parameter: its direction (0..)
+  std::vector<std::vector<int>> hes_pmembers_; ///< per parameter direction: its parameters
+  std::vector<std::vector<int>> hes_powner_;   ///< per parameter direction, per local row: as hes_owner_
   std::vector<std::pair<int, int>> hes_local_;
   std::vector<std::vector<std::vector<int>>> hes_slot_;
   std::vector<std::pair<int, double>> hes_diag_;  ///< (slot, ∂²J/∂x² of the separable quadratic terms)
