@@ -119,6 +119,10 @@ FootLayout read_foot_layout(const std::string& path) {
   L.params.dynamic_friction = num(path, root, "dynamic_friction", L.params.dynamic_friction);
   L.params.viscous_friction = num(path, root, "viscous_friction", L.params.viscous_friction);
   L.params.transition_velocity = num(path, root, "transition_velocity", L.params.transition_velocity);
+  L.params.friction_smoothing = num(path, root, "friction_smoothing", L.params.friction_smoothing);
+  if (!(L.params.friction_smoothing >= 0))
+    throw InputError(path + ": <friction_smoothing> " + std::to_string(L.params.friction_smoothing) +
+                     ", expected >= 0 (0: Simbody's exact friction law)");
   L.stiffness = bounded(path, root, "stiffness", L.stiffness);
   L.dissipation = bounded(path, root, "dissipation", L.dissipation);
   for (El* s = root->FirstChildElement("Sphere"); s; s = s->NextSiblingElement("Sphere")) {
@@ -147,6 +151,7 @@ void write_foot_layout(const std::string& path, const FootLayout& L) {
   o << "  <dynamic_friction>" << L.params.dynamic_friction << "</dynamic_friction>\n";
   o << "  <viscous_friction>" << L.params.viscous_friction << "</viscous_friction>\n";
   o << "  <transition_velocity>" << L.params.transition_velocity << "</transition_velocity>\n";
+  if (L.params.friction_smoothing > 0) o << "  <friction_smoothing>" << L.params.friction_smoothing << "</friction_smoothing>\n";
   for (const auto* b : {&L.stiffness, &L.dissipation})
     o << "  <" << (b == &L.stiffness ? "stiffness" : "dissipation") << "><value>" << b->value << "</value><lower>"
       << b->lower << "</lower><upper>" << b->upper << "</upper></" << (b == &L.stiffness ? "stiffness" : "dissipation")

@@ -45,8 +45,11 @@ void kernel(const Vec3<T>& p_C, const Vec3<T>& v_C, const Vec3<T>& w_B, const T&
   const T fhc_smooth = fhc_pos * (0.5 + 0.5 * tanh(P.bv * (vnormal + 2.0 / (3.0 * c))));  // (35)
   const T vslip = sqrt(dot(vtangent, vtangent) + P.cf);                                // (36)
   const T vrel = vslip / P.transition_velocity;
-  // Simbody takes min(vrel, 1) here: the friction law has a kink at vslip = v_t.
-  const T ramp = value_of(vrel) < 1.0 ? vrel : T(1.0);
+  // Simbody takes min(vrel, 1) here: the friction law has a kink at vslip = v_t. With
+  // friction_smoothing ε > 0 the smooth min ½ (v_r + 1 − √((v_r − 1)² + ε²)) (37a) instead.
+  const double eps = P.friction_smoothing;
+  const T ramp = eps > 0 ? T(0.5) * (vrel + 1.0 - sqrt((vrel - 1.0) * (vrel - 1.0) + eps * eps))
+                         : (value_of(vrel) < 1.0 ? vrel : T(1.0));
   const T ff = fhc_smooth * (ramp * (P.dynamic_friction + 2.0 * (P.static_friction - P.dynamic_friction) /
                                                                (1.0 + vrel * vrel)) +
                              P.viscous_friction * vslip);                              // (37)
@@ -59,6 +62,8 @@ void check(double stiffness, double dissipation, const SmoothContactParameters& 
   if (!(stiffness > 0)) throw InputError("contact stiffness " + std::to_string(stiffness) + ", expected > 0");
   if (!(dissipation > 0)) throw InputError("contact dissipation " + std::to_string(dissipation) + ", expected > 0");
   if (!(P.radius > 0)) throw InputError("contact sphere radius " + std::to_string(P.radius) + ", expected > 0");
+  if (!(P.friction_smoothing >= 0))
+    throw InputError("contact friction smoothing " + std::to_string(P.friction_smoothing) + ", expected >= 0");
   if (!(P.transition_velocity > 0))
     throw InputError("contact transition velocity " + std::to_string(P.transition_velocity) + ", expected > 0");
 }

@@ -51,6 +51,7 @@ const std::vector<KeyDoc>& schema() {
       {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
       {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
       {"contact.transition_velocity", "0 (the layout's: 0.001)", "[m/s] friction transition velocity of every sphere; larger is smoother (continuation), the paper's 0.001"},
+      {"contact.friction_smoothing", "0.0", "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0: Simbody's exact min, whose kink at v_slip = v_t can make Newton steps cycle"},
       {"contact.calibrate", "[\"positions\", \"stiffness\", \"dissipation\"]",
        "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"},
       {"effects.drag.enabled", "false", "aerodynamic drag (Samozino et al. 2016) at the pelvis"},
@@ -298,6 +299,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.contact_transition_velocity = R.number(*c, "transition_velocity", "contact.transition_velocity", 0.0);
     if (st.contact_transition_velocity < 0)
       R.fail(c->get("transition_velocity"), "'contact.transition_velocity' must be > 0 (or 0: the layout's value)");
+    st.contact_friction_smoothing = R.number(*c, "friction_smoothing", "contact.friction_smoothing", 0.0);
+    if (!(st.contact_friction_smoothing >= 0) || st.contact_friction_smoothing > 1)
+      R.fail(c->get("friction_smoothing"), "'contact.friction_smoothing' must be in [0, 1] (0: Simbody's exact law)");
   }
   // [effects.*]
   if (const auto* e = R.table(root, "effects", "effects")) {
@@ -616,6 +620,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
                                              : contact::read_foot_layout(study.contact_layout);
   if (study.contact_transition_velocity > 0) layout.params.transition_velocity = study.contact_transition_velocity;
+  layout.params.friction_smoothing = study.contact_friction_smoothing;
   if (study.contact_layout.empty()) {
     // The default layout assumes rearfoot and forefoot segments; a model without toes keeps the rearfoot spheres.
     auto& sp = layout.spheres;

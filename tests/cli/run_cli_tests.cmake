@@ -124,13 +124,16 @@ expect(2 "emg_short.csv: EMG envelope: zero-lag filtering needs more than" track
 expect(2 "'trial[0].emg_muscles.VL' must be an MTU name or an array of them" track emg_type.toml --output run_e4)
 # The friction transition velocity override reaches the contact model and the written layout.
 expect(2 "'contact.transition_velocity' must be > 0" track study.toml --output run_vt --set contact.transition_velocity=-1.0)
+expect(2 "'contact.friction_smoothing' must be in [0, 1]" track study.toml --output run_fs --set contact.friction_smoothing=-0.5)
 expect(2 "grf_time_offset' must be a delay in seconds below 0.1 in magnitude" track study.toml --output run_dt --set trial.0.grf_time_offset=0.5)
 execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_vt --no-report --set contact.transition_velocity=0.05
-  --set solver.max_iterations=1 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET WORKING_DIRECTORY ${WORK_DIR})
+  --set contact.friction_smoothing=0.02 --set solver.max_iterations=1 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET
+  WORKING_DIRECTORY ${WORK_DIR})
 file(READ ${WORK_DIR}/run_vt/contact_layout.xml vt_layout)
 string(FIND "${vt_layout}" "<transition_velocity>0.05</transition_velocity>" pos)
-if(pos EQUAL -1 OR EXISTS ${WORK_DIR}/run_vt/report)
-  message(FATAL_ERROR "contact.transition_velocity = 0.05 not in run_vt/contact_layout.xml, or --no-report wrote a report:\n${vt_layout}")
+string(FIND "${vt_layout}" "<friction_smoothing>0.02</friction_smoothing>" pos_fs)
+if(pos EQUAL -1 OR pos_fs EQUAL -1 OR EXISTS ${WORK_DIR}/run_vt/report)
+  message(FATAL_ERROR "contact.transition_velocity = 0.05 or friction_smoothing = 0.02 not in run_vt/contact_layout.xml, or --no-report wrote a report:\n${vt_layout}")
 endif()
 # Warm start from the run folder just written (its solution.csv), and a missing one.
 if(NOT EXISTS ${WORK_DIR}/run/solution.csv)

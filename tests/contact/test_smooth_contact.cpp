@@ -162,3 +162,48 @@ TEST_CASE("contact kernel refuses non-physical parameters", "[unit]") {
   CHECK_THROWS_WITH(contact::calc_smooth_contact_value(Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero(), 1e6, 0.5, P),
                     Catch::Contains("radius"));
 }
+
+TEST_CASE("smoothed friction (eq. 37a): derivatives at the former kink, Simbody's law away from it", "[derivative]") {
+  contact::SmoothContactParameters P, exact;
+  P.transition_velocity = exact.transition_velocity = 0.1;
+  P.friction_smoothing = 0.05;
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> U(-1, 1), Q(0, 1);
+  for (int i = 0; i < 60; ++i) {
+    // Slip speeds within ±10 % of v_t, where Simbody's min(v_r, 1) has its kink.
+    const double c = 0.2 + Q(rng), k = 5e5 + 2e6 * Q(rng);
+    const Vector3d p(U(rng), P.radius - 0.005 - 0.003 * Q(rng), U(rng));
+    const double slip = P.transition_velocity * (1 + 0.1 * U(rng)), angle = M_PI * U(rng);
+    const Vector3d v(slip * std::cos(angle), 0.05 * U(rng), slip * std::sin(angle)), w = Vector3d::Zero();
+    const Eigen::VectorXd x = pack(p, v, w, k, c);
+    const auto r = contact::calc_smooth_contact(p, v, w, k, c, P, true);
+    const auto f = [&](const Eigen::VectorXd& xx) { return outputs(xx, P); };
+    const Eigen::MatrixXd Jfd = fd_jacobian(f, x, 1e-6);
+    for (int row = 0; row < 6; ++row) {
+      INFO("case " << i << " row " << row);
+      const double s = std::max(r.jacobian.row(row).cwiseAbs().maxCoeff(), 1e-8);
+      CHECK((r.jacobian.row(row) - Jfd.row(row)).cwiseAbs().maxCoeff() < 1e-5 * s);
+      const auto g = [&](const Eigen::VectorXd& xx) -> Eigen::VectorXd {
+        return contact::calc_smooth_contact(xx.segment<3>(0), xx.segment<3>(3), xx.segment<3>(6), xx[9], xx[10], P)
+            .jacobian.row(row)
+            .transpose();
+      };
+      const Eigen::MatrixXd Hfd = fd_jacobian(g, x, 1e-6);
+      const double hs = std::max(r.hessian[row].cwiseAbs().maxCoeff(), 1e-8);
+      CHECK((r.hessian[row] - Hfd).cwiseAbs().maxCoeff() < 1e-4 * hs);
+    }
+    // The smooth min differs from min(v_r, 1) by at most ε/2 at v_r = 1: the friction force by
+    // at most (ε/2)(μ_d + (μ_s − μ_d)) / (μ_s + μ_v v_s) of itself, under 3 % here.
+    const auto e = contact::calc_smooth_contact_value(p, v, w, k, c, exact);
+    const Vector3d ft = r.force - r.force.dot(Vector3d::UnitY()) * Vector3d::UnitY();
+    const Vector3d et = e.force - e.force.dot(Vector3d::UnitY()) * Vector3d::UnitY();
+    CHECK((ft - et).norm() <= 0.03 * et.norm());
+    CHECK(r.force.y() == Approx(e.force.y()).epsilon(1e-12));  // the normal force is unchanged
+  }
+  // Far from v_t the two laws agree to ε²-order terms.
+  const Vector3d p(0, P.radius - 0.006, 0), v(1.5, 0.0, 0.2), w(0, 0, 0);
+  const auto a = contact::calc_smooth_contact_value(p, v, w, 1e6, 0.5, P), b = contact::calc_smooth_contact_value(p, v, w, 1e6, 0.5, exact);
+  CHECK((a.force - b.force).norm() < 1e-4 * b.force.norm());
+  P.friction_smoothing = -0.1;
+  CHECK_THROWS_WITH(contact::calc_smooth_contact_value(p, v, w, 1e6, 0.5, P), Catch::Contains("friction smoothing -0.1"));
+}

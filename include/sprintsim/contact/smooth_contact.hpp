@@ -19,6 +19,8 @@ struct SmoothContactParameters {
   double dynamic_friction = 0.3;       ///< μ_d [-]
   double viscous_friction = 0.3;       ///< μ_v [s/m]
   double transition_velocity = 0.001;  ///< v_t [m/s]
+  /// ε of the smooth min(v_r, 1) of eq. 37a; 0: Simbody's exact min (a kink at v_s = v_t).
+  double friction_smoothing = 0;
   double cf = 1e-5;                    ///< constant keeping derivatives non-null
   double bd = 300;                     ///< Hertz smoothing [1/m]
   double bv = 50;                      ///< Hunt–Crossley smoothing [s/m]
