@@ -51,7 +51,7 @@ const std::vector<KeyDoc>& schema() {
       {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
       {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
       {"contact.transition_velocity", "0 (the layout's: 0.001)", "[m/s] friction transition velocity of every sphere; larger is smoother (continuation), the paper's 0.001"},
-      {"contact.friction_smoothing", "0.0", "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0: Simbody's exact min, whose kink at v_slip = v_t can make Newton steps cycle"},
+      {"contact.friction_smoothing", "0 (the layout's: 0)", "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0 (Simbody's exact min, whose kink at v_slip = v_t can make Newton steps cycle) or the layout's <friction_smoothing>"},
       {"contact.calibrate", "[\"positions\", \"stiffness\", \"dissipation\"]",
        "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"},
       {"effects.drag.enabled", "false", "aerodynamic drag (Samozino et al. 2016) at the pelvis"},
@@ -620,7 +620,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
                                              : contact::read_foot_layout(study.contact_layout);
   if (study.contact_transition_velocity > 0) layout.params.transition_velocity = study.contact_transition_velocity;
-  layout.params.friction_smoothing = study.contact_friction_smoothing;
+  if (study.contact_friction_smoothing > 0) layout.params.friction_smoothing = study.contact_friction_smoothing;
   if (study.contact_layout.empty()) {
     // The default layout assumes rearfoot and forefoot segments; a model without toes keeps the rearfoot spheres.
     auto& sp = layout.spheres;

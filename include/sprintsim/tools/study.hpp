@@ -49,7 +49,7 @@ struct Study {
   // [contact]
   std::string contact_layout;
   std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
-  double contact_friction_smoothing = 0;   ///< ε of eq. 37a (0: Simbody's exact min)
+  double contact_friction_smoothing = 0;   ///< > 0 replaces the layout's ε of eq. 37a (0: Simbody's exact min)
   double contact_transition_velocity = 0;  ///< > 0 replaces the layout's friction transition velocity [m/s]
   // [effects.*]
   bool drag = false;
