@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "sprintsim/contact/drag.hpp"
 #include "sprintsim/contact/foot_layout.hpp"
@@ -75,7 +78,24 @@ TEST_CASE("the default foot layout is valid, and writes and reads back", "[unit]
     CHECK((R.spheres[i].upper - L.spheres[i].upper).norm() < 1e-15);
   }
   CHECK(R.stiffness.value == L.stiffness.value);
+  CHECK(R.params.friction_smoothing == 0.0);
+  // The smooth friction law's ε (eq. 37a) round-trips; a negative one is refused with the file.
+  auto Ls = L;
+  Ls.params.friction_smoothing = 0.05;
+  contact::write_foot_layout("layout_rt.xml", Ls);
+  CHECK(contact::read_foot_layout("layout_rt.xml").params.friction_smoothing == 0.05);
+  {
+    std::ifstream in("layout_rt.xml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("<friction_smoothing>0.05<");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, 25, "<friction_smoothing>-0.2<");
+    std::ofstream("layout_neg.xml") << text;
+  }
+  CHECK_THROWS_WITH(contact::read_foot_layout("layout_neg.xml"),
+                    Catch::Contains("layout_neg.xml") && Catch::Contains("<friction_smoothing> -0.2"));
   std::remove("layout_rt.xml");
+  std::remove("layout_neg.xml");
 }
 
 TEST_CASE("layout values outside bounds or overlapping boxes are refused by name", "[unit]") {
