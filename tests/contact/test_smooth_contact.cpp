@@ -106,6 +106,27 @@ Eigen::MatrixXd fd_jacobian(const std::function<Eigen::VectorXd(const Eigen::Vec
   }
   return J;
 }
+// The kernel's Jacobian against central differences of its value, and each output's Hessian
+// against central differences of the analytic Jacobian (and symmetric), at x = (p, v, ω, k, c).
+void check_kernel_derivatives(const Eigen::VectorXd& x, const contact::SmoothContactParameters& P, int label) {
+  const auto r = contact::calc_smooth_contact(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x[9], x[10], P, true);
+  const auto f = [&](const Eigen::VectorXd& xx) { return outputs(xx, P); };
+  const Eigen::MatrixXd Jfd = fd_jacobian(f, x, 1e-6);
+  for (int row = 0; row < 6; ++row) {
+    INFO("case " << label << " row " << row);
+    const double s = std::max(r.jacobian.row(row).cwiseAbs().maxCoeff(), 1e-8);
+    CHECK((r.jacobian.row(row) - Jfd.row(row)).cwiseAbs().maxCoeff() < 1e-5 * s);
+    const auto g = [&](const Eigen::VectorXd& xx) -> Eigen::VectorXd {
+      return contact::calc_smooth_contact(xx.segment<3>(0), xx.segment<3>(3), xx.segment<3>(6), xx[9], xx[10], P)
+          .jacobian.row(row)
+          .transpose();
+    };
+    const Eigen::MatrixXd Hfd = fd_jacobian(g, x, 1e-6);
+    const double hs = std::max(r.hessian[row].cwiseAbs().maxCoeff(), 1e-8);
+    CHECK((r.hessian[row] - Hfd).cwiseAbs().maxCoeff() < 1e-4 * hs);
+    CHECK((r.hessian[row] - r.hessian[row].transpose()).cwiseAbs().maxCoeff() <= 1e-9 * hs);
+  }
+}
 }  // namespace
 
 TEST_CASE("contact first and second derivatives agree with central differences, near transitions too", "[derivative]") {
@@ -133,23 +154,7 @@ TEST_CASE("contact first and second derivatives agree with central differences, 
     const double vslip = std::sqrt(vtan.squaredNorm() + P.cf);
     if (std::abs(vslip / P.transition_velocity - 1.0) < 0.05) continue;
     ++checked;
-    const auto f = [&](const Eigen::VectorXd& xx) { return outputs(xx, P); };
-    const Eigen::MatrixXd Jfd = fd_jacobian(f, x, 1e-6);
-    for (int row = 0; row < 6; ++row) {
-      INFO("case " << i << " row " << row);
-      const double s = std::max(r.jacobian.row(row).cwiseAbs().maxCoeff(), 1e-8);
-      CHECK((r.jacobian.row(row) - Jfd.row(row)).cwiseAbs().maxCoeff() < 1e-5 * s);
-      // Hessian: central differences of the analytic gradient.
-      const auto g = [&](const Eigen::VectorXd& xx) -> Eigen::VectorXd {
-        return contact::calc_smooth_contact(xx.segment<3>(0), xx.segment<3>(3), xx.segment<3>(6), xx[9], xx[10], P)
-            .jacobian.row(row)
-            .transpose();
-      };
-      const Eigen::MatrixXd Hfd = fd_jacobian(g, x, 1e-6);
-      const double hs = std::max(r.hessian[row].cwiseAbs().maxCoeff(), 1e-8);
-      CHECK((r.hessian[row] - Hfd).cwiseAbs().maxCoeff() < 1e-4 * hs);
-      CHECK((r.hessian[row] - r.hessian[row].transpose()).cwiseAbs().maxCoeff() <= 1e-9 * hs);
-    }
+    check_kernel_derivatives(x, P, i);
   }
   CHECK(checked > 200);
 }
@@ -175,23 +180,8 @@ TEST_CASE("smoothed friction (eq. 37a): derivatives at the former kink, Simbody'
     const Vector3d p(U(rng), P.radius - 0.005 - 0.003 * Q(rng), U(rng));
     const double slip = P.transition_velocity * (1 + 0.1 * U(rng)), angle = M_PI * U(rng);
     const Vector3d v(slip * std::cos(angle), 0.05 * U(rng), slip * std::sin(angle)), w = Vector3d::Zero();
-    const Eigen::VectorXd x = pack(p, v, w, k, c);
-    const auto r = contact::calc_smooth_contact(p, v, w, k, c, P, true);
-    const auto f = [&](const Eigen::VectorXd& xx) { return outputs(xx, P); };
-    const Eigen::MatrixXd Jfd = fd_jacobian(f, x, 1e-6);
-    for (int row = 0; row < 6; ++row) {
-      INFO("case " << i << " row " << row);
-      const double s = std::max(r.jacobian.row(row).cwiseAbs().maxCoeff(), 1e-8);
-      CHECK((r.jacobian.row(row) - Jfd.row(row)).cwiseAbs().maxCoeff() < 1e-5 * s);
-      const auto g = [&](const Eigen::VectorXd& xx) -> Eigen::VectorXd {
-        return contact::calc_smooth_contact(xx.segment<3>(0), xx.segment<3>(3), xx.segment<3>(6), xx[9], xx[10], P)
-            .jacobian.row(row)
-            .transpose();
-      };
-      const Eigen::MatrixXd Hfd = fd_jacobian(g, x, 1e-6);
-      const double hs = std::max(r.hessian[row].cwiseAbs().maxCoeff(), 1e-8);
-      CHECK((r.hessian[row] - Hfd).cwiseAbs().maxCoeff() < 1e-4 * hs);
-    }
+    check_kernel_derivatives(pack(p, v, w, k, c), P, i);
+    const auto r = contact::calc_smooth_contact_value(p, v, w, k, c, P);
     // The smooth min differs from min(v_r, 1) by at most ε/2 at v_r = 1: the friction force by
     // at most (ε/2)(μ_d + (μ_s − μ_d)) / (μ_s + μ_v v_s) of itself, under 3 % here.
     const auto e = contact::calc_smooth_contact_value(p, v, w, k, c, exact);

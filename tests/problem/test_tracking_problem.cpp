@@ -41,26 +41,37 @@ struct Fixture {
       for (const auto& p : fc.parameters()) fc.set_calibrate(p.name, true);
     return fc;
   }
+  /// Drag with its coefficient calibrated and an MTP-type spring on the left ankle with its
+  /// stiffness calibrated: the effects the derivative checks run with.
+  std::vector<std::shared_ptr<effects::Effect>> calibrated_effects() const {
+    effects::AerodynamicDrag::Options d;
+    auto drag = std::make_shared<effects::AerodynamicDrag>(mb, d);
+    drag->set_calibrate("drag_coefficient", true);
+    auto spring = std::make_shared<effects::MtpSpring>(mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
+    spring->set_calibrate("stiffness", true);
+    return {drag, spring};
+  }
 };
-}  // namespace
 
-TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal central differences", "[derivative]") {
-  Fixture f(2);
-  effects::AerodynamicDrag::Options d;
-  auto drag = std::make_shared<effects::AerodynamicDrag>(f.mb, d);
-  drag->set_calibrate("drag_coefficient", true);
-  auto spring = std::make_shared<effects::MtpSpring>(f.mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
-  spring->set_calibrate("stiffness", true);
-  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial});
-  REQUIRE(p.parameter_names().size() == 4 * 3 + 2 + 2);
-  CHECK(p.reserve_coordinates().size() >= 2);
-  // A point with real contact and activity: the initial guess with perturbed controls.
-  VectorXd x = p.initial_guess();
-  std::mt19937 rng(5);
+/// A point with real contact and activity: the initial guess perturbed by 1e-3 (relative, seeded)
+/// and the four spheres' vertical GRF controls set to 300 + 50 i N at the two interval starts.
+Eigen::VectorXd contact_point(const problem::TrackingProblem& p, unsigned seed) {
+  Eigen::VectorXd x = p.initial_guess();
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1, 1);
   for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-3 * U(rng) * std::max(1.0, std::abs(x[k]));
   for (int i = 0; i < 2; ++i)
     for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[p.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
+  return x;
+}
+}  // namespace
+
+TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal central differences", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial});
+  REQUIRE(p.parameter_names().size() == 4 * 3 + 2 + 2);
+  CHECK(p.reserve_coordinates().size() >= 2);
+  const VectorXd x = contact_point(p, 5);
   const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
   const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
   INFO(r.worst);
@@ -152,27 +163,20 @@ TEST_CASE("muscle-driven tracking: the Gauss-Newton Hessian is the objective's, 
 
 TEST_CASE("differenced Hessian: grouped directions give the one-column-at-a-time values", "[derivative]") {
   Fixture f(2);
-  effects::AerodynamicDrag::Options d;
-  auto drag = std::make_shared<effects::AerodynamicDrag>(f.mb, d);
-  drag->set_calibrate("drag_coefficient", true);
-  auto spring = std::make_shared<effects::MtpSpring>(f.mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
-  spring->set_calibrate("stiffness", true);
   problem::TrackingOptions one;
   one.hessian_column_groups = false;
-  problem::TrackingProblem grouped(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial});
-  problem::TrackingProblem single(f.mb, &f.muscles, f.contact(true), {drag, spring}, {f.trial}, one);
+  const auto effects = f.calibrated_effects();
+  problem::TrackingProblem grouped(f.mb, &f.muscles, f.contact(true), effects, {f.trial});
+  problem::TrackingProblem single(f.mb, &f.muscles, f.contact(true), effects, {f.trial}, one);
   // 18 coordinates, 4 spheres × 3 + 2 contact + 2 effect parameters. One at a time: 36 q/v,
   // 16 parameters, 3 muscle groups, the base point. Grouped: the pelvis's 6 q and 6 v alone, the
   // two legs' and the lumbar's q in 5 groups and their v in 5, the pelvis's 6 v̇, the spheres'
   // x, y, z in 3 and the other 4 parameters alone, 3 muscle groups, the base point.
   CHECK(single.hessian_directions() == 2 * 18 + 16 + 3 + 1);
   CHECK(grouped.hessian_directions() == 12 + 5 + 5 + 6 + 3 + 4 + 3 + 1);
-  VectorXd x = grouped.initial_guess();
+  const VectorXd x = contact_point(grouped, 9);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-3 * U(rng) * std::max(1.0, std::abs(x[k]));
-  for (int i = 0; i < 2; ++i)
-    for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[grouped.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
   VectorXd lambda(grouped.num_constraints());
   for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
   VectorXd hg, hs;
