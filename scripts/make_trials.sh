@@ -1,35 +1,46 @@
 #!/usr/bin/env bash
 # Regenerates the bundled synthetic trials data/trials/ from their seeds (docs/synthetic.md):
-#   bash scripts/make_trials.sh            # rewrites data/trials/ (about 15 min per trial here)
+#   bash scripts/make_trials.sh            # rewrites data/trials/ (two trials at a time, one thread each)
 #   bash scripts/make_trials.sh --check    # regenerates into data/trials.check/ and compares byte for byte
 #   bash scripts/make_trials.sh [--check] NAME...   # only these trials (e.g. max_velocity_1)
 # Needs the build (bash scripts/setup.sh). Each trial keeps what a lab writes, its truth file, its
 # study files, the MTU polynomials and the truth model; the truth solve's run folders are dropped.
+# Each solve runs on one thread (OMP_NUM_THREADS=1): the parallel sums' rounding depends on the
+# thread count, so only a fixed count regenerates bit for bit on any machine.
+# SPRINTSIM_TRIAL_JOBS (default 2) trials run side by side.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 T=build/track_sprint
 OUT=data/trials
 if [ "${1:-}" = "--check" ]; then OUT=data/trials.check; shift; fi
 ONLY="$*"   # optional trial names: regenerate only these
-INTERVALS=${SPRINTSIM_TRUTH_INTERVALS:-15}
+INTERVALS=${SPRINTSIM_TRUTH_INTERVALS:-30}
+JOBS=${SPRINTSIM_TRIAL_JOBS:-2}
+export OMP_NUM_THREADS=1
 TRACKING=${SPRINTSIM_TRACKING_INTERVALS:-5}
 mkdir -p "$OUT"
 trial() {  # name phase seed
   local dir="$OUT/$1"
   if [ -n "$ONLY" ] && [[ " $ONLY " != *" $1 "* ]]; then return 0; fi
-  echo "== $1: $2, seed $3 =="
   rc=0
   "$T" synth --phase "$2" --seed "$3" --output "$dir" --force --intervals "$INTERVALS" \
     --tracking-intervals "$TRACKING" > "$dir.log" 2>&1 || rc=$?
-  tail -n 12 "$dir.log" | grep -v '^  wrote' || true
-  rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
+  { echo "== $1: $2, seed $3 =="; tail -n 12 "$dir.log" | grep -v '^  wrote' || true; }
+  rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/stage3" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
   return $rc
 }
 status=0
-trial max_velocity_1 max-velocity 1 || status=1
-trial max_velocity_2 max-velocity 6 || status=1
-trial mid_acceleration mid-acceleration 3 || status=1
-trial early_acceleration early-acceleration 4 || status=1
+pids=()
+launch() {  # runs trial "$@" in the background, at most JOBS at a time
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do sleep 5; done
+  trial "$@" &
+  pids+=($!)
+}
+launch max_velocity_1 max-velocity 1
+launch max_velocity_2 max-velocity 6
+launch mid_acceleration mid-acceleration 3
+launch early_acceleration early-acceleration 4
+for p in "${pids[@]}"; do wait "$p" || status=1; done
 if [ "$OUT" = data/trials.check ]; then
   names=${ONLY:-max_velocity_1 max_velocity_2 mid_acceleration early_acceleration}
   same=1

@@ -245,23 +245,20 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   Eigen::Vector3d low;
   const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
   const double x0 = 2.0;
-  struct {
+  struct Anchor {
     int body = -1;
     Eigen::Vector3d point;
-  } anchor;
-  for (const auto& sp : layout.spheres) {  // the lowest sphere at touchdown
-    const int b = spec.find_body(sp.body);
-    const Eigen::Vector3d p = mb.calc_station_position(q_td, b, sp.location);
-    if (anchor.body < 0 || p.y() < mb.calc_station_position(q_td, anchor.body, anchor.point).y())
-      anchor.body = b, anchor.point = sp.location;
+  };
+  Anchor first, toe;  // the lowest sphere at touchdown; the lowest toe sphere at touchdown
+  const int toes_body = spec.find_body("toes_r");
+  auto height = [&](const Eigen::VectorXd& q, const Anchor& a) { return mb.calc_station_position(q, a.body, a.point).y(); };
+  for (const auto& sp : layout.spheres) {
+    const Anchor c{spec.find_body(sp.body), sp.location};
+    if (first.body < 0 || height(q_td, c) < height(q_td, first)) first = c;
+    if (c.body == toes_body && (toe.body < 0 || height(q_td, c) < height(q_td, toe))) toe = c;
   }
+  if (toe.body < 0) toe = first;
   const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
-  double anchor_x = 0;
-  {
-    Eigen::VectorXd q = q_td;
-    if (spec.find_coordinate("pelvis_tx") >= 0) q[spec.find_coordinate("pelvis_tx")] = x0;
-    anchor_x = mb.calc_station_position(q, anchor.body, anchor.point).x();
-  }
   const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
             iz = spec.find_coordinate("pelvis_tz");
   double m = 0;
@@ -270,54 +267,98 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   const int nt = (ng - 1) / per + 1;  // template samples on every per-th GRF sample
   out.time.resize(nt);
   out.q.resize(nt, mb.nq());
+  const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r"),
+            ankle = spec.find_coordinate("ankle_angle_r");
+  const std::vector<int> dofs = ankle >= 0 ? std::vector<int>{hip, knee, ankle} : std::vector<int>{hip, knee};
+  const double lo[3] = {-45 * kDeg, -110 * kDeg, -50 * kDeg}, hi[3] = {90 * kDeg, -3 * kDeg, 30 * kDeg};
+  // Hip flexion, knee and ankle angle of the stance leg put an anchor at (tx, ty): Gauss–Newton
+  // with minimum-norm steps (two equations, three unknowns), so that the ankle takes over where
+  // the knee reaches extension late in the stance.
+  auto place = [&](Eigen::VectorXd& q, const Anchor& a, double tx, double ty) {
+    for (int it = 0; it < 30; ++it) {
+      const Eigen::Vector3d p = mb.calc_station_position(q, a.body, a.point);
+      const Eigen::Vector2d r(p.x() - tx, p.y() - ty);
+      if (r.norm() < 1e-7) break;
+      Eigen::MatrixXd J(2, dofs.size());
+      for (std::size_t j = 0; j < dofs.size(); ++j) {
+        Eigen::VectorXd qp = q;
+        qp[dofs[j]] += 1e-6;
+        const Eigen::Vector3d pp = mb.calc_station_position(qp, a.body, a.point);
+        J.col(static_cast<Eigen::Index>(j)) = Eigen::Vector2d(pp.x() - p.x(), pp.y() - p.y()) / 1e-6;
+        // A coordinate at its limit takes no further part in the step.
+        if (q[dofs[j]] <= lo[j] + 1e-9 || q[dofs[j]] >= hi[j] - 1e-9) J.col(static_cast<Eigen::Index>(j)).setZero();
+      }
+      const Eigen::Matrix2d JJt = J * J.transpose() + 1e-10 * Eigen::Matrix2d::Identity();
+      const Eigen::VectorXd d = J.transpose() * JJt.ldlt().solve(-r);
+      for (std::size_t j = 0; j < dofs.size(); ++j)
+        q[dofs[j]] = std::clamp(q[dofs[j]] + std::clamp(d[static_cast<Eigen::Index>(j)], -0.2, 0.2), lo[j], hi[j]);
+    }
+  };
+  auto smoothstep = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3 - 2 * x);
+  };
+  // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
+  // its place on the floor until the lowest toe sphere comes down to the same depth; from then
+  // on the toe sphere keeps its place (the heel rises about it). Each at the depth where two
+  // spheres carry the template's vertical force, while the pelvis follows the path the template
+  // GRF gives it (the GRF moves the centre of mass; the pelvis follows it less the limbs' shift
+  // of the COM). After take-off the correction of the anchor's place fades out over half a
+  // flight.
+  Anchor held = first;
+  double held_x = 0, to_dx = 0, to_dy = 0;
+  bool rolled = false;
   for (int k = 0; k < nt; ++k) {
     const int i = k * per;
     out.time[k] = out.grf_time[i];
     Eigen::VectorXd q = template_pose(mb, ph, T, R, L, out.time[k]);
-    // The GRF moves the centre of mass; the pelvis follows it less the limbs' shift of the COM.
     const Eigen::Vector3d shift = mb.calc_com(q) - com_td;
     if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
     if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
     if (iz >= 0) q[iz] = pos(i, 2) - shift.z();
-    // In stance the foot does not slide: hip flexion and knee angle of the stance leg are solved
-    // (Newton, two equations) so that the sphere that touched down first keeps its place on the
-    // floor, at the depth where two spheres carry the template's vertical force, while the
-    // pelvis follows the path the template GRF gives it.
     const double tau = out.time[k] - kTouchdown;
-    const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r");
-    if (tau > 0 && tau < T.tc && hip >= 0 && knee >= 0) {
-      const double target = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y()) + layout.params.radius;
-      for (int it = 0; it < 12; ++it) {
-        const Eigen::Vector3d p = mb.calc_station_position(q, anchor.body, anchor.point);
-        const Eigen::Vector2d r(p.x() - anchor_x, p.y() - target);
-        if (r.norm() < 1e-7) break;
-        Eigen::Matrix2d J;
-        for (int j = 0; j < 2; ++j) {
-          Eigen::VectorXd qp = q;
-          qp[j == 0 ? hip : knee] += 1e-6;
-          const Eigen::Vector3d pp = mb.calc_station_position(qp, anchor.body, anchor.point);
-          J.col(j) = Eigen::Vector2d(pp.x() - p.x(), pp.y() - p.y()) / 1e-6;
+    if (hip >= 0 && knee >= 0) {
+      if (tau <= 0) {
+        held_x = mb.calc_station_position(q, first.body, first.point).x();
+      } else if (tau < T.tc) {
+        const double ty = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y()) + layout.params.radius;
+        place(q, held, held_x, ty);
+        if (!rolled && held.body != toe.body && height(q, toe) <= height(q, held) + 1e-9) {
+          rolled = true, held = toe, held_x = mb.calc_station_position(q, toe.body, toe.point).x();
+          place(q, held, held_x, ty);
         }
-        const Eigen::Vector2d d = J.fullPivLu().solve(-r);
-        q[hip] = std::clamp(q[hip] + std::clamp(d[0], -0.2, 0.2), -30 * kDeg, 90 * kDeg);
-        q[knee] = std::clamp(q[knee] + std::clamp(d[1], -0.2, 0.2), -110 * kDeg, -3 * kDeg);
+        const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
+        Eigen::VectorXd qf = template_pose(mb, ph, T, R, L, out.time[k]);
+        for (const int c : {ix, iy, iz})
+          if (c >= 0) qf[c] = q[c];
+        const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
+        to_dx = p.x() - pf.x(), to_dy = p.y() - pf.y();  // the correction at the last stance sample
+      } else if (tau < T.tc + 0.5 * T.tf) {
+        const Eigen::Vector3d pf = mb.calc_station_position(q, held.body, held.point);
+        const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
+        place(q, held, pf.x() + w * to_dx, pf.y() + w * to_dy);
       }
     }
     out.q.row(k) = q.transpose();
   }
-  // GRF: template forces, centre of pressure rolling from the midfoot to the toes.
+  // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
+  // under the toes (where both are at touchdown: the foot does not slide).
   out.grf = Eigen::MatrixXd::Zero(ng, 9);
   const int calcn = spec.find_body("calcn_r"), toes = spec.find_body("toes_r");
+  Eigen::Vector3d cop0(x0 + pos(itd, 0), 0, 0.1), cop1 = cop0;
+  {
+    Eigen::VectorXd q(out.q.cols());
+    for (Eigen::Index c = 0; c < q.size(); ++c) q[c] = interpolate_linear(out.time, out.q.col(c), kTouchdown);
+    if (calcn >= 0) cop0 = cop1 = mb.calc_station_position(q, calcn, {0.12, 0.0, 0.005});
+    if (toes >= 0) cop1 = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
+    else if (calcn >= 0) cop1 = mb.calc_station_position(q, calcn, {0.18, 0.0, 0.005});  // a foot without toes
+  }
   for (int i = 0; i < ng; ++i) {
     const double tau = out.grf_time[i] - kTouchdown;
     if (tau < 0 || tau > T.tc) continue;
     const Eigen::Vector3d f = m * grf_per_mass(ph, T, tau);
     const double u = tau / T.tc;
-    Eigen::VectorXd q(out.q.cols());
-    for (Eigen::Index c = 0; c < q.size(); ++c) q[c] = interpolate_linear(out.time, out.q.col(c), out.grf_time[i]);
-    Eigen::Vector3d p = calcn >= 0 ? mb.calc_station_position(q, calcn, {0.12 - 0.04 * u, 0.0, 0.005})
-                                   : Eigen::Vector3d(x0 + pos(i, 0), 0, 0.1);
-    if (toes >= 0 && u > 0.6) p = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
+    const Eigen::Vector3d p = (1 - u) * cop0 + u * cop1;
     out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
   }
   return out;
@@ -535,7 +576,10 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
      << (o.drag ? "true" : "false") << "\nwind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient)
      << "\n\n[effects.mtp_spring]\nenabled = true\nstiffness = " << num(o.mtp_stiffness) << "\n\n[[trial]]\nname = \"truth\"\n"
      << "kinematics = " << toml_string(tkin) << "\nloads = " << toml_string(txml) << "\nintervals = " << o.intervals
-     << "\nsearch_frames = " << truth_frames << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n[solver]\nmax_iterations = 300\n"
+     << "\nsearch_frames = " << truth_frames << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n"
+     // The template's joint moments are the inverse dynamics of a motion and GRF that do not
+     // agree with each other; the truth tracks the motion and the GRF only.
+     << "[weights]\njoint_moments = 0\n\n[solver]\nmax_iterations = 300\n"
      << "hessian = \"gauss-newton\"\nprint_level = 5\n";
   const std::string truth_study = (out / "truth" / "study.toml").string();
   trial::write_file_atomic(truth_study, st.str());

@@ -4,7 +4,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "sprintsim/contact/foot_layout.hpp"
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/model/multibody.hpp"
 #include "sprintsim/tools/synth.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -33,6 +35,57 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
   // Gauss–Newton in both stages: the differenced Hessian of stage 2 is slow under the sanitizers.
   o.overrides = {"solver.max_iterations=40", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
   return o;
+}
+
+/// The template of a synth folder: the sphere lowest at touchdown keeps its x until the lowest
+/// toe sphere has come down to its height, then that toe sphere keeps its x (docs/theory.md eq.
+/// 122), over the first `fraction` of the stance; the template COP moves at a constant speed.
+void check_template_foot(const std::string& dir, double fraction) {
+  model::Multibody mb(model::read_osim(dir + "/truth/model.osim"));
+  const auto layout = contact::read_foot_layout(dir + "/truth/contact_layout.xml");
+  const auto tk = trial::read_storage(dir + "/truth/template/kinematics.mot");
+  const std::string t = slurp(dir + "/truth.toml");
+  const double tc = std::stod(t.substr(t.find("contact_time = ", t.find("[template]")) + 15));
+  auto pose = [&](Eigen::Index row) {
+    Eigen::VectorXd q(mb.nq());
+    for (int c = 0; c < mb.nq(); ++c) {
+      const auto& co = mb.spec().coordinates[static_cast<std::size_t>(c)];
+      q[c] = tk.column(co.name)[row] * (tk.in_degrees && co.motion == model::MotionType::Rotational ? M_PI / 180 : 1.0);
+    }
+    return q;
+  };
+  Eigen::Index td = 0;
+  while (tk.time[td] < 0.3 - 1e-9) ++td;
+  struct Point {
+    int body = -1;
+    Eigen::Vector3d at;
+  } first, toe;
+  const int toes = mb.spec().find_body("toes_r");
+  auto where = [&](Eigen::Index k, const Point& p) { return mb.calc_station_position(pose(k), p.body, p.at); };
+  for (const auto& sp : layout.spheres) {
+    const Point c{mb.spec().find_body(sp.body), sp.location};
+    if (first.body < 0 || where(td, c).y() < where(td, first).y()) first = c;
+    if (c.body == toes && (toe.body < 0 || where(td, c).y() < where(td, toe).y())) toe = c;
+  }
+  Point held = first;
+  double held_x = where(td, first).x();
+  int stance = 0, rolled = 0;
+  for (Eigen::Index k = td + 1; k < tk.time.size() && tk.time[k] < 0.3 + fraction * tc; ++k, ++stance) {
+    if (!rolled && toe.body >= 0 && where(k, toe).y() <= where(k, held).y() + 1e-9) held = toe, held_x = where(k, toe).x(), rolled = 1;
+    INFO("t = " << tk.time[k]);
+    CHECK(std::abs(where(k, held).x() - held_x) < 2e-4);
+  }
+  CHECK(stance > 10);
+  if (toe.body >= 0) CHECK(rolled == 1);
+  const auto tg = trial::read_storage(dir + "/truth/template/grf.mot");
+  const Eigen::VectorXd fy = tg.column("ground_force_r_vy"), px = tg.column("ground_force_r_px");
+  std::vector<double> xs;
+  for (Eigen::Index i = 0; i < fy.size(); ++i)
+    if (fy[i] > 0) xs.push_back(px[i]);
+  REQUIRE(xs.size() > 20);
+  const double step = xs[1] - xs[0];
+  CHECK(step > 0);
+  for (std::size_t i = 1; i < xs.size(); ++i) CHECK(xs[i] - xs[i - 1] == Approx(step).margin(1e-7));  // 10 digits written
 }
 }  // namespace
 
@@ -100,6 +153,26 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   CHECK(a.contact_time > 0);
   CHECK(a.speed == Approx(b.speed));
   CHECK(c.speed != Approx(a.speed).epsilon(1e-9));
+  // The template's stance foot does not slide (held over the stance's first 80 %: the demo leg,
+  // without toes to roll over, cannot reach its place at the end); its centre of pressure moves
+  // along the floor at a constant speed.
+  check_template_foot("synth_a", 0.8);
   // The truth model differs from the base model by the torso's mass.
   CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
+}
+
+TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes without sliding", "[unit][slow]") {
+  // The template only: one iteration of each truth stage, six intervals, the bundled polynomials.
+  tools::SynthOptions o;
+  o.phase = "max-velocity";
+  o.model = test::source_path("data/models/sprintsim_sprinter.osim");
+  o.output = "synth_sprinter";
+  o.seed = 1;
+  o.intervals = 6;
+  o.tracking_intervals = 2;
+  o.force = true;
+  o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
+  o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+  tools::synth_trial(o);
+  check_template_foot("synth_sprinter", 1.0);
 }

@@ -53,7 +53,7 @@ struct SolverOptions {
   int max_iterations = 3000;
   int print_level = 0;
   int blas_threads = 1;                  ///< OpenBLAS threads during the solve (≤ 0: leave as is)
-  int mumps_pivot_order = 6;             ///< QAMD (BUILD_NOTES: 20–25× faster than the default here)
+  int mumps_pivot_order = 0;             ///< AMD (docs/benchmarks.md: QAMD, 6, was 4× slower on 10 intervals, 10× on 30; SCOTCH, 3, is faster on 30 but not reproducible run to run)
   /// Any other Ipopt option, passed through as given ("name" → value; numbers
   /// are recognised and set as such).
   std::map<std::string, std::string> ipopt;
