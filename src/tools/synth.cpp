@@ -249,15 +249,12 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     int body = -1;
     Eigen::Vector3d point;
   };
-  Anchor first, toe;  // the lowest sphere at touchdown; the lowest toe sphere at touchdown
-  const int toes_body = spec.find_body("toes_r");
+  Anchor first;  // the lowest sphere at touchdown
   auto height = [&](const Eigen::VectorXd& q, const Anchor& a) { return mb.calc_station_position(q, a.body, a.point).y(); };
   for (const auto& sp : layout.spheres) {
     const Anchor c{spec.find_body(sp.body), sp.location};
     if (first.body < 0 || height(q_td, c) < height(q_td, first)) first = c;
-    if (c.body == toes_body && (toe.body < 0 || height(q_td, c) < height(q_td, toe))) toe = c;
   }
-  if (toe.body < 0) toe = first;
   const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
   const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
             iz = spec.find_coordinate("pelvis_tz");
@@ -299,15 +296,28 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     return x * x * (3 - 2 * x);
   };
   // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
-  // its place on the floor until the lowest toe sphere comes down to the same depth; from then
-  // on the toe sphere keeps its place (the heel rises about it). Each at the depth where two
-  // spheres carry the template's vertical force, while the pelvis follows the path the template
-  // GRF gives it (the GRF moves the centre of mass; the pelvis follows it less the limbs' shift
-  // of the COM). After take-off the correction of the anchor's place fades out over half a
-  // flight.
+  // its place on the floor until a sphere further forward has come below it; from then on that
+  // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
+  // at the depth where the spheres of the pose carry the template's vertical force at rest,
+  // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
+  // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
+  // of the held sphere's place fades out over half a flight.
+  // The vertical force all spheres of a pose carry at rest.
+  auto static_force = [&](const Eigen::VectorXd& q) {
+    double f = 0;
+    for (const auto& sp : layout.spheres) {
+      const Eigen::Vector3d p = mb.calc_station_position(q, spec.find_body(sp.body), sp.location);
+      f += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
+                                              layout.dissipation.value, layout.params)
+               .force.y();
+    }
+    return f;
+  };
+  double old_ratio = 0, new_ratio = 0;
+  int ratio_samples = 0;
   Anchor held = first;
   double held_x = 0, to_dx = 0, to_dy = 0;
-  bool rolled = false;
+  double last_ty = layout.params.radius - 0.002;
   for (int k = 0; k < nt; ++k) {
     const int i = k * per;
     out.time[k] = out.grf_time[i];
@@ -321,12 +331,30 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       if (tau <= 0) {
         held_x = mb.calc_station_position(q, first.body, first.point).x();
       } else if (tau < T.tc) {
-        const double ty = -0.002 - depth_for(layout, 0.5 * m * grf_per_mass(ph, T, tau).y()) + layout.params.radius;
-        place(q, held, held_x, ty);
-        if (!rolled && held.body != toe.body && height(q, toe) <= height(q, held) + 1e-9) {
-          rolled = true, held = toe, held_x = mb.calc_station_position(q, toe.body, toe.point).x();
-          place(q, held, held_x, ty);
+        // Roll over onto a sphere further forward that has come 0.5 mm below the held one.
+        place(q, held, held_x, last_ty);
+        for (const auto& sp : layout.spheres) {
+          const Anchor c{spec.find_body(sp.body), sp.location};
+          const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
+          if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
         }
+        // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
+        // vertical force (bisection). Two spheres at the depth where each carries half of it
+        // (the rule before 2026-12-14) gave poses that carry 1.2-1.7 times it.
+        const double fy = m * grf_per_mass(ph, T, tau).y();
+        Eigen::VectorXd q_old = q;
+        place(q_old, held, held_x, -0.002 - depth_for(layout, 0.5 * fy) + layout.params.radius);
+        old_ratio += static_force(q_old) / fy, ++ratio_samples;
+        double lo_d = 0, hi_d = 0.05;
+        for (int it = 0; it < 30; ++it) {
+          const double d = 0.5 * (lo_d + hi_d);
+          Eigen::VectorXd qd = q;
+          place(qd, held, held_x, -0.002 - d + layout.params.radius);
+          (static_force(qd) < fy ? lo_d : hi_d) = d;
+        }
+        last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
+        place(q, held, held_x, last_ty);
+        new_ratio += static_force(q) / fy;
         const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
         Eigen::VectorXd qf = template_pose(mb, ph, T, R, L, out.time[k]);
         for (const int c : {ix, iy, iz})
@@ -341,6 +369,9 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     }
     out.q.row(k) = q.transpose();
   }
+  if (log && ratio_samples > 0)
+    *log << "  template: the stance poses carry " << std::setprecision(3) << new_ratio / ratio_samples
+         << " of the template's vertical force at rest (two spheres at half each: " << old_ratio / ratio_samples << ")\n";
   // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
   // under the toes (where both are at touchdown: the foot does not slide).
   out.grf = Eigen::MatrixXd::Zero(ng, 9);

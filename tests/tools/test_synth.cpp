@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "sprintsim/contact/foot_layout.hpp"
+#include "sprintsim/contact/smooth_contact.hpp"
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/tools/synth.hpp"
@@ -37,9 +38,9 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
   return o;
 }
 
-/// The template of a synth folder: the sphere lowest at touchdown keeps its x until the lowest
-/// toe sphere has come down to its height, then that toe sphere keeps its x (docs/theory.md eq.
-/// 122), over the first `fraction` of the stance; the template COP moves at a constant speed.
+/// The template of a synth folder over the first `fraction` of the stance (docs/theory.md eq.
+/// 122): the foot rolls without sliding, the pose carries the template's vertical force at rest,
+/// and the template COP moves along the floor at a constant speed.
 void check_template_foot(const std::string& dir, double fraction) {
   model::Multibody mb(model::read_osim(dir + "/truth/model.osim"));
   const auto layout = contact::read_foot_layout(dir + "/truth/contact_layout.xml");
@@ -56,32 +57,36 @@ void check_template_foot(const std::string& dir, double fraction) {
   };
   Eigen::Index td = 0;
   while (tk.time[td] < 0.3 - 1e-9) ++td;
-  struct Point {
-    int body = -1;
-    Eigen::Vector3d at;
-  } first, toe;
-  const int toes = mb.spec().find_body("toes_r");
-  auto where = [&](Eigen::Index k, const Point& p) { return mb.calc_station_position(pose(k), p.body, p.at); };
-  for (const auto& sp : layout.spheres) {
-    const Point c{mb.spec().find_body(sp.body), sp.location};
-    if (first.body < 0 || where(td, c).y() < where(td, first).y()) first = c;
-    if (c.body == toes && (toe.body < 0 || where(td, c).y() < where(td, toe).y())) toe = c;
-  }
-  Point held = first;
-  double held_x = where(td, first).x();
-  int stance = 0, rolled = 0;
+  // Between consecutive stance samples some sphere keeps its x (the one the foot rolls over).
+  std::vector<std::pair<double, double>> forces;  // (time, carried at rest)
+  int stance = 0;
   for (Eigen::Index k = td + 1; k < tk.time.size() && tk.time[k] < 0.3 + fraction * tc; ++k, ++stance) {
-    if (!rolled && toe.body >= 0 && where(k, toe).y() <= where(k, held).y() + 1e-9) held = toe, held_x = where(k, toe).x(), rolled = 1;
     INFO("t = " << tk.time[k]);
-    CHECK(std::abs(where(k, held).x() - held_x) < 2e-4);
+    double slide = 1e9, carried = 0;
+    for (const auto& sp : layout.spheres) {
+      const int b = mb.spec().find_body(sp.body);
+      const Eigen::Vector3d p = mb.calc_station_position(pose(k), b, sp.location);
+      slide = std::min(slide, std::abs(p.x() - mb.calc_station_position(pose(k - 1), b, sp.location).x()));
+      // At rest, the spheres of the pose carry the template's vertical force.
+      carried += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
+                                                    layout.dissipation.value, layout.params)
+                     .force.y();
+    }
+    CHECK(slide < 2e-5);
+    forces.emplace_back(tk.time[k], carried);
   }
   CHECK(stance > 10);
-  if (toe.body >= 0) CHECK(rolled == 1);
   const auto tg = trial::read_storage(dir + "/truth/template/grf.mot");
   const Eigen::VectorXd fy = tg.column("ground_force_r_vy"), px = tg.column("ground_force_r_px");
   std::vector<double> xs;
   for (Eigen::Index i = 0; i < fy.size(); ++i)
     if (fy[i] > 0) xs.push_back(px[i]);
+  for (const auto& [time, carried] : forces) {
+    const Eigen::Index i = static_cast<Eigen::Index>(std::lround(time * 2000));
+    INFO("t = " << time);
+    REQUIRE(tg.time[i] == Approx(time).margin(1e-9));
+    CHECK(carried == Approx(fy[i]).epsilon(0.01).margin(1.0));  // the template kinematics are written to 10 digits
+  }
   REQUIRE(xs.size() > 20);
   const double step = xs[1] - xs[0];
   CHECK(step > 0);
