@@ -574,6 +574,9 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   layout.stiffness.value = o.contact_stiffness;
   layout.dissipation.value = o.contact_dissipation;
   layout.params.transition_velocity = o.transition_velocity;
+  // Smoothed friction: with Simbody's kink at v_slip = v_t the truth solve cycled near its
+  // optimum (as the Dorn runs did, docs/benchmarks.md).
+  layout.params.friction_smoothing = o.friction_smoothing;
   contact::check_foot_layout(layout);
   const std::string truth_layout = (out / "truth" / "contact_layout.xml").string();
   contact::write_foot_layout(truth_layout, layout);
@@ -847,7 +850,7 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     << "\ndrag_coefficient = " << o.drag_coefficient << "\nwind = " << o.wind << "\nfrontal_area_m2 = " << area
     << "\n\n[effects.mtp_spring]\nstiffness = " << o.mtp_stiffness << "\n\n[effects.contact]\nlayout = \"truth/contact_layout.xml\"\n"
     << "stiffness = " << layout.stiffness.value << "\ndissipation = " << layout.dissipation.value
-    << "\ntransition_velocity = " << o.transition_velocity << "\n";
+    << "\ntransition_velocity = " << o.transition_velocity << "\nfriction_smoothing = " << o.friction_smoothing << "\n";
   for (const auto& s : layout.spheres)
     t << s.name << " = [" << s.location.x() << ", " << s.location.y() << ", " << s.location.z() << "]  # in " << s.body << "\n";
   t << "\n[effects.segment_mass]\ntorso_mass_scale = " << o.torso_mass_scale << "\ntorso_com_shift_m = " << o.torso_com_shift

@@ -51,6 +51,7 @@ struct SynthOptions {
   double mtp_stiffness = 58.0;
   double contact_stiffness = 2.5e6, contact_dissipation = 0.62, sphere_shift = 0.004;  ///< [N/m²], [s/m], [m] (max)
   double transition_velocity = 0.1;
+  double friction_smoothing = 0.05;  ///< eps of the smooth min in the friction law (docs/theory.md eq. 37a)
   double torso_mass_scale = 1.03, torso_com_shift = 0.01;  ///< [-], [m] along the torso's y axis
   double strength_scale = 1.9;
   double grf_time_offset = 0.004;  ///< [s] GRF record lags the kinematics by this
