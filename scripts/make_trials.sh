@@ -26,7 +26,7 @@ trial() {  # name phase seed
   "$T" synth --phase "$2" --seed "$3" --output "$dir" --force --intervals "$INTERVALS" \
     --tracking-intervals "$TRACKING" > "$dir.log" 2>&1 || rc=$?
   { echo "== $1: $2, seed $3 =="; tail -n 12 "$dir.log" | grep -v '^  wrote' || true; }
-  rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/stage3" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
+  rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
   return $rc
 }
 status=0

@@ -340,7 +340,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         }
         // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
         // vertical force (bisection). Two spheres at the depth where each carries half of it
-        // (the rule before 2026-12-14) gave poses that carry 1.2-1.7 times it.
+        // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
         const double fy = m * grf_per_mass(ph, T, tau).y();
         Eigen::VectorXd q_old = q;
         place(q_old, held, held_x, -0.002 - depth_for(layout, 0.5 * fy) + layout.params.radius);
