@@ -136,18 +136,6 @@ double sphere_bottom(const model::Multibody& mb, const Eigen::VectorXd& q, const
 }
 
 /// The indentation at which one sphere of the layout, at rest, carries `force` [N] (bisection).
-double depth_for(const contact::FootLayout& L, double force) {
-  if (force <= 0) return 0;
-  double lo = 0, hi = 0.05;
-  for (int it = 0; it < 50; ++it) {
-    const double d = 0.5 * (lo + hi);
-    const auto c = contact::calc_smooth_contact_value({0, L.params.radius - d, 0}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                                                      L.stiffness.value, L.dissipation.value, L.params);
-    (c.force.y() < force ? lo : hi) = d;
-  }
-  return 0.5 * (lo + hi);
-}
-
 void set(const model::ModelSpec& spec, Eigen::VectorXd& q, const std::string& name, double value) {
   const int i = spec.find_coordinate(name);
   if (i >= 0) q[i] = value;
@@ -295,13 +283,6 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     x = std::clamp(x, 0.0, 1.0);
     return x * x * (3 - 2 * x);
   };
-  // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
-  // its place on the floor until a sphere further forward has come below it; from then on that
-  // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
-  // at the depth where the spheres of the pose carry the template's vertical force at rest,
-  // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
-  // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
-  // of the held sphere's place fades out over half a flight.
   // The vertical force all spheres of a pose carry at rest.
   auto static_force = [&](const Eigen::VectorXd& q) {
     double f = 0;
@@ -313,11 +294,18 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     }
     return f;
   };
-  double old_ratio = 0, new_ratio = 0;
-  int ratio_samples = 0;
+  double carried = 0;  // the mean over the stance of the force the poses carry / the template's
+  int stance_samples = 0;
   Anchor held = first;
   double held_x = 0, to_dx = 0, to_dy = 0;
   double last_ty = layout.params.radius - 0.002;
+  // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
+  // its place on the floor until a sphere further forward has come below it; from then on that
+  // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
+  // at the depth where the spheres of the pose carry the template's vertical force at rest,
+  // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
+  // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
+  // of the held sphere's place fades out over half a flight.
   for (int k = 0; k < nt; ++k) {
     const int i = k * per;
     out.time[k] = out.grf_time[i];
@@ -342,9 +330,6 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         // vertical force (bisection). Two spheres at the depth where each carries half of it
         // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
         const double fy = m * grf_per_mass(ph, T, tau).y();
-        Eigen::VectorXd q_old = q;
-        place(q_old, held, held_x, -0.002 - depth_for(layout, 0.5 * fy) + layout.params.radius);
-        old_ratio += static_force(q_old) / fy, ++ratio_samples;
         double lo_d = 0, hi_d = 0.05;
         for (int it = 0; it < 30; ++it) {
           const double d = 0.5 * (lo_d + hi_d);
@@ -354,7 +339,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         }
         last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
         place(q, held, held_x, last_ty);
-        new_ratio += static_force(q) / fy;
+        carried += static_force(q) / fy, ++stance_samples;
         const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
         Eigen::VectorXd qf = template_pose(mb, ph, T, R, L, out.time[k]);
         for (const int c : {ix, iy, iz})
@@ -369,9 +354,9 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     }
     out.q.row(k) = q.transpose();
   }
-  if (log && ratio_samples > 0)
-    *log << "  template: the stance poses carry " << std::setprecision(3) << new_ratio / ratio_samples
-         << " of the template's vertical force at rest (two spheres at half each: " << old_ratio / ratio_samples << ")\n";
+  if (log && stance_samples > 0)
+    *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
+         << " of the template's vertical force at rest\n";
   // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
   // under the toes (where both are at touchdown: the foot does not slide).
   out.grf = Eigen::MatrixXd::Zero(ng, 9);
