@@ -163,19 +163,23 @@ Eigen::VectorXd template_pose(const model::Multibody& mb, const SprintPhase& ph,
   set(spec, q, "pelvis_tilt", (-(10 + 0.4 * ph.trunk_lean_deg) + 3 * std::sin(2 * kPi * pr)) * kDeg);
   set(spec, q, "pelvis_list", 3 * std::sin(2 * kPi * pr) * kDeg);
   set(spec, q, "pelvis_rotation", 6 * c * kDeg);
-  set(spec, q, "lumbar_extension", -0.6 * ph.trunk_lean_deg * kDeg);
+  // Every coordinate moves (the tracking problem takes a coordinate the data hold constant for
+  // one locked in IK and leaves it untracked and free; a free trunk let the truth swing it by 1 rad).
+  // The trunk flexes in each stance, twice per stride.
+  set(spec, q, "lumbar_extension", (-0.6 * ph.trunk_lean_deg - 2 * std::cos(4 * kPi * pr)) * kDeg);
   set(spec, q, "lumbar_bending", -2 * std::sin(2 * kPi * pr) * kDeg);
   set(spec, q, "lumbar_rotation", -4 * c * kDeg);
   for (const std::string s : {"r", "l"}) {
     const auto& opposite = s == "r" ? left : right;
     const double p = s == "r" ? pl : pr;
     set(spec, q, "arm_flex_" + s, (opposite.hip_flexion(p) - 40) * kDeg);
-    set(spec, q, "arm_add_" + s, -8 * kDeg);
-    set(spec, q, "arm_rot_" + s, 0);
-    set(spec, q, "elbow_flex_" + s, (85 + 20 * std::sin(2 * kPi * p)) * kDeg);
-    set(spec, q, "pro_sup_" + s, 60 * kDeg);
-    set(spec, q, "wrist_flex_" + s, 0);
-    set(spec, q, "wrist_dev_" + s, 0);
+    const double sa = std::sin(2 * kPi * p), ca = std::cos(2 * kPi * p);
+    set(spec, q, "arm_add_" + s, (-8 - 4 * sa) * kDeg);
+    set(spec, q, "arm_rot_" + s, 5 * ca * kDeg);
+    set(spec, q, "elbow_flex_" + s, (85 + 20 * sa) * kDeg);
+    set(spec, q, "pro_sup_" + s, (60 + 5 * ca) * kDeg);
+    set(spec, q, "wrist_flex_" + s, 5 * sa * kDeg);
+    set(spec, q, "wrist_dev_" + s, 3 * ca * kDeg);
   }
   return q;
 }

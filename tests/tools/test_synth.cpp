@@ -180,4 +180,19 @@ TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes 
   o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
   tools::synth_trial(o);
   check_template_foot("synth_sprinter", 1.0);
+  // Every coordinate moves over the stance: the tracking problem takes a coordinate the data hold
+  // constant for one locked in IK and leaves it free (a constant trunk let the truth swing it by 1 rad).
+  model::Multibody mb(model::read_osim("synth_sprinter/truth/model.osim"));
+  const auto tk = trial::read_storage("synth_sprinter/truth/template/kinematics.mot");
+  const std::string t = slurp("synth_sprinter/truth.toml");
+  const double tc = std::stod(t.substr(t.find("contact_time = ", t.find("[template]")) + 15));
+  for (const auto& co : mb.spec().coordinates) {
+    const Eigen::VectorXd x = tk.column(co.name);
+    double lo = 1e9, hi = -1e9;
+    for (Eigen::Index k = 0; k < x.size(); ++k)
+      if (tk.time[k] >= 0.3 && tk.time[k] <= 0.3 + tc) lo = std::min(lo, x[k]), hi = std::max(hi, x[k]);
+    INFO(co.name);
+    CHECK(hi - lo > (co.motion == model::MotionType::Rotational ? 0.2 : 1e-3));  // degrees, metres
+  }
+  CHECK(slurp("synth_sprinter/truth/stage1/truth_rmsd.csv").find("null") == std::string::npos);
 }
