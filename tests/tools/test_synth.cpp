@@ -149,7 +149,7 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   const std::string t = slurp("synth_a/truth.toml");
   for (const char* k : {"[effects.drag]", "drag_coefficient = 0.84", "wind = 0.4", "[effects.mtp_spring]", "stiffness = 58",
                         "[effects.contact]", "stiffness = 2500000", "dissipation = 0.62", "friction_smoothing = 0.05", "[effects.segment_mass]",
-                        "torso_mass_scale = 1.03", "[effects.muscle_strength]", "strength_scale = 1.9",
+                        "torso_mass_scale = 1.03", "[effects.muscle_strength]", "strength_scale = 2.5",
                         "[effects.grf_time_offset]", "seconds = 0.004", "[effects.grf_cutoff]", "lab_lowpass_hz = 120",
                         "seed = 7", "[metrics]", "peak_vertical_bw"}) {
     INFO(k);

@@ -53,7 +53,7 @@ struct SynthOptions {
   double transition_velocity = 0.1;
   double friction_smoothing = 0.05;  ///< eps of the smooth min in the friction law (docs/theory.md eq. 37a)
   double torso_mass_scale = 1.03, torso_com_shift = 0.01;  ///< [-], [m] along the torso's y axis
-  double strength_scale = 1.9;
+  double strength_scale = 2.5;
   double grf_time_offset = 0.004;  ///< [s] GRF record lags the kinematics by this
   double lab_grf_cutoff = 120.0;   ///< [Hz] the lab's GRF low-pass (4th order, zero lag)
   // Lab measurement noise (standard deviations).
