@@ -238,7 +238,8 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       // A coordinate the data hold constant (locked in IK: MTPs, wrists in the Dorn data) was not
       // measured: it is free within the model's range and not tracked (its weight is zero).
       const auto& cs = spec.coordinates[static_cast<size_t>(c)];
-      if (range_of(b.q_pts, c) < 1e-9 && range_of(tr.q, c) < 1e-9) {
+      const bool keep = std::find(tr.track_constant.begin(), tr.track_constant.end(), cs.name) != tr.track_constant.end();
+      if (!keep && range_of(b.q_pts, c) < 1e-9 && range_of(tr.q, c) < 1e-9) {
         b.q_lo[c] = std::max(cs.range_min, b.q_pts(0, c) - (tr_c ? 0.1 : 1.0));
         b.q_hi[c] = std::min(cs.range_max, b.q_pts(0, c) + (tr_c ? 0.1 : 1.0));
         if (!(b.q_hi[c] > b.q_lo[c])) b.q_lo[c] = b.q_pts(0, c) - 0.05, b.q_hi[c] = b.q_pts(0, c) + 0.05;

@@ -76,6 +76,7 @@ const std::vector<KeyDoc>& schema() {
       {"trial.start", "(from the events)", "[s] explicit window start (with trial.end; snapped to motion-capture samples; must hold the stance)"},
       {"trial.end", "(from the events)", "[s] explicit window end"},
       {"trial.ik_locks", "{}", "inline table coordinate = value (degrees or m) held during IK"},
+      {"trial.track_constant", "[]", "coordinates tracked although the data hold them constant (by default such a coordinate counts as locked in IK: free and untracked)"},
       {"trial.emg", "[]", "EMG CSV files (envelopes compared with activations)"},
       {"trial.emg_muscles", "{}", "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: the MTU named like the channel)"},
       {"weights.kinematics_grf", "0.1", "w1: tracking of coordinates and GRF"},
@@ -427,6 +428,7 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
                                  std::to_string(s.window_start));
     }
     s.emg = R.strings(t, "emg", w + ".emg", {});
+    s.track_constant = R.strings(t, "track_constant", w + ".track_constant", {});
     for (auto& f : s.emg) f = resolve(st.directory, f);
     if (const auto* locks = R.table(t, "ik_locks", w + ".ik_locks"))
       for (auto&& [key, v] : *locks) {
@@ -590,6 +592,14 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     to.emg_files = st.emg;
     trials.push_back(make_trial(mb, kin, st.loads, to));
     tracked.push_back(make_tracked_trial(trials.back(), st.intervals, st.name));
+    for (const auto& c : st.track_constant) {
+      if (spec.find_coordinate(c) < 0) {
+        const std::string hint = text::nearest(c, spec.coordinate_names());
+        throw InputError(study.file + ": trial '" + st.name + "': track_constant names coordinate '" + c + "', which " +
+                         study.model + " does not have" + (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)"));
+      }
+      tracked.back().track_constant.push_back(c);
+    }
     if (log)
       *log << "trial " << st.name << ": window " << trials.back().window.start << "–" << trials.back().window.end
            << " s, stance " << trials.back().stance.touchdown << "–" << trials.back().stance.takeoff << " s, "

@@ -832,8 +832,13 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   t << "# Truth of a synthetic sprint trial (track_sprint synth). Every effect of the truth model and its value.\n"
     << "phase = \"" << ph.name << "\"\nseed = " << o.seed << "\nconverged = " << (res.converged ? "true" : "false")
     << "\nstatus = \"" << res.status << "\"\ntruth_mesh_intervals = " << o.intervals << "\ntruth_window_s = [" << num(w0) << ", " << num(w1) << "]\nmodel = \"truth/model.osim\"\n"
-    << "base_model = " << toml_string(fs::relative(fs::absolute(base_model), out).string()) << "\nbody_mass_kg = " << mass
-    << "\n\n[template]\nspeed = " << ph.speed << "\ncontact_time = " << T.tc << "\nflight_time = " << T.tf
+    << "base_model = " << toml_string(fs::relative(fs::absolute(base_model), out).string()) << "\nbody_mass_kg = " << mass;
+  if (!o.overrides.empty()) {  // --set on the truth solve: they win over the effect values listed below
+    t << "\ntruth_study_overrides = [";
+    for (std::size_t i = 0; i < o.overrides.size(); ++i) t << (i ? ", " : "") << toml_string(o.overrides[i]);
+    t << "]  # --set on the truth solve; they win over the values below";
+  }
+  t << "\n\n[template]\nspeed = " << ph.speed << "\ncontact_time = " << T.tc << "\nflight_time = " << T.tf
     << "\nacceleration = " << ph.acceleration << "\nbraking_bw = " << ph.braking_bw << "\ntrunk_lean_deg = " << ph.trunk_lean_deg
     << "\ntouchdown_time = " << kTouchdown << "\n\n[effects.drag]\nenabled = " << (o.drag ? "true" : "false")
     << "\ndrag_coefficient = " << o.drag_coefficient << "\nwind = " << o.wind << "\nfrontal_area_m2 = " << area

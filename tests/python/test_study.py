@@ -174,6 +174,16 @@ def test_a_coordinate_locked_in_the_data_is_untracked_and_has_no_rmsd(demo_study
     rmsd = dict(run.rmsd("demo").values)
     assert rmsd["q.lumbar_bending_deg"] != rmsd["q.lumbar_bending_deg"]  # NaN in the DataFrame
     assert rmsd["q.knee_angle_r_deg"] >= 0 and rmsd["q.lumbar_extension_deg"] >= 0
+    # trial.track_constant: the user says the coordinate really was held there; it is tracked.
+    kept = demo_study.parent / "study_kept.toml"
+    kept.write_text(study.read_text().replace("intervals = 4\n", 'intervals = 4\ntrack_constant = ["lumbar_bending"]\n'))
+    sprintsim.run_study(kept, "track", output=tmp_path / "run_kept", report=False)
+    kept_rmsd = sprintsim.read_run(tmp_path / "run_kept").summary["trials"]["demo"]["rmsd"]
+    assert kept_rmsd["q.lumbar_bending_deg"] is not None and kept_rmsd["q.lumbar_bending_deg"] >= 0
+    bad = demo_study.parent / "study_kept_bad.toml"
+    bad.write_text(study.read_text().replace("intervals = 4\n", 'intervals = 4\ntrack_constant = ["lumbar_bend"]\n'))
+    with pytest.raises(sprintsim.InputError, match="track_constant names coordinate 'lumbar_bend'.*did you mean 'lumbar_bending'"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "run_kept_bad", report=False)
 
 
 def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):

@@ -155,6 +155,9 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     INFO(k);
     CHECK(t.find(k) != std::string::npos);
   }
+  // The --set overrides of the truth solve are recorded (they win over the effect values).
+  CHECK_THAT(t, Catch::Contains("truth_study_overrides = [\"solver.max_iterations=40\", \"solver.print_level=0\", "
+                                "\"solver.hessian=\\\"gauss-newton\\\"\"]"));
   CHECK(a.contact_time > 0);
   CHECK(a.speed == Approx(b.speed));
   CHECK(c.speed != Approx(a.speed).epsilon(1e-9));

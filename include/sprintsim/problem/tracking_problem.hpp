@@ -38,6 +38,9 @@ struct TrackedTrial {
   Eigen::Vector3d moment_point = Eigen::Vector3d::Zero();
   Eigen::MatrixXd joint_moments;  ///< ID of the experimental data, model order [N m, N]
   double touchdown = 0, takeoff = 0;  ///< for the phase tables and figures [s]
+  /// Coordinates tracked even where the data hold them constant (by default such a coordinate
+  /// counts as locked in IK, unmeasured: free within ±1 rad / ±0.1 m and untracked).
+  std::vector<std::string> track_constant;
 };
 
 struct TrackingWeights {

@@ -33,6 +33,7 @@ struct StudyTrial {
   double window_start = std::numeric_limits<double>::quiet_NaN();  ///< trial.start / trial.end [s]: explicit window
   double window_end = std::numeric_limits<double>::quiet_NaN();
   std::map<std::string, double> ik_locks;  ///< coordinate → value (degrees for rotations, m)
+  std::vector<std::string> track_constant;  ///< coordinates tracked although the data hold them constant
   std::vector<std::string> emg;
   /// EMG channel → the MTUs its envelope is compared with (mean activation);
   /// a channel not listed is compared with the MTU of the same name, if any.
