@@ -236,7 +236,8 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       box(tr.v, tr_c ? 0.2 : 0.5, b.v_lo[c], b.v_hi[c]);
       box(tr.a, 5.0, b.a_lo[c], b.a_hi[c]);
       // A coordinate the data hold constant (locked in IK: MTPs, wrists in the Dorn data) was not
-      // measured: it is free within the model's range and not tracked (its weight is zero).
+      // measured: it is free within the model's range and not tracked (its weight is zero) —
+      // unless the trial's track_constant names it (the data really hold it there).
       const auto& cs = spec.coordinates[static_cast<size_t>(c)];
       const bool keep = std::find(tr.track_constant.begin(), tr.track_constant.end(), cs.name) != tr.track_constant.end();
       if (!keep && range_of(b.q_pts, c) < 1e-9 && range_of(tr.q, c) < 1e-9) {
