@@ -318,6 +318,18 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
     if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
     if (iz >= 0) q[iz] = pos(i, 2) - shift.z();
+    // Where the whole body's centre of mass must be: on the path the template GRF gives it.
+    const Eigen::Vector3d com_target = mb.calc_com(q);
+    // The pelvis moved so that the COM of q is back on that path (the stance-leg correction
+    // below moves the leg, and with it the COM, by up to centimetres; without this the
+    // template's COM accelerations missed its GRF by up to 2 kN, measured 2026-12-17).
+    auto follow_com = [&](Eigen::VectorXd& qq) {
+      const Eigen::Vector3d d = com_target - mb.calc_com(qq);
+      if (ix >= 0) qq[ix] += d.x();
+      if (iy >= 0) qq[iy] += d.y();
+      if (iz >= 0) qq[iz] += d.z();
+      return d.norm();
+    };
     const double tau = out.time[k] - kTouchdown;
     if (hip >= 0 && knee >= 0) {
       if (tau <= 0) {
@@ -333,16 +345,21 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
         // vertical force (bisection). Two spheres at the depth where each carries half of it
         // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
+        // The held sphere at height ty, the pelvis keeping the COM on its path.
+        auto pin = [&](Eigen::VectorXd& qq, double ty) {
+          place(qq, held, held_x, ty);
+          for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
+        };
         const double fy = m * grf_per_mass(ph, T, tau).y();
         double lo_d = 0, hi_d = 0.05;
         for (int it = 0; it < 30; ++it) {
           const double d = 0.5 * (lo_d + hi_d);
           Eigen::VectorXd qd = q;
-          place(qd, held, held_x, -0.002 - d + layout.params.radius);
+          pin(qd, -0.002 - d + layout.params.radius);
           (static_force(qd) < fy ? lo_d : hi_d) = d;
         }
         last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
-        place(q, held, held_x, last_ty);
+        pin(q, last_ty);
         carried += static_force(q) / fy, ++stance_samples;
         const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
         Eigen::VectorXd qf = template_pose(mb, ph, T, R, L, out.time[k]);
@@ -351,9 +368,17 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
         to_dx = p.x() - pf.x(), to_dy = p.y() - pf.y();  // the correction at the last stance sample
       } else if (tau < T.tc + 0.5 * T.tf) {
-        const Eigen::Vector3d pf = mb.calc_station_position(q, held.body, held.point);
         const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
-        place(q, held, pf.x() + w * to_dx, pf.y() + w * to_dy);
+        const Eigen::VectorXd q_free = q;  // the keyframe pose; its pelvis follows the COM below
+        for (int it = 0; it < 20; ++it) {
+          Eigen::VectorXd qf = q_free;
+          for (const int c : {ix, iy, iz})
+            if (c >= 0) qf[c] = q[c];
+          const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
+          place(qf, held, pf.x() + w * to_dx, pf.y() + w * to_dy);
+          q = qf;
+          if (follow_com(q) < 1e-7) break;
+        }
       }
     }
     out.q.row(k) = q.transpose();

@@ -87,6 +87,26 @@ void check_template_foot(const std::string& dir, double fraction) {
     REQUIRE(tg.time[i] == Approx(time).margin(1e-9));
     CHECK(carried == Approx(fy[i]).epsilon(0.01).margin(1.0));  // the template kinematics are written to 10 digits
   }
+  // The whole body's centre of mass moves as the template GRF, gravity and drag make it (the
+  // pelvis follows the stance leg's correction), away from the kinks at touchdown and take-off;
+  // before 2026-12-17 the correction broke this by up to 2 kN.
+  double mass = 0;
+  for (const auto& b : mb.spec().bodies) mass += b.mass;
+  const double bw = mass * 9.80665, h = tk.time[1] - tk.time[0];
+  const Eigen::Vector3d g(0, -9.80665, 0);
+  const Eigen::VectorXd fx = tg.column("ground_force_r_vx");
+  int checked = 0;
+  for (Eigen::Index k = 1; k + 1 < tk.time.size(); ++k) {
+    const double tk_k = tk.time[k];
+    if (std::abs(tk_k - 0.3) < 0.005 || std::abs(tk_k - 0.3 - tc) < 0.005) continue;
+    const Eigen::Vector3d a = (mb.calc_com(pose(k + 1)) - 2 * mb.calc_com(pose(k)) + mb.calc_com(pose(k - 1))) / (h * h);
+    const Eigen::Index i = static_cast<Eigen::Index>(std::lround(tk_k * 2000));
+    INFO("t = " << tk_k);
+    CHECK(std::abs(mass * (a - g).y() - fy[i]) < 0.02 * bw);
+    CHECK(std::abs(mass * a.x() - fx[i]) < 0.06 * bw);  // drag: about 0.03 BW
+    ++checked;
+  }
+  CHECK(checked > 50);
   REQUIRE(xs.size() > 20);
   const double step = xs[1] - xs[0];
   CHECK(step > 0);
