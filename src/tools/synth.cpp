@@ -32,6 +32,11 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kG = 9.80665;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kGrfRate = 2000.0, kMocapRate = 250.0, kTemplateRate = 500.0;
+// Rounds of the template's tilt offset and the fraction of each round's correction applied
+// (eq. 121a; a full step overshoots at the kinks of touchdown and take-off: RMS 925 -> 537 -> 469
+// N m with full steps, 925 -> 604 -> ... -> 353 N m in 6 rounds of 0.6, max-velocity seed 1).
+constexpr int kTiltRounds = 8;
+constexpr double kTiltRelax = 0.6;
 constexpr double kTouchdown = 0.3;  ///< [s] file time of the right touchdown
 
 std::string num(double v) {
@@ -232,8 +237,25 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     vel.row(i - 1) = vel.row(i) - 0.5 * h * (a0 + a1).transpose();
     pos.row(i - 1) = pos.row(i) - h * vel.row(i) + h * h / 6 * (2 * a0 + a1).transpose();
   }
+  // The template's angular momentum balance (docs/theory.md eq. 121a): the keyframe limbs do not
+  // conserve the body's angular momentum in flight, nor change it as the GRF's moment does in
+  // stance. An offset of the pelvis tilt, which turns the whole body, makes up for it in the
+  // sagittal plane; it is found in rounds, each building the template with the offset so far.
+  const int per = static_cast<int>(std::lround(kGrfRate / kTemplateRate));
+  const int nt = (ng - 1) / per + 1;  // template samples on every per-th GRF sample
+  Eigen::VectorXd sample_time(nt);
+  for (int k = 0; k < nt; ++k) sample_time[k] = out.grf_time[k * per];
+  const int itilt = spec.find_coordinate("pelvis_tilt");
+  Eigen::VectorXd tilt = Eigen::VectorXd::Zero(nt);
+  auto pose_at = [&](double t) {
+    Eigen::VectorXd q = template_pose(mb, ph, T, R, L, t);
+    if (itilt >= 0) q[itilt] += interpolate_linear(sample_time, tilt, t);
+    return q;
+  };
+  const int rounds = itilt >= 0 ? kTiltRounds : 0;
+  for (int round = 0;; ++round) {
   // Height: the stance foot's lowest sphere 2 mm into the floor at touchdown.
-  Eigen::VectorXd q_td = template_pose(mb, ph, T, R, L, kTouchdown);
+  Eigen::VectorXd q_td = pose_at(kTouchdown);
   Eigen::Vector3d low;
   const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
   const double x0 = 2.0;
@@ -252,8 +274,6 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
             iz = spec.find_coordinate("pelvis_tz");
   double m = 0;
   for (const auto& b : spec.bodies) m += b.mass;
-  const int per = static_cast<int>(std::lround(kGrfRate / kTemplateRate));
-  const int nt = (ng - 1) / per + 1;  // template samples on every per-th GRF sample
   out.time.resize(nt);
   out.q.resize(nt, mb.nq());
   const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r"),
@@ -313,7 +333,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   for (int k = 0; k < nt; ++k) {
     const int i = k * per;
     out.time[k] = out.grf_time[i];
-    Eigen::VectorXd q = template_pose(mb, ph, T, R, L, out.time[k]);
+    Eigen::VectorXd q = pose_at(out.time[k]);
     const Eigen::Vector3d shift = mb.calc_com(q) - com_td;
     if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
     if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
@@ -351,7 +371,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
           for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
         };
         const double fy = m * grf_per_mass(ph, T, tau).y();
-        double lo_d = 0, hi_d = 0.05;
+        double lo_d = -0.01, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
         for (int it = 0; it < 30; ++it) {
           const double d = 0.5 * (lo_d + hi_d);
           Eigen::VectorXd qd = q;
@@ -362,7 +382,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         pin(q, last_ty);
         carried += static_force(q) / fy, ++stance_samples;
         const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
-        Eigen::VectorXd qf = template_pose(mb, ph, T, R, L, out.time[k]);
+        Eigen::VectorXd qf = pose_at(out.time[k]);
         for (const int c : {ix, iy, iz})
           if (c >= 0) qf[c] = q[c];
         const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
@@ -383,9 +403,6 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     }
     out.q.row(k) = q.transpose();
   }
-  if (log && stance_samples > 0)
-    *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
-         << " of the template's vertical force at rest\n";
   // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
   // under the toes (where both are at touchdown: the foot does not slide).
   out.grf = Eigen::MatrixXd::Zero(ng, 9);
@@ -406,6 +423,64 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     const Eigen::Vector3d p = (1 - u) * cop0 + u * cop1;
     out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
   }
+  // The pelvis-tilt row of the template's inverse dynamics: the moment about the pelvis's tilt
+  // axis that the motion needs beyond the GRF's, the rate at which its angular momentum misses.
+  Eigen::VectorXd miss = Eigen::VectorXd::Zero(nt);
+  if (itilt >= 0) {
+    const double h = sample_time[1] - sample_time[0];
+    const int foot = calcn >= 0 ? calcn : spec.find_body("foot_r");
+    for (int k = 1; k + 1 < nt; ++k) {
+      const Eigen::VectorXd q = out.q.row(k).transpose(), qp = out.q.row(k + 1).transpose(), qm = out.q.row(k - 1).transpose();
+      std::vector<model::ExternalLoad> loads;
+      const Eigen::RowVectorXd g = out.grf.row(k * per);
+      if (foot >= 0 && g[1] > 0) loads.push_back({foot, Eigen::Vector3d(g[3], g[4], g[5]), Eigen::Vector3d(g[0], g[1], g[2]), Eigen::Vector3d::Zero()});
+      miss[k] = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * h), (qp - 2 * q + qm) / (h * h), loads)[itilt];
+    }
+  }
+  const double t0 = kTouchdown - T.tf, t1 = kTouchdown + T.tc + T.tf;  // the flights and the stance
+  // Reported over the truth window (stance ± min(80 ms, 0.9 t_f)).
+  const double margin = std::min(0.08, 0.9 * T.tf);
+  double rms = 0;
+  int nw = 0;
+  for (int k = 0; k < nt; ++k)
+    if (sample_time[k] > kTouchdown - margin && sample_time[k] < kTouchdown + T.tc + margin) rms += miss[k] * miss[k], ++nw;
+  rms = std::sqrt(rms / std::max(nw, 1));
+  if (log && round == 0) *log << "  template: pelvis-tilt moment missing " << std::setprecision(0) << rms << " N m RMS";
+  if (round >= rounds) {
+    if (log && rounds > 0) *log << ", " << rms << " N m after " << rounds << " rounds of the tilt offset\n";
+    if (log && stance_samples > 0)
+      *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
+           << " of the template's vertical force at rest\n";
+    break;
+  }
+  // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
+  // whole body about its COM, ω = −(ΔH − C)/I_c, with C such that the offset is zero at both
+  // ends of the window (the template's tilt outside it unchanged).
+  {
+    const double h = sample_time[1] - sample_time[0];
+    Eigen::VectorXd dH = Eigen::VectorXd::Zero(nt), inv_i = Eigen::VectorXd::Zero(nt);
+    double sum_hi = 0, sum_i = 0;
+    for (int k = 0; k < nt; ++k) {
+      if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
+      if (k > 0 && sample_time[k - 1] >= t0) dH[k] = dH[k - 1] + 0.5 * h * (miss[k - 1] + miss[k]);
+      const Eigen::VectorXd q = out.q.row(k).transpose();
+      const Eigen::Vector3d c = mb.calc_com(q), o(ix >= 0 ? q[ix] : 0, iy >= 0 ? q[iy] : 0, 0);
+      const double ic = mb.calc_mass_matrix(q)(itilt, itilt) - m * ((c.x() - o.x()) * (c.x() - o.x()) + (c.y() - o.y()) * (c.y() - o.y()));
+      inv_i[k] = 1.0 / std::max(ic, 1e-3);
+      sum_hi += dH[k] * inv_i[k], sum_i += inv_i[k];
+    }
+    const double C = sum_i > 0 ? sum_hi / sum_i : 0.0;
+    double offset = 0, w_prev = 0;
+    bool inside = false;
+    for (int k = 0; k < nt; ++k) {
+      if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
+      const double w = -1.0 * (dH[k] - C) * inv_i[k];
+      if (inside) offset += 0.5 * h * (w_prev + w);
+      tilt[k] += kTiltRelax * offset;
+      w_prev = w, inside = true;
+    }
+  }
+  }  // rounds
   return out;
 }
 

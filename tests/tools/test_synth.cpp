@@ -107,6 +107,21 @@ void check_template_foot(const std::string& dir, double fraction) {
     ++checked;
   }
   CHECK(checked > 50);
+  // In the flights no external moment acts: the body's angular momentum about the pelvis's tilt
+  // axis is conserved (the pelvis-tilt row of the inverse dynamics is small; 713 N m RMS over the
+  // max-velocity flights before the tilt offset of 2026-12-17, 98 after).
+  const int itilt = mb.spec().find_coordinate("pelvis_tilt");
+  double tilt_sq = 0;
+  int flight = 0;
+  for (Eigen::Index k = 1; k + 1 < tk.time.size(); ++k) {
+    const double tt = tk.time[k];
+    if (!((tt > 0.3 - 0.06 && tt < 0.3 - 0.006) || (tt > 0.3 + tc + 0.006 && tt < 0.3 + tc + 0.06))) continue;
+    const Eigen::VectorXd q = pose(k), qp = pose(k + 1), qm = pose(k - 1);
+    const double r = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * h), (qp - 2 * q + qm) / (h * h))[itilt];
+    tilt_sq += r * r, ++flight;
+  }
+  REQUIRE(flight > 20);
+  CHECK(std::sqrt(tilt_sq / flight) < 200.0);
   REQUIRE(xs.size() > 20);
   const double step = xs[1] - xs[0];
   CHECK(step > 0);
