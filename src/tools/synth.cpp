@@ -253,6 +253,10 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     return q;
   };
   const int rounds = itilt >= 0 ? kTiltRounds : 0;
+  double best_rms = 1e300;
+  Eigen::VectorXd best_tilt = tilt;
+  bool settled = false;
+  int best_rounds = 0;
   for (int round = 0;; ++round) {
   // Height: the stance foot's lowest sphere 2 mm into the floor at touchdown.
   Eigen::VectorXd q_td = pose_at(kTouchdown);
@@ -284,7 +288,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   // with minimum-norm steps (two equations, three unknowns), so that the ankle takes over where
   // the knee reaches extension late in the stance.
   auto place = [&](Eigen::VectorXd& q, const Anchor& a, double tx, double ty) {
-    for (int it = 0; it < 30; ++it) {
+    for (int it = 0; it < 60; ++it) {
       const Eigen::Vector3d p = mb.calc_station_position(q, a.body, a.point);
       const Eigen::Vector2d r(p.x() - tx, p.y() - ty);
       if (r.norm() < 1e-7) break;
@@ -297,7 +301,9 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         // A coordinate at its limit takes no further part in the step.
         if (q[dofs[j]] <= lo[j] + 1e-9 || q[dofs[j]] >= hi[j] - 1e-9) J.col(static_cast<Eigen::Index>(j)).setZero();
       }
-      const Eigen::Matrix2d JJt = J * J.transpose() + 1e-10 * Eigen::Matrix2d::Identity();
+      // Damped (1e-4): where the leg cannot reach, the steps stay small (with 1e-10 the poses of
+      // the acceleration templates jumped between the limits from sample to sample).
+      const Eigen::Matrix2d JJt = J * J.transpose() + 1e-4 * Eigen::Matrix2d::Identity();
       const Eigen::VectorXd d = J.transpose() * JJt.ldlt().solve(-r);
       for (std::size_t j = 0; j < dofs.size(); ++j)
         q[dofs[j]] = std::clamp(q[dofs[j]] + std::clamp(d[static_cast<Eigen::Index>(j)], -0.2, 0.2), lo[j], hi[j]);
@@ -321,7 +327,8 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   double carried = 0;  // the mean over the stance of the force the poses carry / the template's
   int stance_samples = 0;
   Anchor held = first;
-  double held_x = 0, to_dx = 0, to_dy = 0;
+  double held_x = 0;
+  double to_dq[3] = {0, 0, 0};  // hip, knee, ankle correction at the last stance sample
   double last_ty = layout.params.radius - 0.002;
   // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
   // its place on the floor until a sphere further forward has come below it; from then on that
@@ -381,24 +388,15 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
         pin(q, last_ty);
         carried += static_force(q) / fy, ++stance_samples;
-        const Eigen::Vector3d p = mb.calc_station_position(q, held.body, held.point);
-        Eigen::VectorXd qf = pose_at(out.time[k]);
-        for (const int c : {ix, iy, iz})
-          if (c >= 0) qf[c] = q[c];
-        const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
-        to_dx = p.x() - pf.x(), to_dy = p.y() - pf.y();  // the correction at the last stance sample
+        const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
+        for (std::size_t j = 0; j < dofs.size(); ++j) to_dq[j] = q[dofs[j]] - qf[dofs[j]];
       } else if (tau < T.tc + 0.5 * T.tf) {
         const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
-        const Eigen::VectorXd q_free = q;  // the keyframe pose; its pelvis follows the COM below
-        for (int it = 0; it < 20; ++it) {
-          Eigen::VectorXd qf = q_free;
-          for (const int c : {ix, iy, iz})
-            if (c >= 0) qf[c] = q[c];
-          const Eigen::Vector3d pf = mb.calc_station_position(qf, held.body, held.point);
-          place(qf, held, pf.x() + w * to_dx, pf.y() + w * to_dy);
-          q = qf;
-          if (follow_com(q) < 1e-7) break;
-        }
+        // The joint angles' correction at the last stance sample fades out (smooth by
+        // construction; fading the foot's position instead made the leg jump between its limits
+        // where the correction was large), and the pelvis puts the COM back on its path.
+        for (std::size_t j = 0; j < dofs.size(); ++j) q[dofs[j]] += w * to_dq[j];
+        follow_com(q);
       }
     }
     out.q.row(k) = q.transpose();
@@ -427,27 +425,40 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   // axis that the motion needs beyond the GRF's, the rate at which its angular momentum misses.
   Eigen::VectorXd miss = Eigen::VectorXd::Zero(nt);
   if (itilt >= 0) {
-    const double h = sample_time[1] - sample_time[0];
+    const double hs = sample_time[1] - sample_time[0];
     const int foot = calcn >= 0 ? calcn : spec.find_body("foot_r");
     for (int k = 1; k + 1 < nt; ++k) {
       const Eigen::VectorXd q = out.q.row(k).transpose(), qp = out.q.row(k + 1).transpose(), qm = out.q.row(k - 1).transpose();
       std::vector<model::ExternalLoad> loads;
       const Eigen::RowVectorXd g = out.grf.row(k * per);
       if (foot >= 0 && g[1] > 0) loads.push_back({foot, Eigen::Vector3d(g[3], g[4], g[5]), Eigen::Vector3d(g[0], g[1], g[2]), Eigen::Vector3d::Zero()});
-      miss[k] = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * h), (qp - 2 * q + qm) / (h * h), loads)[itilt];
+      miss[k] = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * hs), (qp - 2 * q + qm) / (hs * hs), loads)[itilt];
     }
   }
   const double t0 = kTouchdown - T.tf, t1 = kTouchdown + T.tc + T.tf;  // the flights and the stance
-  // Reported over the truth window (stance ± min(80 ms, 0.9 t_f)).
+  // Measured over the truth window (stance ± min(80 ms, 0.9 t_f)) less 6 ms about touchdown and
+  // take-off, where the stance correction starts and ends with a kink.
   const double margin = std::min(0.08, 0.9 * T.tf);
   double rms = 0;
   int nw = 0;
-  for (int k = 0; k < nt; ++k)
-    if (sample_time[k] > kTouchdown - margin && sample_time[k] < kTouchdown + T.tc + margin) rms += miss[k] * miss[k], ++nw;
+  for (int k = 0; k < nt; ++k) {
+    const double tt = sample_time[k];
+    if (tt > kTouchdown - margin && tt < kTouchdown + T.tc + margin && std::abs(tt - kTouchdown) > 0.006 &&
+        std::abs(tt - kTouchdown - T.tc) > 0.006)
+      rms += miss[k] * miss[k], ++nw;
+  }
   rms = std::sqrt(rms / std::max(nw, 1));
   if (log && round == 0) *log << "  template: pelvis-tilt moment missing " << std::setprecision(0) << rms << " N m RMS";
-  if (round >= rounds) {
-    if (log && rounds > 0) *log << ", " << rms << " N m after " << rounds << " rounds of the tilt offset\n";
+  // A round that made it worse is taken back (where the stance leg cannot reach its sphere, as
+  // late in the acceleration templates' stance, the row's spikes do not settle), and the
+  // template built once more with the offset before it.
+  if (!settled && round > 0 && rms > best_rms) {
+    tilt = best_tilt, settled = true;
+    continue;
+  }
+  if (!settled) best_rms = rms, best_tilt = tilt, best_rounds = round;
+  if (round >= rounds || settled) {
+    if (log && rounds > 0) *log << ", " << rms << " N m with " << best_rounds << " of " << rounds << " rounds of the tilt offset kept\n";
     if (log && stance_samples > 0)
       *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
            << " of the template's vertical force at rest\n";
@@ -457,12 +468,12 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   // whole body about its COM, ω = −(ΔH − C)/I_c, with C such that the offset is zero at both
   // ends of the window (the template's tilt outside it unchanged).
   {
-    const double h = sample_time[1] - sample_time[0];
+    const double hs = sample_time[1] - sample_time[0];
     Eigen::VectorXd dH = Eigen::VectorXd::Zero(nt), inv_i = Eigen::VectorXd::Zero(nt);
     double sum_hi = 0, sum_i = 0;
     for (int k = 0; k < nt; ++k) {
       if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
-      if (k > 0 && sample_time[k - 1] >= t0) dH[k] = dH[k - 1] + 0.5 * h * (miss[k - 1] + miss[k]);
+      if (k > 0 && sample_time[k - 1] >= t0) dH[k] = dH[k - 1] + 0.5 * hs * (miss[k - 1] + miss[k]);
       const Eigen::VectorXd q = out.q.row(k).transpose();
       const Eigen::Vector3d c = mb.calc_com(q), o(ix >= 0 ? q[ix] : 0, iy >= 0 ? q[iy] : 0, 0);
       const double ic = mb.calc_mass_matrix(q)(itilt, itilt) - m * ((c.x() - o.x()) * (c.x() - o.x()) + (c.y() - o.y()) * (c.y() - o.y()));
@@ -475,7 +486,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     for (int k = 0; k < nt; ++k) {
       if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
       const double w = -1.0 * (dH[k] - C) * inv_i[k];
-      if (inside) offset += 0.5 * h * (w_prev + w);
+      if (inside) offset += 0.5 * hs * (w_prev + w);
       tilt[k] += kTiltRelax * offset;
       w_prev = w, inside = true;
     }

@@ -108,8 +108,8 @@ void check_template_foot(const std::string& dir, double fraction) {
   }
   CHECK(checked > 50);
   // In the flights no external moment acts: the body's angular momentum about the pelvis's tilt
-  // axis is conserved (the pelvis-tilt row of the inverse dynamics is small; 713 N m RMS over the
-  // max-velocity flights before the tilt offset of 2026-12-17, 98 after).
+  // axis is conserved (the pelvis-tilt row of the inverse dynamics is small; 952 and 762 N m RMS
+  // on the two test templates without the tilt offset of 2026-12-17).
   const int itilt = mb.spec().find_coordinate("pelvis_tilt");
   double tilt_sq = 0;
   int flight = 0;
