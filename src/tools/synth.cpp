@@ -33,8 +33,8 @@ constexpr double kG = 9.80665;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kGrfRate = 2000.0, kMocapRate = 250.0, kTemplateRate = 500.0;
 // Rounds of the template's tilt offset and the fraction of each round's correction applied
-// (eq. 121a; a full step overshoots at the kinks of touchdown and take-off: RMS 925 -> 537 -> 469
-// N m with full steps, 925 -> 604 -> ... -> 353 N m in 6 rounds of 0.6, max-velocity seed 1).
+// (eq. 121a; full steps overshoot at the kinks of touchdown and take-off. Max-velocity seed 1:
+// the pelvis-tilt residual over the truth window less the kinks 571 -> 78 N m RMS in 8 rounds).
 constexpr int kTiltRounds = 8;
 constexpr double kTiltRelax = 0.6;
 constexpr double kTouchdown = 0.3;  ///< [s] file time of the right touchdown
@@ -458,7 +458,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   }
   if (!settled) best_rms = rms, best_tilt = tilt, best_rounds = round;
   if (round >= rounds || settled) {
-    if (log && rounds > 0) *log << ", " << rms << " N m with " << best_rounds << " of " << rounds << " rounds of the tilt offset kept\n";
+    if (log) *log << (rounds > 0 ? ", " + std::to_string(static_cast<long>(std::lround(rms))) + " N m with " + std::to_string(best_rounds) + " of " + std::to_string(rounds) + " rounds of the tilt offset kept\n" : std::string("\n"));
     if (log && stance_samples > 0)
       *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
            << " of the template's vertical force at rest\n";
@@ -485,7 +485,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     bool inside = false;
     for (int k = 0; k < nt; ++k) {
       if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
-      const double w = -1.0 * (dH[k] - C) * inv_i[k];
+      const double w = -(dH[k] - C) * inv_i[k];
       if (inside) offset += 0.5 * hs * (w_prev + w);
       tilt[k] += kTiltRelax * offset;
       w_prev = w, inside = true;
