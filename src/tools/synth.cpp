@@ -258,239 +258,245 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   bool settled = false;
   int best_rounds = 0;
   for (int round = 0;; ++round) {
-  // Height: the stance foot's lowest sphere 2 mm into the floor at touchdown.
-  Eigen::VectorXd q_td = pose_at(kTouchdown);
-  Eigen::Vector3d low;
-  const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
-  const double x0 = 2.0;
-  struct Anchor {
-    int body = -1;
-    Eigen::Vector3d point;
-  };
-  Anchor first;  // the lowest sphere at touchdown
-  auto height = [&](const Eigen::VectorXd& q, const Anchor& a) { return mb.calc_station_position(q, a.body, a.point).y(); };
-  for (const auto& sp : layout.spheres) {
-    const Anchor c{spec.find_body(sp.body), sp.location};
-    if (first.body < 0 || height(q_td, c) < height(q_td, first)) first = c;
-  }
-  const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
-  const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
-            iz = spec.find_coordinate("pelvis_tz");
-  double m = 0;
-  for (const auto& b : spec.bodies) m += b.mass;
-  out.time.resize(nt);
-  out.q.resize(nt, mb.nq());
-  const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r"),
-            ankle = spec.find_coordinate("ankle_angle_r");
-  const std::vector<int> dofs = ankle >= 0 ? std::vector<int>{hip, knee, ankle} : std::vector<int>{hip, knee};
-  const double lo[3] = {-45 * kDeg, -110 * kDeg, -50 * kDeg}, hi[3] = {90 * kDeg, -3 * kDeg, 30 * kDeg};
-  // Hip flexion, knee and ankle angle of the stance leg put an anchor at (tx, ty): Gauss–Newton
-  // with minimum-norm steps (two equations, three unknowns), so that the ankle takes over where
-  // the knee reaches extension late in the stance.
-  auto place = [&](Eigen::VectorXd& q, const Anchor& a, double tx, double ty) {
-    for (int it = 0; it < 60; ++it) {
-      const Eigen::Vector3d p = mb.calc_station_position(q, a.body, a.point);
-      const Eigen::Vector2d r(p.x() - tx, p.y() - ty);
-      if (r.norm() < 1e-7) break;
-      Eigen::MatrixXd J(2, dofs.size());
-      for (std::size_t j = 0; j < dofs.size(); ++j) {
-        Eigen::VectorXd qp = q;
-        qp[dofs[j]] += 1e-6;
-        const Eigen::Vector3d pp = mb.calc_station_position(qp, a.body, a.point);
-        J.col(static_cast<Eigen::Index>(j)) = Eigen::Vector2d(pp.x() - p.x(), pp.y() - p.y()) / 1e-6;
-        // A coordinate at its limit takes no further part in the step.
-        if (q[dofs[j]] <= lo[j] + 1e-9 || q[dofs[j]] >= hi[j] - 1e-9) J.col(static_cast<Eigen::Index>(j)).setZero();
-      }
-      // Damped (1e-4): where the leg cannot reach, the steps stay small (with 1e-10 the poses of
-      // the acceleration templates jumped between the limits from sample to sample).
-      const Eigen::Matrix2d JJt = J * J.transpose() + 1e-4 * Eigen::Matrix2d::Identity();
-      const Eigen::VectorXd d = J.transpose() * JJt.ldlt().solve(-r);
-      for (std::size_t j = 0; j < dofs.size(); ++j)
-        q[dofs[j]] = std::clamp(q[dofs[j]] + std::clamp(d[static_cast<Eigen::Index>(j)], -0.2, 0.2), lo[j], hi[j]);
-    }
-  };
-  auto smoothstep = [](double x) {
-    x = std::clamp(x, 0.0, 1.0);
-    return x * x * (3 - 2 * x);
-  };
-  // The vertical force all spheres of a pose carry at rest.
-  auto static_force = [&](const Eigen::VectorXd& q) {
-    double f = 0;
-    for (const auto& sp : layout.spheres) {
-      const Eigen::Vector3d p = mb.calc_station_position(q, spec.find_body(sp.body), sp.location);
-      f += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
-                                              layout.dissipation.value, layout.params)
-               .force.y();
-    }
-    return f;
-  };
-  double carried = 0;  // the mean over the stance of the force the poses carry / the template's
-  int stance_samples = 0;
-  Anchor held = first;
-  double held_x = 0;
-  double to_dq[3] = {0, 0, 0};  // hip, knee, ankle correction at the last stance sample
-  double last_ty = layout.params.radius - 0.002;
-  // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
-  // its place on the floor until a sphere further forward has come below it; from then on that
-  // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
-  // at the depth where the spheres of the pose carry the template's vertical force at rest,
-  // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
-  // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
-  // of the held sphere's place fades out over half a flight.
-  for (int k = 0; k < nt; ++k) {
-    const int i = k * per;
-    out.time[k] = out.grf_time[i];
-    Eigen::VectorXd q = pose_at(out.time[k]);
-    const Eigen::Vector3d shift = mb.calc_com(q) - com_td;
-    if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
-    if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
-    if (iz >= 0) q[iz] = pos(i, 2) - shift.z();
-    // Where the whole body's centre of mass must be: on the path the template GRF gives it.
-    const Eigen::Vector3d com_target = mb.calc_com(q);
-    // The pelvis moved so that the COM of q is back on that path (the stance-leg correction
-    // below moves the leg, and with it the COM, by up to centimetres; without this the
-    // template's COM accelerations missed its GRF by up to 2 kN, measured 2026-12-17).
-    auto follow_com = [&](Eigen::VectorXd& qq) {
-      const Eigen::Vector3d d = com_target - mb.calc_com(qq);
-      if (ix >= 0) qq[ix] += d.x();
-      if (iy >= 0) qq[iy] += d.y();
-      if (iz >= 0) qq[iz] += d.z();
-      return d.norm();
+    // Height: the stance foot's lowest sphere 2 mm into the floor at touchdown.
+    Eigen::VectorXd q_td = pose_at(kTouchdown);
+    Eigen::Vector3d low;
+    const double y0 = -sphere_bottom(mb, q_td, layout, &low) - 0.002;
+    const double x0 = 2.0;
+    struct Anchor {
+      int body = -1;
+      Eigen::Vector3d point;
     };
-    const double tau = out.time[k] - kTouchdown;
-    if (hip >= 0 && knee >= 0) {
-      if (tau <= 0) {
-        held_x = mb.calc_station_position(q, first.body, first.point).x();
-      } else if (tau < T.tc) {
-        // Roll over onto a sphere further forward that has come 0.5 mm below the held one.
-        place(q, held, held_x, last_ty);
-        for (const auto& sp : layout.spheres) {
-          const Anchor c{spec.find_body(sp.body), sp.location};
-          const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
-          if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
+    Anchor first;  // the lowest sphere at touchdown
+    auto height = [&](const Eigen::VectorXd& q, const Anchor& a) { return mb.calc_station_position(q, a.body, a.point).y(); };
+    for (const auto& sp : layout.spheres) {
+      const Anchor c{spec.find_body(sp.body), sp.location};
+      if (first.body < 0 || height(q_td, c) < height(q_td, first)) first = c;
+    }
+    const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
+    const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
+              iz = spec.find_coordinate("pelvis_tz");
+    double m = 0;
+    for (const auto& b : spec.bodies) m += b.mass;
+    out.time.resize(nt);
+    out.q.resize(nt, mb.nq());
+    const int hip = spec.find_coordinate("hip_flexion_r"), knee = spec.find_coordinate("knee_angle_r"),
+              ankle = spec.find_coordinate("ankle_angle_r");
+    const std::vector<int> dofs = ankle >= 0 ? std::vector<int>{hip, knee, ankle} : std::vector<int>{hip, knee};
+    const double lo[3] = {-45 * kDeg, -110 * kDeg, -50 * kDeg}, hi[3] = {90 * kDeg, -3 * kDeg, 30 * kDeg};
+    // Hip flexion, knee and ankle angle of the stance leg put an anchor at (tx, ty): Gauss–Newton
+    // with minimum-norm steps (two equations, three unknowns), so that the ankle takes over where
+    // the knee reaches extension late in the stance.
+    auto place = [&](Eigen::VectorXd& q, const Anchor& a, double tx, double ty) {
+      for (int it = 0; it < 60; ++it) {
+        const Eigen::Vector3d p = mb.calc_station_position(q, a.body, a.point);
+        const Eigen::Vector2d r(p.x() - tx, p.y() - ty);
+        if (r.norm() < 1e-7) break;
+        Eigen::MatrixXd J(2, dofs.size());
+        for (std::size_t j = 0; j < dofs.size(); ++j) {
+          Eigen::VectorXd qp = q;
+          qp[dofs[j]] += 1e-6;
+          const Eigen::Vector3d pp = mb.calc_station_position(qp, a.body, a.point);
+          J.col(static_cast<Eigen::Index>(j)) = Eigen::Vector2d(pp.x() - p.x(), pp.y() - p.y()) / 1e-6;
+          // A coordinate at its limit takes no further part in the step.
+          if (q[dofs[j]] <= lo[j] + 1e-9 || q[dofs[j]] >= hi[j] - 1e-9) J.col(static_cast<Eigen::Index>(j)).setZero();
         }
-        // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
-        // vertical force (bisection). Two spheres at the depth where each carries half of it
-        // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
-        // The held sphere at height ty, the pelvis keeping the COM on its path.
-        auto pin = [&](Eigen::VectorXd& qq, double ty) {
-          place(qq, held, held_x, ty);
-          for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
-        };
-        const double fy = m * grf_per_mass(ph, T, tau).y();
-        double lo_d = -0.01, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
-        for (int it = 0; it < 30; ++it) {
-          const double d = 0.5 * (lo_d + hi_d);
-          Eigen::VectorXd qd = q;
-          pin(qd, -0.002 - d + layout.params.radius);
-          (static_force(qd) < fy ? lo_d : hi_d) = d;
+        // Damped (1e-4): where the leg cannot reach, the steps stay small (with 1e-10 the poses of
+        // the acceleration templates jumped between the limits from sample to sample).
+        const Eigen::Matrix2d JJt = J * J.transpose() + 1e-4 * Eigen::Matrix2d::Identity();
+        const Eigen::VectorXd d = J.transpose() * JJt.ldlt().solve(-r);
+        for (std::size_t j = 0; j < dofs.size(); ++j)
+          q[dofs[j]] = std::clamp(q[dofs[j]] + std::clamp(d[static_cast<Eigen::Index>(j)], -0.2, 0.2), lo[j], hi[j]);
+      }
+    };
+    auto smoothstep = [](double x) {
+      x = std::clamp(x, 0.0, 1.0);
+      return x * x * (3 - 2 * x);
+    };
+    // The vertical force all spheres of a pose carry at rest.
+    auto static_force = [&](const Eigen::VectorXd& q) {
+      double f = 0;
+      for (const auto& sp : layout.spheres) {
+        const Eigen::Vector3d p = mb.calc_station_position(q, spec.find_body(sp.body), sp.location);
+        f += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
+                                                layout.dissipation.value, layout.params)
+                 .force.y();
+      }
+      return f;
+    };
+    double carried = 0;  // the mean over the stance of the force the poses carry / the template's
+    int stance_samples = 0;
+    Anchor held = first;
+    double held_x = 0;
+    double to_dq[3] = {0, 0, 0};  // hip, knee, ankle correction at the last stance sample
+    double last_ty = layout.params.radius - 0.002;
+    // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
+    // its place on the floor until a sphere further forward has come below it; from then on that
+    // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
+    // at the depth where the spheres of the pose carry the template's vertical force at rest,
+    // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
+    // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
+    // of the held sphere's place fades out over half a flight.
+    for (int k = 0; k < nt; ++k) {
+      const int i = k * per;
+      out.time[k] = out.grf_time[i];
+      Eigen::VectorXd q = pose_at(out.time[k]);
+      const Eigen::Vector3d shift = mb.calc_com(q) - com_td;
+      if (ix >= 0) q[ix] = x0 + pos(i, 0) - shift.x();
+      if (iy >= 0) q[iy] = y0 + pos(i, 1) - shift.y();
+      if (iz >= 0) q[iz] = pos(i, 2) - shift.z();
+      // Where the whole body's centre of mass must be: on the path the template GRF gives it.
+      const Eigen::Vector3d com_target = mb.calc_com(q);
+      // The pelvis moved so that the COM of q is back on that path (the stance-leg correction
+      // below moves the leg, and with it the COM, by up to centimetres; without this the
+      // template's COM accelerations missed its GRF by up to 2 kN, measured 2026-12-17).
+      auto follow_com = [&](Eigen::VectorXd& qq) {
+        const Eigen::Vector3d d = com_target - mb.calc_com(qq);
+        if (ix >= 0) qq[ix] += d.x();
+        if (iy >= 0) qq[iy] += d.y();
+        if (iz >= 0) qq[iz] += d.z();
+        return d.norm();
+      };
+      const double tau = out.time[k] - kTouchdown;
+      if (hip >= 0 && knee >= 0) {
+        if (tau <= 0) {
+          held_x = mb.calc_station_position(q, first.body, first.point).x();
+        } else if (tau < T.tc) {
+          // Roll over onto a sphere further forward that has come 0.5 mm below the held one.
+          place(q, held, held_x, last_ty);
+          for (const auto& sp : layout.spheres) {
+            const Anchor c{spec.find_body(sp.body), sp.location};
+            const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
+            if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
+          }
+          // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
+          // vertical force (bisection). Two spheres at the depth where each carries half of it
+          // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
+          // The held sphere at height ty, the pelvis keeping the COM on its path.
+          auto pin = [&](Eigen::VectorXd& qq, double ty) {
+            place(qq, held, held_x, ty);
+            for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
+          };
+          const double fy = m * grf_per_mass(ph, T, tau).y();
+          double lo_d = -0.01, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
+          for (int it = 0; it < 30; ++it) {
+            const double d = 0.5 * (lo_d + hi_d);
+            Eigen::VectorXd qd = q;
+            pin(qd, -0.002 - d + layout.params.radius);
+            (static_force(qd) < fy ? lo_d : hi_d) = d;
+          }
+          last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
+          pin(q, last_ty);
+          carried += static_force(q) / fy, ++stance_samples;
+          const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
+          for (std::size_t j = 0; j < dofs.size(); ++j) to_dq[j] = q[dofs[j]] - qf[dofs[j]];
+        } else if (tau < T.tc + 0.5 * T.tf) {
+          const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
+          // The joint angles' correction at the last stance sample fades out (smooth by
+          // construction; fading the foot's position instead made the leg jump between its limits
+          // where the correction was large), and the pelvis puts the COM back on its path.
+          for (std::size_t j = 0; j < dofs.size(); ++j) q[dofs[j]] += w * to_dq[j];
+          follow_com(q);
         }
-        last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
-        pin(q, last_ty);
-        carried += static_force(q) / fy, ++stance_samples;
-        const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
-        for (std::size_t j = 0; j < dofs.size(); ++j) to_dq[j] = q[dofs[j]] - qf[dofs[j]];
-      } else if (tau < T.tc + 0.5 * T.tf) {
-        const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
-        // The joint angles' correction at the last stance sample fades out (smooth by
-        // construction; fading the foot's position instead made the leg jump between its limits
-        // where the correction was large), and the pelvis puts the COM back on its path.
-        for (std::size_t j = 0; j < dofs.size(); ++j) q[dofs[j]] += w * to_dq[j];
-        follow_com(q);
+      }
+      out.q.row(k) = q.transpose();
+    }
+    // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
+    // under the toes (where both are at touchdown: the foot does not slide).
+    out.grf = Eigen::MatrixXd::Zero(ng, 9);
+    const int calcn = spec.find_body("calcn_r"), toes = spec.find_body("toes_r");
+    Eigen::Vector3d cop0(x0 + pos(itd, 0), 0, 0.1), cop1 = cop0;
+    {
+      Eigen::VectorXd q(out.q.cols());
+      for (Eigen::Index c = 0; c < q.size(); ++c) q[c] = interpolate_linear(out.time, out.q.col(c), kTouchdown);
+      if (calcn >= 0) cop0 = cop1 = mb.calc_station_position(q, calcn, {0.12, 0.0, 0.005});
+      if (toes >= 0) cop1 = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
+      else if (calcn >= 0) cop1 = mb.calc_station_position(q, calcn, {0.18, 0.0, 0.005});  // a foot without toes
+    }
+    for (int i = 0; i < ng; ++i) {
+      const double tau = out.grf_time[i] - kTouchdown;
+      if (tau < 0 || tau > T.tc) continue;
+      const Eigen::Vector3d f = m * grf_per_mass(ph, T, tau);
+      const double u = tau / T.tc;
+      const Eigen::Vector3d p = (1 - u) * cop0 + u * cop1;
+      out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
+    }
+    // The pelvis-tilt row of the template's inverse dynamics: the moment about the pelvis's tilt
+    // axis that the motion needs beyond the GRF's, the rate at which its angular momentum misses.
+    Eigen::VectorXd miss = Eigen::VectorXd::Zero(nt);
+    if (itilt >= 0) {
+      const double hs = sample_time[1] - sample_time[0];
+      const int foot = calcn >= 0 ? calcn : spec.find_body("foot_r");
+      for (int k = 1; k + 1 < nt; ++k) {
+        const Eigen::VectorXd q = out.q.row(k).transpose(), qp = out.q.row(k + 1).transpose(),
+                              qm = out.q.row(k - 1).transpose();
+        std::vector<model::ExternalLoad> loads;
+        const Eigen::RowVectorXd g = out.grf.row(k * per);
+        if (foot >= 0 && g[1] > 0)
+          loads.push_back({foot, Eigen::Vector3d(g[3], g[4], g[5]), Eigen::Vector3d(g[0], g[1], g[2]), Eigen::Vector3d::Zero()});
+        miss[k] = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * hs), (qp - 2 * q + qm) / (hs * hs), loads)[itilt];
       }
     }
-    out.q.row(k) = q.transpose();
-  }
-  // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
-  // under the toes (where both are at touchdown: the foot does not slide).
-  out.grf = Eigen::MatrixXd::Zero(ng, 9);
-  const int calcn = spec.find_body("calcn_r"), toes = spec.find_body("toes_r");
-  Eigen::Vector3d cop0(x0 + pos(itd, 0), 0, 0.1), cop1 = cop0;
-  {
-    Eigen::VectorXd q(out.q.cols());
-    for (Eigen::Index c = 0; c < q.size(); ++c) q[c] = interpolate_linear(out.time, out.q.col(c), kTouchdown);
-    if (calcn >= 0) cop0 = cop1 = mb.calc_station_position(q, calcn, {0.12, 0.0, 0.005});
-    if (toes >= 0) cop1 = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
-    else if (calcn >= 0) cop1 = mb.calc_station_position(q, calcn, {0.18, 0.0, 0.005});  // a foot without toes
-  }
-  for (int i = 0; i < ng; ++i) {
-    const double tau = out.grf_time[i] - kTouchdown;
-    if (tau < 0 || tau > T.tc) continue;
-    const Eigen::Vector3d f = m * grf_per_mass(ph, T, tau);
-    const double u = tau / T.tc;
-    const Eigen::Vector3d p = (1 - u) * cop0 + u * cop1;
-    out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
-  }
-  // The pelvis-tilt row of the template's inverse dynamics: the moment about the pelvis's tilt
-  // axis that the motion needs beyond the GRF's, the rate at which its angular momentum misses.
-  Eigen::VectorXd miss = Eigen::VectorXd::Zero(nt);
-  if (itilt >= 0) {
-    const double hs = sample_time[1] - sample_time[0];
-    const int foot = calcn >= 0 ? calcn : spec.find_body("foot_r");
-    for (int k = 1; k + 1 < nt; ++k) {
-      const Eigen::VectorXd q = out.q.row(k).transpose(), qp = out.q.row(k + 1).transpose(), qm = out.q.row(k - 1).transpose();
-      std::vector<model::ExternalLoad> loads;
-      const Eigen::RowVectorXd g = out.grf.row(k * per);
-      if (foot >= 0 && g[1] > 0) loads.push_back({foot, Eigen::Vector3d(g[3], g[4], g[5]), Eigen::Vector3d(g[0], g[1], g[2]), Eigen::Vector3d::Zero()});
-      miss[k] = mb.calc_inverse_dynamics(q, (qp - qm) / (2 * hs), (qp - 2 * q + qm) / (hs * hs), loads)[itilt];
-    }
-  }
-  const double t0 = kTouchdown - T.tf, t1 = kTouchdown + T.tc + T.tf;  // the flights and the stance
-  // Measured over the truth window (stance ± min(80 ms, 0.9 t_f)) less 6 ms about touchdown and
-  // take-off, where the stance correction starts and ends with a kink.
-  const double margin = std::min(0.08, 0.9 * T.tf);
-  double rms = 0;
-  int nw = 0;
-  for (int k = 0; k < nt; ++k) {
-    const double tt = sample_time[k];
-    if (tt > kTouchdown - margin && tt < kTouchdown + T.tc + margin && std::abs(tt - kTouchdown) > 0.006 &&
-        std::abs(tt - kTouchdown - T.tc) > 0.006)
-      rms += miss[k] * miss[k], ++nw;
-  }
-  rms = std::sqrt(rms / std::max(nw, 1));
-  if (log && round == 0) *log << "  template: pelvis-tilt moment missing " << std::setprecision(0) << rms << " N m RMS";
-  // A round that made it worse is taken back (where the stance leg cannot reach its sphere, as
-  // late in the acceleration templates' stance, the row's spikes do not settle), and the
-  // template built once more with the offset before it.
-  if (!settled && round > 0 && rms > best_rms) {
-    tilt = best_tilt, settled = true;
-    continue;
-  }
-  if (!settled) best_rms = rms, best_tilt = tilt, best_rounds = round;
-  if (round >= rounds || settled) {
-    if (log) *log << (rounds > 0 ? ", " + std::to_string(static_cast<long>(std::lround(rms))) + " N m with " + std::to_string(best_rounds) + " of " + std::to_string(rounds) + " rounds of the tilt offset kept\n" : std::string("\n"));
-    if (log && stance_samples > 0)
-      *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
-           << " of the template's vertical force at rest\n";
-    break;
-  }
-  // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
-  // whole body about its COM, ω = −(ΔH − C)/I_c, with C such that the offset is zero at both
-  // ends of the window (the template's tilt outside it unchanged).
-  {
-    const double hs = sample_time[1] - sample_time[0];
-    Eigen::VectorXd dH = Eigen::VectorXd::Zero(nt), inv_i = Eigen::VectorXd::Zero(nt);
-    double sum_hi = 0, sum_i = 0;
+    const double t0 = kTouchdown - T.tf, t1 = kTouchdown + T.tc + T.tf;  // the flights and the stance
+    // Measured over the truth window (stance ± min(80 ms, 0.9 t_f)) less 6 ms about touchdown and
+    // take-off, where the stance correction starts and ends with a kink.
+    const double margin = std::min(0.08, 0.9 * T.tf);
+    double rms = 0;
+    int nw = 0;
     for (int k = 0; k < nt; ++k) {
-      if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
-      if (k > 0 && sample_time[k - 1] >= t0) dH[k] = dH[k - 1] + 0.5 * hs * (miss[k - 1] + miss[k]);
-      const Eigen::VectorXd q = out.q.row(k).transpose();
-      const Eigen::Vector3d c = mb.calc_com(q), o(ix >= 0 ? q[ix] : 0, iy >= 0 ? q[iy] : 0, 0);
-      const double ic = mb.calc_mass_matrix(q)(itilt, itilt) - m * ((c.x() - o.x()) * (c.x() - o.x()) + (c.y() - o.y()) * (c.y() - o.y()));
-      inv_i[k] = 1.0 / std::max(ic, 1e-3);
-      sum_hi += dH[k] * inv_i[k], sum_i += inv_i[k];
+      const double tt = sample_time[k];
+      if (tt > kTouchdown - margin && tt < kTouchdown + T.tc + margin && std::abs(tt - kTouchdown) > 0.006 &&
+          std::abs(tt - kTouchdown - T.tc) > 0.006)
+        rms += miss[k] * miss[k], ++nw;
     }
-    const double C = sum_i > 0 ? sum_hi / sum_i : 0.0;
-    double offset = 0, w_prev = 0;
-    bool inside = false;
-    for (int k = 0; k < nt; ++k) {
-      if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
-      const double w = -(dH[k] - C) * inv_i[k];
-      if (inside) offset += 0.5 * hs * (w_prev + w);
-      tilt[k] += kTiltRelax * offset;
-      w_prev = w, inside = true;
+    rms = std::sqrt(rms / std::max(nw, 1));
+    if (log && round == 0) *log << "  template: pelvis-tilt moment missing " << std::setprecision(0) << rms << " N m RMS";
+    // A round that made it worse is taken back (where the stance leg cannot reach its sphere, as
+    // late in the acceleration templates' stance, the row's spikes do not settle), and the
+    // template built once more with the offset before it.
+    if (!settled && round > 0 && rms > best_rms) {
+      tilt = best_tilt, settled = true;
+      continue;
     }
-  }
+    if (!settled) best_rms = rms, best_tilt = tilt, best_rounds = round;
+    if (round >= rounds || settled) {
+      if (log) {
+        if (rounds > 0) *log << ", " << rms << " N m with " << best_rounds << " of " << rounds << " rounds of the tilt offset kept";
+        *log << "\n";
+      }
+      if (log && stance_samples > 0)
+        *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
+             << " of the template's vertical force at rest\n";
+      break;
+    }
+    // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
+    // whole body about its COM, ω = −(ΔH − C)/I_c, with C such that the offset is zero at both
+    // ends of the window (the template's tilt outside it unchanged).
+    {
+      const double hs = sample_time[1] - sample_time[0];
+      Eigen::VectorXd dH = Eigen::VectorXd::Zero(nt), inv_i = Eigen::VectorXd::Zero(nt);
+      double sum_hi = 0, sum_i = 0;
+      for (int k = 0; k < nt; ++k) {
+        if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
+        if (k > 0 && sample_time[k - 1] >= t0) dH[k] = dH[k - 1] + 0.5 * hs * (miss[k - 1] + miss[k]);
+        const Eigen::VectorXd q = out.q.row(k).transpose();
+        const Eigen::Vector3d c = mb.calc_com(q), o(ix >= 0 ? q[ix] : 0, iy >= 0 ? q[iy] : 0, 0);
+        const Eigen::Vector2d r((c - o).x(), (c - o).y());  // the COM from the pelvis origin, sagittal
+        const double ic = mb.calc_mass_matrix(q)(itilt, itilt) - m * r.squaredNorm();
+        inv_i[k] = 1.0 / std::max(ic, 1e-3);
+        sum_hi += dH[k] * inv_i[k], sum_i += inv_i[k];
+      }
+      const double C = sum_i > 0 ? sum_hi / sum_i : 0.0;
+      double offset = 0, w_prev = 0;
+      bool inside = false;
+      for (int k = 0; k < nt; ++k) {
+        if (!(sample_time[k] >= t0 && sample_time[k] <= t1)) continue;
+        const double w = -(dH[k] - C) * inv_i[k];
+        if (inside) offset += 0.5 * hs * (w_prev + w);
+        tilt[k] += kTiltRelax * offset;
+        w_prev = w, inside = true;
+      }
+    }
   }  // rounds
   return out;
 }
