@@ -140,7 +140,6 @@ double sphere_bottom(const model::Multibody& mb, const Eigen::VectorXd& q, const
   return y;
 }
 
-/// The indentation at which one sphere of the layout, at rest, carries `force` [N] (bisection).
 void set(const model::ModelSpec& spec, Eigen::VectorXd& q, const std::string& name, double value) {
   const int i = spec.find_coordinate(name);
   if (i >= 0) q[i] = value;
@@ -245,6 +244,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   const int nt = (ng - 1) / per + 1;  // template samples on every per-th GRF sample
   Eigen::VectorXd sample_time(nt);
   for (int k = 0; k < nt; ++k) sample_time[k] = out.grf_time[k * per];
+  const double hs = sample_time[1] - sample_time[0];
   const int itilt = spec.find_coordinate("pelvis_tilt");
   Eigen::VectorXd tilt = Eigen::VectorXd::Zero(nt);
   auto pose_at = [&](double t) {
@@ -313,18 +313,29 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       x = std::clamp(x, 0.0, 1.0);
       return x * x * (3 - 2 * x);
     };
-    // The vertical force all spheres of a pose carry at rest.
-    auto static_force = [&](const Eigen::VectorXd& q) {
-      double f = 0;
+    // The force the spheres of pose qq exert, moving as they do from the previous sample's pose
+    // qprev (backward differences over one template sample: the centres' velocities, the bodies'
+    // angular velocities from R·R_prevᵀ). The contact model's dissipation raises the force while
+    // the spheres sink in and lowers it while they rise: on poses that carry the template's force
+    // at rest the truth's contact model gave up to 3.2 kN where the template has 2.4, and 0.6 kN
+    // late in the stance where it has 1.7 (seed 1, measured 2026-12-17).
+    auto contact_force = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& qprev, std::vector<double>* each = nullptr) {
+      const auto P1 = mb.calc_body_poses(qq), P0 = mb.calc_body_poses(qprev);
+      Eigen::Vector3d f = Eigen::Vector3d::Zero();
+      if (each) each->clear();
       for (const auto& sp : layout.spheres) {
-        const Eigen::Vector3d p = mb.calc_station_position(q, spec.find_body(sp.body), sp.location);
-        f += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
-                                                layout.dissipation.value, layout.params)
-                 .force.y();
+        const auto body = static_cast<std::size_t>(spec.find_body(sp.body));
+        const Eigen::Vector3d p1 = P1[body] * sp.location, p0 = P0[body] * sp.location;
+        const Eigen::Matrix3d D = P1[body].R * P0[body].R.transpose(), W = (D - D.transpose()) / (2 * hs);
+        const Eigen::Vector3d fs = contact::calc_smooth_contact_value(p1, (p1 - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
+                                                                      layout.stiffness.value, layout.dissipation.value, layout.params)
+                                       .force;
+        f += fs;
+        if (each) each->push_back(fs.y());
       }
       return f;
     };
-    double carried = 0;  // the mean over the stance of the force the poses carry / the template's
+    double carried = 0;  // the mean over the stance of the force the poses exert / the template's
     int stance_samples = 0;
     Anchor held = first;
     double held_x = 0;
@@ -369,25 +380,64 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
             const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
             if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
           }
-          // The held sphere's depth: where all spheres of the pose, at rest, carry the template's
-          // vertical force (bisection). Two spheres at the depth where each carries half of it
-          // (the rule before 2026-12-14) gave poses that carry 1.2-2 times it.
           // The held sphere at height ty, the pelvis keeping the COM on its path.
           auto pin = [&](Eigen::VectorXd& qq, double ty) {
             place(qq, held, held_x, ty);
             for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
           };
-          const double fy = m * grf_per_mass(ph, T, tau).y();
-          double lo_d = -0.01, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
-          for (int it = 0; it < 30; ++it) {
-            const double d = 0.5 * (lo_d + hi_d);
-            Eigen::VectorXd qd = q;
-            pin(qd, -0.002 - d + layout.params.radius);
-            (static_force(qd) < fy ? lo_d : hi_d) = d;
+          const Eigen::Vector3d f_target = m * grf_per_mass(ph, T, tau);
+          const Eigen::VectorXd qprev = out.q.row(k - 1).transpose(), q_free = q;
+          // The held sphere's depth where the contact model's vertical force, moving from the pose
+          // before, is the template's (bisection); then its horizontal place where the friction is
+          // the template's horizontal force (the foot slips by millimetres: the friction law is
+          // zero without slip); twice, the depth changing the friction; the depth once more.
+          auto depth = [&]() {
+            double lo_d = -0.03, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
+            for (int it = 0; it < 30; ++it) {
+              const double d = 0.5 * (lo_d + hi_d);
+              Eigen::VectorXd qd = q_free;
+              pin(qd, -0.002 - d + layout.params.radius);
+              (contact_force(qd, qprev).y() < f_target.y() ? lo_d : hi_d) = d;
+            }
+            return -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
+          };
+          auto solve = [&]() {
+            const double x_prev = held_x;
+            for (int pass = 0; pass < 2; ++pass) {
+              last_ty = depth();
+              double lo_x = x_prev - 0.003, hi_x = x_prev + 0.003;  // a slip of up to 1.5 m/s
+              for (int it = 0; it < 16; ++it) {
+                held_x = 0.5 * (lo_x + hi_x);
+                Eigen::VectorXd qd = q_free;
+                pin(qd, last_ty);
+                (contact_force(qd, qprev).x() > f_target.x() ? lo_x : hi_x) = held_x;  // forward: friction backward
+              }
+              held_x = 0.5 * (lo_x + hi_x);
+            }
+            last_ty = depth();
+            q = q_free;
+            pin(q, last_ty);
+          };
+          solve();
+          // Where another sphere comes down so fast that it carries more than the force even with
+          // the held one lifted (a heel that slaps down after a forefoot strike, or the reverse),
+          // the foot is held on that sphere instead.
+          std::vector<double> each;
+          if (contact_force(q, qprev, &each).y() > 1.01 * f_target.y() + 1.0) {
+            const double x_held = mb.calc_station_position(q, held.body, held.point).x();
+            int top = -1;
+            for (std::size_t j = 0; j < each.size(); ++j) {
+              const Eigen::Vector3d pc = mb.calc_station_position(q, spec.find_body(layout.spheres[j].body), layout.spheres[j].location);
+              if (pc.x() > x_held + 0.005 && (top < 0 || each[j] > each[static_cast<std::size_t>(top)])) top = static_cast<int>(j);
+            }
+            if (top >= 0) {
+              const auto& sp = layout.spheres[static_cast<std::size_t>(top)];
+              held = Anchor{spec.find_body(sp.body), sp.location};
+              held_x = mb.calc_station_position(q, held.body, held.point).x();
+              solve();
+            }
           }
-          last_ty = -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
-          pin(q, last_ty);
-          carried += static_force(q) / fy, ++stance_samples;
+          carried += contact_force(q, qprev).y() / f_target.y(), ++stance_samples;
           const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
           for (std::size_t j = 0; j < dofs.size(); ++j) to_dq[j] = q[dofs[j]] - qf[dofs[j]];
         } else if (tau < T.tc + 0.5 * T.tf) {
@@ -425,7 +475,6 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     // axis that the motion needs beyond the GRF's, the rate at which its angular momentum misses.
     Eigen::VectorXd miss = Eigen::VectorXd::Zero(nt);
     if (itilt >= 0) {
-      const double hs = sample_time[1] - sample_time[0];
       const int foot = calcn >= 0 ? calcn : spec.find_body("foot_r");
       for (int k = 1; k + 1 < nt; ++k) {
         const Eigen::VectorXd q = out.q.row(k).transpose(), qp = out.q.row(k + 1).transpose(),
@@ -465,15 +514,14 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         *log << "\n";
       }
       if (log && stance_samples > 0)
-        *log << "  template: the stance poses carry " << std::setprecision(3) << carried / stance_samples
-             << " of the template's vertical force at rest\n";
+        *log << "  template: the stance poses' contact force is " << std::setprecision(3) << carried / stance_samples
+             << " of the template's vertical force\n";
       break;
     }
     // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
     // whole body about its COM, ω = −(ΔH − C)/I_c, with C such that the offset is zero at both
     // ends of the window (the template's tilt outside it unchanged).
     {
-      const double hs = sample_time[1] - sample_time[0];
       Eigen::VectorXd dH = Eigen::VectorXd::Zero(nt), inv_i = Eigen::VectorXd::Zero(nt);
       double sum_hi = 0, sum_i = 0;
       for (int k = 0; k < nt; ++k) {

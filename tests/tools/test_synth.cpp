@@ -39,9 +39,11 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
 }
 
 /// The template of a synth folder over the first `fraction` of the stance (docs/theory.md eq.
-/// 122): the foot rolls without sliding, the pose carries the template's vertical force at rest,
-/// and the template COP moves along the floor at a constant speed.
+/// 122): the foot rolls over and slips slowly, the contact model's force on each pose, moving from
+/// the pose before, is the template's GRF, and the template COP moves along the floor at a
+/// constant speed.
 void check_template_foot(const std::string& dir, double fraction) {
+  INFO(dir);
   model::Multibody mb(model::read_osim(dir + "/truth/model.osim"));
   const auto layout = contact::read_foot_layout(dir + "/truth/contact_layout.xml");
   const auto tk = trial::read_storage(dir + "/truth/template/kinematics.mot");
@@ -57,36 +59,50 @@ void check_template_foot(const std::string& dir, double fraction) {
   };
   Eigen::Index td = 0;
   while (tk.time[td] < 0.3 - 1e-9) ++td;
-  // Between consecutive stance samples some sphere keeps its x (the one the foot rolls over).
-  std::vector<std::pair<double, double>> forces;  // (time, carried at rest)
+  // Between consecutive stance samples some sphere hardly moves (the one the foot rolls over; it
+  // slips by what the friction law needs for the template's horizontal force).
+  const double hs = tk.time[1] - tk.time[0];
+  std::vector<std::pair<double, Eigen::Vector3d>> forces;  // (time, the contact model's force)
   int stance = 0;
+  double slip_max = 0;
   for (Eigen::Index k = td + 1; k < tk.time.size() && tk.time[k] < 0.3 + fraction * tc; ++k, ++stance) {
     INFO("t = " << tk.time[k]);
-    double slide = 1e9, carried = 0;
+    double slide = 1e9;
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    const auto P1 = mb.calc_body_poses(pose(k)), P0 = mb.calc_body_poses(pose(k - 1));
     for (const auto& sp : layout.spheres) {
-      const int b = mb.spec().find_body(sp.body);
-      const Eigen::Vector3d p = mb.calc_station_position(pose(k), b, sp.location);
-      slide = std::min(slide, std::abs(p.x() - mb.calc_station_position(pose(k - 1), b, sp.location).x()));
-      // At rest, the spheres of the pose carry the template's vertical force.
-      carried += contact::calc_smooth_contact_value(p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), layout.stiffness.value,
-                                                    layout.dissipation.value, layout.params)
-                     .force.y();
+      const auto b = static_cast<std::size_t>(mb.spec().find_body(sp.body));
+      const Eigen::Vector3d p = P1[b] * sp.location, p0 = P0[b] * sp.location;
+      slide = std::min(slide, std::abs(p.x() - p0.x()));
+      // The sphere's velocity and its body's angular velocity by backward differences.
+      const Eigen::Matrix3d D = P1[b].R * P0[b].R.transpose(), W = (D - D.transpose()) / (2 * hs);
+      f += contact::calc_smooth_contact_value(p, (p - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
+                                              layout.stiffness.value, layout.dissipation.value, layout.params)
+               .force;
     }
-    CHECK(slide < 2e-5);
-    forces.emplace_back(tk.time[k], carried);
+    slip_max = std::max(slip_max, slide / hs);
+    forces.emplace_back(tk.time[k], f);
   }
+  CHECK(slip_max < 0.5);  // m/s (0.39 where the demo's heel slaps down after its forefoot strike)
   CHECK(stance > 10);
   const auto tg = trial::read_storage(dir + "/truth/template/grf.mot");
   const Eigen::VectorXd fy = tg.column("ground_force_r_vy"), px = tg.column("ground_force_r_px");
   std::vector<double> xs;
   for (Eigen::Index i = 0; i < fy.size(); ++i)
     if (fy[i] > 0) xs.push_back(px[i]);
-  for (const auto& [time, carried] : forces) {
+  const Eigen::VectorXd fx_t = tg.column("ground_force_r_vx");
+  int fx_missed = 0;
+  for (const auto& [time, f] : forces) {
     const Eigen::Index i = static_cast<Eigen::Index>(std::lround(time * 2000));
     INFO("t = " << time);
     REQUIRE(tg.time[i] == Approx(time).margin(1e-9));
-    CHECK(carried == Approx(fy[i]).epsilon(0.01).margin(1.0));  // the template kinematics are written to 10 digits
+    CHECK(f.y() == Approx(fy[i]).epsilon(0.01).margin(1.0));  // the template kinematics are written to 10 digits
+    // The horizontal force by the held sphere's slip: on all samples but the one where the demo's
+    // heel slaps down after its forefoot strike (-235 N for -50 N; the slip of the held forefoot,
+    // lifted then, hardly moves the heel's friction).
+    if (std::abs(f.x() - fx_t[i]) > 0.02 * std::abs(fx_t[i]) + 2.0) ++fx_missed;
   }
+  CHECK(fx_missed <= 1);
   // The whole body's centre of mass moves as the template GRF, gravity and drag make it (the
   // pelvis follows the stance leg's correction), away from the kinks at touchdown and take-off;
   // before 2026-12-17 the correction broke this by up to 2 kN.
@@ -94,7 +110,7 @@ void check_template_foot(const std::string& dir, double fraction) {
   for (const auto& b : mb.spec().bodies) mass += b.mass;
   const double bw = mass * 9.80665, h = tk.time[1] - tk.time[0];
   const Eigen::Vector3d g(0, -9.80665, 0);
-  const Eigen::VectorXd fx = tg.column("ground_force_r_vx");
+  const Eigen::VectorXd& fx = fx_t;
   int checked = 0;
   for (Eigen::Index k = 1; k + 1 < tk.time.size(); ++k) {
     const double tk_k = tk.time[k];
