@@ -901,7 +901,26 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   res.peak_braking_bw = -peak_brake / bw;
   res.peak_propulsive_bw = peak_prop / bw;
   res.contact_time = loaded / kGrfRate;
-  res.flight_time = T.tf;
+  // The flight time the truth's take-off gives (the window holds only part of each flight): its
+  // centre of mass, leaving the ground with the truth's velocity, falls back to the height it
+  // had at touchdown (a steady stride), t_f = (v_y + √(v_y² + 2 g (y_to − y_td)))/g.
+  res.flight_time = 0;
+  {
+    Eigen::Index first = -1, last = -1;
+    for (Eigen::Index i = 0; i < fg_true.rows(); ++i)
+      if (fg_true(i, 1) >= 20.0) last = i, first = first < 0 ? i : first;
+    if (first >= 0) {
+      auto com_at = [&](double t) {
+        Eigen::VectorXd q, v;
+        state_at(std::clamp(t, w0, w1), q, v);
+        return mb.calc_com(q);
+      };
+      const double t_td = tg[first] - o.grf_time_offset, t_to = tg[last] - o.grf_time_offset, e = 1e-4;
+      const double vy = (com_at(t_to + e).y() - com_at(t_to - e).y()) / (2 * e);
+      const double disc = vy * vy + 2 * kG * (com_at(t_to).y() - com_at(t_td).y());
+      if (disc >= 0) res.flight_time = std::max(0.0, (vy + std::sqrt(disc)) / kG);  // 0: it never comes back up
+    }
+  }
   {
     const int ix = spec.find_coordinate("pelvis_tx");
     res.speed = ix >= 0 ? (qk_true(qk_true.rows() - 1, ix) - qk_true(0, ix)) / (tk[tk.size() - 1] - tk[0]) : 0.0;

@@ -210,6 +210,17 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   CHECK_THAT(t, Catch::Contains("truth_study_overrides = [\"solver.max_iterations=40\", \"solver.print_level=0\", "
                                 "\"solver.hessian=\\\"gauss-newton\\\"\"]"));
   CHECK(a.contact_time > 0);
+  // The flight time is measured on the truth (its COM's ballistic flight from take-off back to
+  // its touchdown height), not copied from the template.
+  {
+    auto value_after = [&](const std::string& section, const std::string& key) {
+      return std::stod(t.substr(t.find(key + " = ", t.find(section)) + key.size() + 3));
+    };
+    const double measured = value_after("[metrics]", "flight_time"), templ = value_after("[template]", "flight_time");
+    CHECK(measured == Approx(a.flight_time));
+    CHECK(measured >= 0);  // this 40-iteration truth is far from converged: no physical range here
+    CHECK(measured != Approx(templ).epsilon(1e-6));
+  }
   CHECK(a.speed == Approx(b.speed));
   CHECK(c.speed != Approx(a.speed).epsilon(1e-9));
   // The template's stance foot does not slide (held over the stance's first 80 %: the demo leg,
