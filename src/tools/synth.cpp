@@ -341,10 +341,10 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     double held_x = 0;
     double to_dq[3] = {0, 0, 0};  // hip, knee, ankle correction at the last stance sample
     double last_ty = layout.params.radius - 0.002;
-    // In stance the foot does not slide. It rolls over: the sphere that touched down first keeps
-    // its place on the floor until a sphere further forward has come below it; from then on that
-    // one keeps its place (the heel rises about the forefoot, then the toes). The held sphere sits
-    // at the depth where the spheres of the pose carry the template's vertical force at rest,
+    // In stance the foot rolls over: the sphere that touched down first keeps its place on the
+    // floor (less the slip its friction needs) until a sphere further forward has come below it;
+    // from then on that one keeps its place (the heel rises about the forefoot, then the toes).
+    // The held sphere sits where the contact model's force on the pose is the template's GRF,
     // while the pelvis follows the path the template GRF gives it (the GRF moves the centre of
     // mass; the pelvis follows it less the limbs' shift of the COM). After take-off the correction
     // of the held sphere's place fades out over half a flight.
@@ -452,7 +452,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       out.q.row(k) = q.transpose();
     }
     // GRF: template forces, centre of pressure rolling along the floor from under the midfoot to
-    // under the toes (where both are at touchdown: the foot does not slide).
+    // under the toes (where both are at touchdown).
     out.grf = Eigen::MatrixXd::Zero(ng, 9);
     const int calcn = spec.find_body("calcn_r"), toes = spec.find_body("toes_r");
     Eigen::Vector3d cop0(x0 + pos(itd, 0), 0, 0.1), cop1 = cop0;

@@ -223,15 +223,15 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   }
   CHECK(a.speed == Approx(b.speed));
   CHECK(c.speed != Approx(a.speed).epsilon(1e-9));
-  // The template's stance foot does not slide (held over the stance's first 80 %: the demo leg,
-  // without toes to roll over, cannot reach its place at the end); its centre of pressure moves
-  // along the floor at a constant speed.
+  // The template's stance foot rolls over and slips only as its friction needs (checked over the
+  // stance's first 80 %: the demo leg, without toes to roll over, cannot reach its place at the
+  // end); its centre of pressure moves along the floor at a constant speed.
   check_template_foot("synth_a", 0.8);
   // The truth model differs from the base model by the torso's mass.
   CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
 }
 
-TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes without sliding", "[unit][slow]") {
+TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes, its contact force the template's", "[unit][slow]") {
   // The template only: one iteration of each truth stage, six intervals, the bundled polynomials.
   tools::SynthOptions o;
   o.phase = "max-velocity";
