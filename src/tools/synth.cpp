@@ -419,9 +419,10 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
             pin(q, last_ty);
           };
           solve();
-          // Where another sphere comes down so fast that it carries more than the force even with
-          // the held one lifted (a heel that slaps down after a forefoot strike, or the reverse),
-          // the foot is held on that sphere instead.
+          // Where the pose still carries more than the force with the held sphere lifted (another
+          // sphere coming down fast, e.g. a heel slapping down after a forefoot strike), the foot is
+          // held instead on the sphere more than 5 mm forward of the held one that carries the most
+          // (forward only: switching back and forth made the foot rock from sample to sample).
           std::vector<double> each;
           if (contact_force(q, qprev, &each).y() > 1.01 * f_target.y() + 1.0) {
             const double x_held = mb.calc_station_position(q, held.body, held.point).x();
