@@ -100,6 +100,12 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
   if (trials_.empty()) throw InputError("tracking: no trials given");
   if (muscles_ && muscles_->nq != n_) throw std::logic_error("tracking: muscle set bound to another model");
   const auto names = spec.coordinate_names();
+  if (!(o_.grf_weight >= 0)) throw InputError("tracking: the GRF weight multiplier must be >= 0, found " + std::to_string(o_.grf_weight));
+  for (const auto& [name, f] : o_.coordinate_weights) {
+    if (spec.find_coordinate(name) < 0)
+      throw InputError("tracking: a coordinate weight names '" + name + "', which the model " + spec.file + " does not have");
+    if (!(f >= 0)) throw InputError("tracking: the weight multiplier of coordinate '" + name + "' must be >= 0, found " + std::to_string(f));
+  }
 
   // Coordinates: root (pelvis residuals = 0), muscle-driven (reserves), torque-driven (upper limbs).
   for (int c : spec.joints.front().coordinates) root_.push_back(c);
@@ -206,6 +212,8 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       b.tau_mesh.row(i) = interpolate(tr.time, tr.joint_moments, t).transpose();
     }
     b.q_scale.resize(n_);
+    b.q_weight = VectorXd::Ones(n_);
+    for (const auto& [name, f] : o_.coordinate_weights) b.q_weight[spec.find_coordinate(name)] = f;
     b.a_scale.resize(n_);
     b.tau_scale.resize(n_);
     b.q_lo.resize(n_), b.q_hi.resize(n_), b.v_lo.resize(n_), b.v_hi.resize(n_), b.a_lo.resize(n_), b.a_hi.resize(n_);
@@ -752,9 +760,9 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
       const double wq = k * b.h * rc_.weights[j - 1];
       for (int c = 0; c < n_; ++c) {
         if (b.is_untracked(c)) continue;
-        const double d = (x[b.q0 + p * n_ + c] - b.q_pts(p, c)) / b.q_scale[c];
-        J += wq * w[0] * d * d;
-        if (grad) (*grad)[b.q0 + p * n_ + c] += wq * w[0] * 2 * d / b.q_scale[c];
+        const double d = (x[b.q0 + p * n_ + c] - b.q_pts(p, c)) / b.q_scale[c], wqc = wq * w[0] * b.q_weight[c];
+        J += wqc * d * d;
+        if (grad) (*grad)[b.q0 + p * n_ + c] += wqc * 2 * d / b.q_scale[c];
       }
       for (int m = 0; m < nm_; ++m) {
         const double a = x[b.act0 + p * nm_ + m];
@@ -789,8 +797,8 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
     };
     static const Eigen::RowVectorXd none;
     for (int a = 0; a < 3; ++a) {
-      track(e.force[a], b.f_mesh(i, a), b.f_scale[a], w[0], grad ? Eigen::RowVectorXd(e.dgrf.row(a)) : none);
-      track(e.moment[a], b.m_mesh(i, a), b.m_scale[a], w[0], grad ? Eigen::RowVectorXd(e.dgrf.row(3 + a)) : none);
+      track(e.force[a], b.f_mesh(i, a), b.f_scale[a], w[0] * o_.grf_weight, grad ? Eigen::RowVectorXd(e.dgrf.row(a)) : none);
+      track(e.moment[a], b.m_mesh(i, a), b.m_scale[a], w[0] * o_.grf_weight, grad ? Eigen::RowVectorXd(e.dgrf.row(3 + a)) : none);
     }
     for (int c : tracked_moment_)
       track(e.tau_sim[c], b.tau_mesh(i, c), b.tau_scale[c], w[1], grad ? Eigen::RowVectorXd(e.dtau_sim.row(c)) : none);
@@ -982,7 +990,8 @@ void TrackingProblem::build_hessian_pattern() {
         const int p = 3 * i + j;
         const double wq = k * b.h * rc_.weights[j - 1];
         for (int c = 0; c < n_; ++c)
-          if (!b.is_untracked(c)) hes_diag_.emplace_back(at(b.q0 + p * n_ + c, b.q0 + p * n_ + c), 2 * wq * w[0] / (b.q_scale[c] * b.q_scale[c]));
+          if (!b.is_untracked(c)) hes_diag_.emplace_back(at(b.q0 + p * n_ + c, b.q0 + p * n_ + c),
+                                 2 * wq * w[0] * b.q_weight[c] / (b.q_scale[c] * b.q_scale[c]));
         for (int m = 0; m < nm_; ++m)
           hes_diag_.emplace_back(at(b.act0 + p * nm_ + m, b.act0 + p * nm_ + m), 2 * wq * w[2] * max_force_[static_cast<size_t>(m)] / Fsum);
       }
@@ -1215,10 +1224,11 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
     T.mu_grf.resize(6);
     VectorXd gn_grf(6);
     for (int a = 0; a < 3; ++a) {
-      T.mu_grf[a] = sigma * wc * w[0] * 2 * (e.force[a] - b.f_mesh(T.i, a)) / (b.f_scale[a] * b.f_scale[a]);
-      T.mu_grf[3 + a] = sigma * wc * w[0] * 2 * (e.moment[a] - b.m_mesh(T.i, a)) / (b.m_scale[a] * b.m_scale[a]);
-      gn_grf[a] = sigma * wc * w[0] * 2 / (b.f_scale[a] * b.f_scale[a]);
-      gn_grf[3 + a] = sigma * wc * w[0] * 2 / (b.m_scale[a] * b.m_scale[a]);
+      const double wg = sigma * wc * w[0] * o_.grf_weight;
+      T.mu_grf[a] = wg * 2 * (e.force[a] - b.f_mesh(T.i, a)) / (b.f_scale[a] * b.f_scale[a]);
+      T.mu_grf[3 + a] = wg * 2 * (e.moment[a] - b.m_mesh(T.i, a)) / (b.m_scale[a] * b.m_scale[a]);
+      gn_grf[a] = wg * 2 / (b.f_scale[a] * b.f_scale[a]);
+      gn_grf[3 + a] = wg * 2 / (b.m_scale[a] * b.m_scale[a]);
     }
     T.g0 = node_lagrangian_gradient(e, T.lam, T.mu_tau, T.mu_grf);
     T.gn.assign(hes_local_.size(), 0.0);

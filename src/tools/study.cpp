@@ -80,6 +80,8 @@ const std::vector<KeyDoc>& schema() {
       {"trial.emg", "[]", "EMG CSV files (envelopes compared with activations)"},
       {"trial.emg_muscles", "{}", "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: the MTU named like the channel)"},
       {"weights.kinematics_grf", "0.1", "w1: tracking of coordinates and GRF"},
+      {"weights.grf", "1.0", "multiplier of w1 on the six GRF terms"},
+      {"weights.coordinates", "{}", "inline table coordinate = multiplier of w1 on its kinematics term (1 where not named; 0: untracked)"},
       {"weights.joint_moments", "0.01", "w2: tracking of joint moments"},
       {"weights.effort", "0.001", "w3: squared activations weighted by maximal isometric force"},
       {"weights.reserves", "0.01", "w4: squared reserves / bound"},
@@ -329,6 +331,16 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
       st.options.weights.w[i] = R.number(*w, names[i], std::string("weights.") + names[i], st.options.weights.w[i]);
       if (st.options.weights.w[i] < 0) R.fail(w->get(names[i]), std::string("'weights.") + names[i] + "' must be >= 0");
     }
+    st.options.grf_weight = R.number(*w, "grf", "weights.grf", 1.0);
+    if (!(st.options.grf_weight >= 0)) R.fail(w->get("grf"), "'weights.grf' must be >= 0");
+    if (const auto* cw = R.table(*w, "coordinates", "weights.coordinates"))
+      for (auto&& [key, v] : *cw) {
+        const std::string k = "weights.coordinates." + std::string(key.str());
+        const auto val = v.value<double>();
+        if (!val) R.fail(&v, "'" + k + "' must be a number (a multiplier of w1)");
+        if (!(*val >= 0)) R.fail(&v, "'" + k + "' must be >= 0, found " + std::to_string(*val));
+        st.options.coordinate_weights[std::string(key.str())] = *val;
+      }
   }
   if (const auto* b = R.table(root, "bounds", "bounds")) {
     R.check_keys(*b, "bounds", keys_of("bounds"));
@@ -746,6 +758,12 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   // The MTU polynomials hold inside the box they were fitted over (fit-polynomials' default
   // sampling ranges); the coordinates they use stay inside it.
   problem::TrackingOptions options = study.options;
+  for (const auto& [c, f] : options.coordinate_weights)
+    if (spec.find_coordinate(c) < 0) {
+      const std::string hint = text::nearest(c, spec.coordinate_names());
+      throw InputError(study.file + ": weights.coordinates names coordinate '" + c + "', which " + study.model + " does not have" +
+                       (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)"));
+    }
   if (muscles) {
     const auto box = default_sampling_ranges(spec);
     for (const auto& p : muscles->paths)

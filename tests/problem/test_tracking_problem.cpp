@@ -104,6 +104,44 @@ public:
 };
 }  // namespace
 
+TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, each part scaled by its multiplier", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions o;
+  o.grf_weight = 3.0;
+  o.coordinate_weights = {{"hip_flexion_r", 4.0}, {"knee_angle_l", 0.0}};
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  const VectorXd x = contact_point(p, 7);
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
+  INFO(r.worst);
+  CHECK(r.gradient_error < 1e-6);
+  CHECK(r.jacobian_error < 1e-6);
+  CHECK(r.hessian_error < 1e-3);
+  CHECK(r.structure_violations == 0);
+  // The objective is linear in each multiplier: J(2) − J(1) = J(1) − J(0) > 0.
+  auto J = [&](double grf, const std::map<std::string, double>& coords) {
+    problem::TrackingOptions oo;
+    oo.grf_weight = grf;
+    oo.coordinate_weights = coords;
+    return problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, oo).objective(x);
+  };
+  const double j1 = J(1.0, {}), g0 = J(0.0, {}), g2 = J(2.0, {});
+  CHECK(j1 - g0 > 1e-6 * j1);
+  CHECK(g2 - j1 == Approx(j1 - g0).epsilon(1e-9).margin(1e-12 * j1));
+  const double h0 = J(1.0, {{"hip_flexion_r", 0.0}}), h2 = J(1.0, {{"hip_flexion_r", 2.0}});
+  CHECK(j1 - h0 > 0);
+  CHECK(h2 - j1 == Approx(j1 - h0).epsilon(1e-9).margin(1e-12 * j1));
+  CHECK(p.objective(x) == Approx(J(3.0, {}) + 3 * (j1 - h0) - (j1 - J(1.0, {{"knee_angle_l", 0.0}}))).epsilon(1e-12).margin(1e-12 * j1));
+  // Unknown names and negative multipliers are errors naming them.
+  problem::TrackingOptions bad;
+  bad.coordinate_weights = {{"hip_flex_r", 1.0}};
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("coordinate weight names 'hip_flex_r'"));
+  bad.coordinate_weights = {{"hip_flexion_r", -1.0}};
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("'hip_flexion_r' must be >= 0"));
+}
+
 TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {
   Fixture f(2);
   problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {}, {f.trial});

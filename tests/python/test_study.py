@@ -197,3 +197,20 @@ def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):
     assert "pelvis_tx" in kin.columns
     with pytest.raises(sprintsim.InputError, match="unknown sprint phase 'fast'"):
         sprintsim.synth("fast", tmp_path / "bad", model=MODEL)
+
+
+def test_weights_per_coordinate_and_on_the_grf_are_checked(demo_study, tmp_path):
+    study = demo_study.read_text()
+    typo = demo_study.parent / "study_weights_typo.toml"
+    typo.write_text(study + "\n[weights]\ngrf = 10.0\ncoordinates = { knee_angle = 0.5 }\n")
+    with pytest.raises(sprintsim.InputError, match="weights.coordinates names coordinate 'knee_angle'.*did you mean 'knee_angle_"):
+        sprintsim.run_study(typo, "track", output=tmp_path / "run_typo", report=False)
+    negative = demo_study.parent / "study_weights_negative.toml"
+    negative.write_text(study + "\n[weights]\ncoordinates = { knee_angle_r = -1.0 }\n")
+    with pytest.raises(sprintsim.InputError, match=r"study_weights_negative.toml:\d+:\d+: 'weights.coordinates.knee_angle_r' must be >= 0"):
+        sprintsim.run_study(negative, "track", output=tmp_path / "run_negative", report=False)
+    grf = demo_study.parent / "study_weights_grf.toml"
+    grf.write_text(study + "\n[weights]\ngrf = -2.0\n")
+    with pytest.raises(sprintsim.InputError, match=r"study_weights_grf.toml:\d+:\d+: 'weights.grf' must be >= 0"):
+        sprintsim.run_study(grf, "track", output=tmp_path / "run_grf", report=False)
+    assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve

@@ -51,6 +51,10 @@ struct TrackingWeights {
 
 struct TrackingOptions {
   TrackingWeights weights;
+  /// Multipliers of w₁ (eq. 107a): on the six GRF terms, and per coordinate by name on its
+  /// kinematics term (1 where not named; 0 leaves the coordinate untracked but bounded).
+  double grf_weight = 1.0;
+  std::map<std::string, double> coordinate_weights;
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
@@ -169,6 +173,7 @@ private:
     Eigen::MatrixXd q_pts;                 ///< experimental q at the 3N + 1 points
     Eigen::MatrixXd q_mesh, v_mesh, a_mesh, f_mesh, m_mesh, tau_mesh;  ///< at mesh points
     Eigen::VectorXd q_scale, a_scale, f_scale, m_scale, tau_scale;
+    Eigen::VectorXd q_weight;  ///< w₁ multiplier per coordinate (TrackingOptions::coordinate_weights)
     Eigen::VectorXd q_lo, q_hi, v_lo, v_hi, a_lo, a_hi, torque_bound;
     std::vector<int> jac_start;            ///< per interval: first Jacobian entry of the node block
     std::vector<int> untracked;            ///< coordinates the data hold constant (not measured)
