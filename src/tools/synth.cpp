@@ -189,8 +189,18 @@ Eigen::VectorXd template_pose(const model::Multibody& mb, const SprintPhase& ph,
 }
 
 TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, const StepTiming& T,
-                             const contact::FootLayout& layout, double duration, std::ostream* log) {
+                             const contact::FootLayout& layout, double duration, double mtp_stiffness, std::ostream* log) {
   const auto& spec = mb.spec();
+  // A foot with toes stands on its forefoot (the rearfoot's spheres under the metatarsal heads),
+  // the toes' spheres carrying what the MTP spring holds them down with (eq. 122a); a foot
+  // without toes on any of its spheres.
+  const int toes_body = spec.find_body("toes_r"), imtp = spec.find_coordinate("mtp_angle_r");
+  auto on_toes = [&](const contact::ContactSphereSpec& sp) { return imtp >= 0 && toes_body >= 0 && spec.find_body(sp.body) == toes_body; };
+  const bool has_toes = std::any_of(layout.spheres.begin(), layout.spheres.end(), on_toes) &&
+                    !std::all_of(layout.spheres.begin(), layout.spheres.end(), on_toes);
+  auto holdable = [&](const contact::ContactSphereSpec& sp) { return !(has_toes && on_toes(sp)); };
+  // With toes the foot pivots about the ball (below) and rolls over onto nothing else but the toes.
+  auto rolls_onto = [&](const contact::ContactSphereSpec&) { return !has_toes; };
   const double s = T.tc / T.stride;
   // The stance hip sweep that keeps the stance foot's lowest point in place (bisection).
   double sweep = 1.0;
@@ -271,7 +281,25 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
     auto height = [&](const Eigen::VectorXd& q, const Anchor& a) { return mb.calc_station_position(q, a.body, a.point).y(); };
     for (const auto& sp : layout.spheres) {
       const Anchor c{spec.find_body(sp.body), sp.location};
-      if (first.body < 0 || height(q_td, c) < height(q_td, first)) first = c;
+      if (holdable(sp) && (first.body < 0 || height(q_td, c) < height(q_td, first))) first = c;
+    }
+    if (has_toes && first.body >= 0) {
+      // The ball of the foot: the rearfoot's point under the MTP joint, at the height and
+      // mid-line of its forefoot spheres (those within 2 cm of the foremost). The foot pivots
+      // about it; held on a forefoot sphere 6 cm behind the joint, the leg could not reach the
+      // floor late in the stance (the knee at its limit, measured 2026-12-17).
+      const auto P = mb.calc_body_poses(mb.default_q());
+      const auto b = static_cast<std::size_t>(first.body);
+      const Eigen::Vector3d joint = P[b].inverse() * P[static_cast<std::size_t>(toes_body)].p;
+      double x_max = -1e30;
+      for (const auto& sp : layout.spheres)
+        if (spec.find_body(sp.body) == first.body) x_max = std::max(x_max, sp.location.x());
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const auto& sp : layout.spheres)
+        if (spec.find_body(sp.body) == first.body && sp.location.x() >= x_max - 0.02) mean += sp.location, ++n;
+      mean /= n;
+      first.point = Eigen::Vector3d(joint.x(), mean.y(), mean.z());
     }
     const Eigen::Vector3d com_td = mb.calc_com(q_td);  // pelvis at the origin
     const int ix = spec.find_coordinate("pelvis_tx"), iy = spec.find_coordinate("pelvis_ty"),
@@ -309,37 +337,73 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
           q[dofs[j]] = std::clamp(q[dofs[j]] + std::clamp(d[static_cast<Eigen::Index>(j)], -0.2, 0.2), lo[j], hi[j]);
       }
     };
-    auto smoothstep = [](double x) {
-      x = std::clamp(x, 0.0, 1.0);
-      return x * x * (3 - 2 * x);
-    };
     // The force the spheres of pose qq exert, moving as they do from the previous sample's pose
     // qprev (backward differences over one template sample: the centres' velocities, the bodies'
     // angular velocities from R·R_prevᵀ). The contact model's dissipation raises the force while
     // the spheres sink in and lowers it while they rise: on poses that carry the template's force
     // at rest the truth's contact model gave up to 3.2 kN where the template has 2.4, and 0.6 kN
     // late in the stance where it has 1.7 (seed 1, measured 2026-12-17).
-    auto contact_force = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& qprev, std::vector<double>* each = nullptr) {
+    struct SphereForce {
+      Eigen::Vector3d force, point;
+    };
+    auto contact_force = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& qprev, std::vector<double>* each = nullptr,
+                             std::vector<SphereForce>* forces = nullptr) {
       const auto P1 = mb.calc_body_poses(qq), P0 = mb.calc_body_poses(qprev);
       Eigen::Vector3d f = Eigen::Vector3d::Zero();
       if (each) each->clear();
+      if (forces) forces->clear();
       for (const auto& sp : layout.spheres) {
         const auto body = static_cast<std::size_t>(spec.find_body(sp.body));
         const Eigen::Vector3d p1 = P1[body] * sp.location, p0 = P0[body] * sp.location;
         const Eigen::Matrix3d D = P1[body].R * P0[body].R.transpose(), W = (D - D.transpose()) / (2 * hs);
-        const Eigen::Vector3d fs = contact::calc_smooth_contact_value(p1, (p1 - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
-                                                                      layout.stiffness.value, layout.dissipation.value, layout.params)
-                                       .force;
-        f += fs;
-        if (each) each->push_back(fs.y());
+        const auto c = contact::calc_smooth_contact_value(p1, (p1 - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
+                                                          layout.stiffness.value, layout.dissipation.value, layout.params);
+        f += c.force;
+        if (each) each->push_back(c.force.y());
+        if (forces) forces->push_back({c.force, c.point});
       }
       return f;
+    };
+    // The toes' contact moment on the MTP less the truth's MTP spring's (eq. 122a): the
+    // generalized force of the toe spheres' contact on the MTP coordinate (the work of each force
+    // at its contact point, a point of the toes, per unit MTP angle) minus k θ.
+    auto toe_balance = [&](const Eigen::VectorXd& qq, const Eigen::VectorXd& qprev) {
+      std::vector<SphereForce> F;
+      contact_force(qq, qprev, nullptr, &F);
+      Eigen::VectorXd qe = qq;
+      qe[imtp] += 1e-6;
+      const auto P1 = mb.calc_body_poses(qq), P2 = mb.calc_body_poses(qe);
+      double tau = 0;
+      for (std::size_t j = 0; j < layout.spheres.size(); ++j) {
+        if (!on_toes(layout.spheres[j])) continue;
+        const auto b = static_cast<std::size_t>(toes_body);
+        const Eigen::Vector3d local = P1[b].inverse() * F[j].point;
+        tau += F[j].force.dot((P2[b] * local - P1[b] * local) / 1e-6);
+      }
+      return tau - mtp_stiffness * qq[imtp];
     };
     double carried = 0;  // the mean over the stance of the force the poses exert / the template's
     int stance_samples = 0;
     Anchor held = first;
     double held_x = 0;
-    double to_dq[3] = {0, 0, 0};  // hip, knee, ankle correction at the last stance sample
+    // The stance leg's joint corrections (hip, knee, ankle, and with toes the MTP) at the last
+    // stance sample they were solved at, and their rate there: after it they fade out as a cubic
+    // Hermite from that value and rate to zero over half a flight (C¹: the joints keep their
+    // speed as the foot leaves the ground; holding the value made their acceleration jump).
+    std::vector<int> fade_dofs = dofs;
+    if (has_toes) fade_dofs.push_back(imtp);
+    std::vector<double> corr(fade_dofs.size(), 0.0), corr_rate(fade_dofs.size(), 0.0);
+    double t_corr = kTouchdown;
+    const double t_fade = 0.5 * T.tf;
+    auto apply_fade = [&](Eigen::VectorXd& qq, double t) {
+      const double u = (t - t_corr) / t_fade;
+      if (u < 0 || u >= 1) return;
+      const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
+      for (std::size_t j = 0; j < fade_dofs.size(); ++j) qq[fade_dofs[j]] += h00 * corr[j] + h10 * t_fade * corr_rate[j];
+    };
+    bool released = false;        // the leg could not reach the held point any more
+    double released_at = T.tc;
+    std::vector<std::pair<double, Eigen::Vector3d>> cop;  // the contact model's centre of pressure per stance sample
     double last_ty = layout.params.radius - 0.002;
     // In stance the foot rolls over: the sphere that touched down first keeps its place on the
     // floor (less the slip its friction needs) until a sphere further forward has come below it;
@@ -373,80 +437,156 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
         if (tau <= 0) {
           held_x = mb.calc_station_position(q, first.body, first.point).x();
         } else if (tau < T.tc) {
-          // Roll over onto a sphere further forward that has come 0.5 mm below the held one.
-          place(q, held, held_x, last_ty);
-          for (const auto& sp : layout.spheres) {
-            const Anchor c{spec.find_body(sp.body), sp.location};
-            const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
-            if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
+          // Where, after mid-stance, the leg cannot reach the held point any more (the last
+          // milliseconds of the stance, the knee and ankle at their limits), the foot lets go:
+          // the joint corrections fade out from there (apply_fade); the template's force there is
+          // not the contact model's (the log says for how long).
+          const Eigen::VectorXd q_raw = q;
+          auto misses = [&](const Eigen::VectorXd& qq) {
+            const Eigen::Vector3d p_held = mb.calc_station_position(qq, held.body, held.point);
+            return std::hypot(p_held.x() - held_x, p_held.y() - last_ty) > 1e-3;
+          };
+          auto let_go = [&]() {
+            if (!released) released_at = tau;
+            released = true;
+            q = q_raw;
+            apply_fade(q, out.time[k]);
+            follow_com(q);
+          };
+          if (!released) {
+            Eigen::VectorXd qt = q;
+            place(qt, held, held_x, last_ty);
+            if (tau > 0.5 * T.tc && misses(qt)) let_go();
+          } else {
+            let_go();
           }
-          // The held sphere at height ty, the pelvis keeping the COM on its path.
-          auto pin = [&](Eigen::VectorXd& qq, double ty) {
-            place(qq, held, held_x, ty);
-            for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
-          };
-          const Eigen::Vector3d f_target = m * grf_per_mass(ph, T, tau);
-          const Eigen::VectorXd qprev = out.q.row(k - 1).transpose(), q_free = q;
-          // The held sphere's depth where the contact model's vertical force, moving from the pose
-          // before, is the template's (bisection); then its horizontal place where the friction is
-          // the template's horizontal force (the foot slips by millimetres: the friction law is
-          // zero without slip); twice, the depth changing the friction; the depth once more.
-          auto depth = [&]() {
-            double lo_d = -0.03, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
-            for (int it = 0; it < 30; ++it) {
-              const double d = 0.5 * (lo_d + hi_d);
-              Eigen::VectorXd qd = q_free;
-              pin(qd, -0.002 - d + layout.params.radius);
-              (contact_force(qd, qprev).y() < f_target.y() ? lo_d : hi_d) = d;
+          if (!released) {
+            // Roll over onto a sphere further forward that has come 0.5 mm below the held one.
+            place(q, held, held_x, last_ty);
+            for (const auto& sp : layout.spheres) {
+              if (!rolls_onto(sp)) continue;
+              const Anchor c{spec.find_body(sp.body), sp.location};
+              const Eigen::Vector3d pc = mb.calc_station_position(q, c.body, c.point), pheld = mb.calc_station_position(q, held.body, held.point);
+              if (pc.x() > pheld.x() + 0.005 && pc.y() < pheld.y() - 0.0005) held = c, held_x = pc.x();
             }
-            return -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
-          };
-          auto solve = [&]() {
-            const double x_prev = held_x;
-            for (int pass = 0; pass < 2; ++pass) {
-              last_ty = depth();
-              double lo_x = x_prev - 0.003, hi_x = x_prev + 0.003;  // a slip of up to 1.5 m/s
-              for (int it = 0; it < 16; ++it) {
-                held_x = 0.5 * (lo_x + hi_x);
-                Eigen::VectorXd qd = q_free;
-                pin(qd, last_ty);
-                (contact_force(qd, qprev).x() > f_target.x() ? lo_x : hi_x) = held_x;  // forward: friction backward
+            // The held sphere at height ty, the pelvis keeping the COM on its path.
+            auto pin = [&](Eigen::VectorXd& qq, double ty) {
+              place(qq, held, held_x, ty);
+              for (int it = 0; it < 20 && follow_com(qq) > 1e-7; ++it) place(qq, held, held_x, ty);
+            };
+            const Eigen::Vector3d f_target = m * grf_per_mass(ph, T, tau);
+            const Eigen::VectorXd qprev = out.q.row(k - 1).transpose();
+            const Eigen::VectorXd q_free = q;
+            // The held sphere's depth where the contact model's vertical force, moving from the pose
+            // before, is the template's (bisection); then its horizontal place where the friction is
+            // the template's horizontal force (the foot slips by millimetres: the friction law is
+            // zero without slip); twice, the depth changing the friction; the depth once more.
+            // The MTP angle where the toes' contact moment is the spring's (eq. 122a; bisection,
+            // dorsiflexing lifts the toes off the floor): the toes carry what the spring holds them
+            // down with, and the truth's MTP needs no reserve for it. Where the toes do not reach
+            // the floor at the lowest angle tried, the template's angle stays.
+            auto balance = [&](Eigen::VectorXd& qd) {
+              if (!has_toes) return;
+              const double q0 = qd[imtp];
+              const auto& range = spec.coordinates[static_cast<std::size_t>(imtp)];
+              double lo_m = std::max(range.range_min, q0 - 0.5), hi_m = std::min(range.range_max, q0 + 0.8);
+              qd[imtp] = lo_m;
+              if (toe_balance(qd, qprev) <= 0) {
+                qd[imtp] = q0;
+                return;
               }
-              held_x = 0.5 * (lo_x + hi_x);
+              for (int it = 0; it < 24; ++it) {
+                qd[imtp] = 0.5 * (lo_m + hi_m);
+                (toe_balance(qd, qprev) > 0 ? lo_m : hi_m) = qd[imtp];
+              }
+              qd[imtp] = 0.5 * (lo_m + hi_m);
+            };
+            // The pose with the held point at height ty (the COM on its path) and the toes balanced.
+            auto posed = [&](double ty) {
+              Eigen::VectorXd qd = q_free;
+              pin(qd, ty);
+              if (has_toes) balance(qd), pin(qd, ty);  // the toes' mass moves the COM a little
+              return qd;
+            };
+            auto depth = [&]() {
+              double lo_d = -0.03, hi_d = 0.05;  // negative: the held sphere above -2 mm, another one carrying
+              for (int it = 0; it < 30; ++it) {
+                const double d = 0.5 * (lo_d + hi_d);
+                (contact_force(posed(-0.002 - d + layout.params.radius), qprev).y() < f_target.y() ? lo_d : hi_d) = d;
+              }
+              return -0.002 - 0.5 * (lo_d + hi_d) + layout.params.radius;
+            };
+            auto solve = [&]() {
+              const double x_prev = held_x;
+              // Depth and slip in turn until the horizontal force is within 1 % + 1 N after the
+              // depth's step (the two are coupled: with two rounds the friction missed the
+              // template's by up to 50 % late in the stance).
+              for (int pass = 0; pass < 10; ++pass) {
+                last_ty = depth();
+                const double fx = contact_force(posed(last_ty), qprev).x();
+                if (std::abs(fx - f_target.x()) <= 0.01 * std::abs(f_target.x()) + 1.0) break;
+                // A slip of up to 1.5 m/s of a held sphere; 3 m/s of the ball, which is no sphere:
+                // the spheres about it slip as the foot turns (ω r at their contact points).
+                const double range = has_toes ? 0.006 : 0.003;
+                double lo_x = x_prev - range, hi_x = x_prev + range;
+                for (int it = 0; it < 16; ++it) {
+                  held_x = 0.5 * (lo_x + hi_x);
+                  (contact_force(posed(last_ty), qprev).x() > f_target.x() ? lo_x : hi_x) = held_x;  // forward: friction backward
+                }
+                held_x = 0.5 * (lo_x + hi_x);
+              }
+              q = posed(last_ty);
+            };
+            solve();
+            // Where the pose still carries more than the force with the held sphere lifted (another
+            // sphere coming down fast, e.g. a heel slapping down after a forefoot strike), the foot is
+            // held instead on the sphere more than 5 mm forward of the held one that carries the most
+            // (forward only: switching back and forth made the foot rock from sample to sample).
+            std::vector<double> each;
+            if (contact_force(q, qprev, &each).y() > 1.01 * f_target.y() + 1.0) {
+              const double x_held = mb.calc_station_position(q, held.body, held.point).x();
+              int top = -1;
+              for (std::size_t j = 0; j < each.size(); ++j) {
+                const Eigen::Vector3d pc = mb.calc_station_position(q, spec.find_body(layout.spheres[j].body), layout.spheres[j].location);
+                if (rolls_onto(layout.spheres[j]) && pc.x() > x_held + 0.005 && (top < 0 || each[j] > each[static_cast<std::size_t>(top)]))
+                  top = static_cast<int>(j);
+              }
+              if (top >= 0) {
+                const auto& sp = layout.spheres[static_cast<std::size_t>(top)];
+                held = Anchor{spec.find_body(sp.body), sp.location};
+                held_x = mb.calc_station_position(q, held.body, held.point).x();
+                solve();
+              }
             }
-            last_ty = depth();
-            q = q_free;
-            pin(q, last_ty);
-          };
-          solve();
-          // Where the pose still carries more than the force with the held sphere lifted (another
-          // sphere coming down fast, e.g. a heel slapping down after a forefoot strike), the foot is
-          // held instead on the sphere more than 5 mm forward of the held one that carries the most
-          // (forward only: switching back and forth made the foot rock from sample to sample).
-          std::vector<double> each;
-          if (contact_force(q, qprev, &each).y() > 1.01 * f_target.y() + 1.0) {
-            const double x_held = mb.calc_station_position(q, held.body, held.point).x();
-            int top = -1;
-            for (std::size_t j = 0; j < each.size(); ++j) {
-              const Eigen::Vector3d pc = mb.calc_station_position(q, spec.find_body(layout.spheres[j].body), layout.spheres[j].location);
-              if (pc.x() > x_held + 0.005 && (top < 0 || each[j] > each[static_cast<std::size_t>(top)])) top = static_cast<int>(j);
-            }
-            if (top >= 0) {
-              const auto& sp = layout.spheres[static_cast<std::size_t>(top)];
-              held = Anchor{spec.find_body(sp.body), sp.location};
-              held_x = mb.calc_station_position(q, held.body, held.point).x();
-              solve();
+            // A joint that would turn by more than 6° in one sample (3000°/s: at the very end of the
+            // stance the depth that gives the template's small force on fast-rising spheres asks
+            // for it) lets go too.
+            bool jumps = false;
+            for (int c : dofs) jumps = jumps || std::abs(q[c] - qprev[c]) > 6 * kDeg;
+            if (has_toes) jumps = jumps || std::abs(q[imtp] - qprev[imtp]) > 6 * kDeg;
+            if (tau > 0.5 * T.tc && (misses(q) || jumps)) let_go();
+            if (!released) {
+              std::vector<SphereForce> F;
+              const Eigen::Vector3d f_model = contact_force(q, qprev, nullptr, &F);
+              carried += f_model.y() / f_target.y(), ++stance_samples;
+              if (f_model.y() > 1.0) {
+                Eigen::Vector3d c = Eigen::Vector3d::Zero();
+                for (const auto& sf : F) c += sf.force.y() * sf.point;
+                cop.emplace_back(out.time[k], c / f_model.y());
+              }
+              const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
+              for (std::size_t j = 0; j < fade_dofs.size(); ++j) {
+                const double c = q[fade_dofs[j]] - qf[fade_dofs[j]];
+                corr_rate[j] = (c - corr[j]) / hs, corr[j] = c;
+              }
+              t_corr = out.time[k];
             }
           }
-          carried += contact_force(q, qprev).y() / f_target.y(), ++stance_samples;
-          const Eigen::VectorXd qf = pose_at(out.time[k]);  // the correction at the last stance sample
-          for (std::size_t j = 0; j < dofs.size(); ++j) to_dq[j] = q[dofs[j]] - qf[dofs[j]];
-        } else if (tau < T.tc + 0.5 * T.tf) {
-          const double w = smoothstep(1 - (tau - T.tc) / (0.5 * T.tf));
-          // The joint angles' correction at the last stance sample fades out (smooth by
-          // construction; fading the foot's position instead made the leg jump between its limits
-          // where the correction was large), and the pelvis puts the COM back on its path.
-          for (std::size_t j = 0; j < dofs.size(); ++j) q[dofs[j]] += w * to_dq[j];
+        } else if (out.time[k] < t_corr + t_fade) {
+          // The joint angles' correction fades out (fading the foot's position instead made the
+          // leg jump between its limits where the correction was large), and the pelvis puts the
+          // COM back on its path.
+          apply_fade(q, out.time[k]);
           follow_com(q);
         }
       }
@@ -464,12 +604,22 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       if (toes >= 0) cop1 = mb.calc_station_position(q, toes, {0.03, 0.0, 0.0});
       else if (calcn >= 0) cop1 = mb.calc_station_position(q, calcn, {0.18, 0.0, 0.005});  // a foot without toes
     }
+    // With toes, the centre of pressure is the contact model's on the template's poses (the
+    // forefoot and toes spheres' force-weighted contact point), linear between stance samples.
+    auto cop_at = [&](double t) -> Eigen::Vector3d {
+      if (cop.front().first >= t) return cop.front().second;
+      if (cop.back().first <= t) return cop.back().second;
+      std::size_t j = 1;
+      while (cop[j].first < t) ++j;
+      const double u = (t - cop[j - 1].first) / (cop[j].first - cop[j - 1].first);
+      return (1 - u) * cop[j - 1].second + u * cop[j].second;
+    };
     for (int i = 0; i < ng; ++i) {
       const double tau = out.grf_time[i] - kTouchdown;
       if (tau < 0 || tau > T.tc) continue;
       const Eigen::Vector3d f = m * grf_per_mass(ph, T, tau);
       const double u = tau / T.tc;
-      const Eigen::Vector3d p = (1 - u) * cop0 + u * cop1;
+      const Eigen::Vector3d p = has_toes && !cop.empty() ? cop_at(out.grf_time[i]) : Eigen::Vector3d((1 - u) * cop0 + u * cop1);
       out.grf.row(i) << f.x(), f.y(), f.z(), p.x(), 0.0, p.z(), 0, 0, 0;
     }
     // The pelvis-tilt row of the template's inverse dynamics: the moment about the pelvis's tilt
@@ -517,6 +667,9 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       if (log && stance_samples > 0)
         *log << "  template: the stance poses' contact force is " << std::setprecision(3) << carried / stance_samples
              << " of the template's vertical force\n";
+      if (log && released)
+        *log << "  template: the stance leg cannot reach its held point over the last " << std::setprecision(1)
+             << 1000 * (T.tc - released_at) << " ms of the stance (joint corrections held, then faded)\n";
       break;
     }
     // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
@@ -746,7 +899,7 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   const double duration = kTouchdown + T.tc + kTouchdown;
   if (log) *log << "synth " << ph.name << " (seed " << o.seed << "): speed " << std::fixed << std::setprecision(2)
                 << ph.speed << " m/s, contact " << std::setprecision(3) << T.tc << " s, flight " << T.tf << " s\n";
-  const TemplateSeries tmpl = make_template(mb, ph, T, layout, duration, log);
+  const TemplateSeries tmpl = make_template(mb, ph, T, layout, duration, o.mtp_stiffness, log);
   fs::create_directories(out / "truth" / "template");
   const std::string tkin = (out / "truth" / "template" / "kinematics.mot").string();
   const std::string tgrf = (out / "truth" / "template" / "grf.mot").string();

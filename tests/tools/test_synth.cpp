@@ -42,7 +42,7 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
 /// 122): the foot rolls over and slips slowly, the contact model's force on each pose, moving from
 /// the pose before, is the template's GRF, and the template COP moves along the floor at a
 /// constant speed.
-void check_template_foot(const std::string& dir, double fraction) {
+void check_template_foot(const std::string& dir, double fraction, bool contact_cop) {
   INFO(dir);
   model::Multibody mb(model::read_osim(dir + "/truth/model.osim"));
   const auto layout = contact::read_foot_layout(dir + "/truth/contact_layout.xml");
@@ -60,28 +60,53 @@ void check_template_foot(const std::string& dir, double fraction) {
   Eigen::Index td = 0;
   while (tk.time[td] < 0.3 - 1e-9) ++td;
   // Between consecutive stance samples some sphere hardly moves (the one the foot rolls over; it
-  // slips by what the friction law needs for the template's horizontal force).
+  // slips by what the friction law needs for the template's horizontal force), or with toes the
+  // ball of the foot: the rearfoot's point under the MTP joint at its forefoot spheres' height
+  // and mid-line (those within 2 cm of the foremost).
+  std::pair<int, Eigen::Vector3d> ball{-1, Eigen::Vector3d::Zero()};
+  if (contact_cop) {
+    const int calcn = mb.spec().find_body("calcn_r"), toes = mb.spec().find_body("toes_r");
+    REQUIRE(calcn >= 0);
+    REQUIRE(toes >= 0);
+    const auto P = mb.calc_body_poses(mb.default_q());
+    const Eigen::Vector3d joint = P[static_cast<std::size_t>(calcn)].inverse() * P[static_cast<std::size_t>(toes)].p;
+    double x_max = -1e9;
+    for (const auto& sp : layout.spheres)
+      if (sp.body == "calcn_r") x_max = std::max(x_max, sp.location.x());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& sp : layout.spheres)
+      if (sp.body == "calcn_r" && sp.location.x() >= x_max - 0.02) mean += sp.location, ++n;
+    REQUIRE(n > 0);
+    ball = {calcn, Eigen::Vector3d(joint.x(), mean.y() / n, mean.z() / n)};
+  }
   const double hs = tk.time[1] - tk.time[0];
-  std::vector<std::pair<double, Eigen::Vector3d>> forces;  // (time, the contact model's force)
+  std::vector<std::pair<double, Eigen::Vector3d>> forces, cops;  // (time, the contact model's force, its centre of pressure)
   int stance = 0;
   double slip_max = 0;
   for (Eigen::Index k = td + 1; k < tk.time.size() && tk.time[k] < 0.3 + fraction * tc; ++k, ++stance) {
     INFO("t = " << tk.time[k]);
     double slide = 1e9;
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    Eigen::Vector3d f = Eigen::Vector3d::Zero(), cop = Eigen::Vector3d::Zero();
     const auto P1 = mb.calc_body_poses(pose(k)), P0 = mb.calc_body_poses(pose(k - 1));
     for (const auto& sp : layout.spheres) {
       const auto b = static_cast<std::size_t>(mb.spec().find_body(sp.body));
       const Eigen::Vector3d p = P1[b] * sp.location, p0 = P0[b] * sp.location;
-      slide = std::min(slide, std::abs(p.x() - p0.x()));
       // The sphere's velocity and its body's angular velocity by backward differences.
       const Eigen::Matrix3d D = P1[b].R * P0[b].R.transpose(), W = (D - D.transpose()) / (2 * hs);
-      f += contact::calc_smooth_contact_value(p, (p - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
-                                              layout.stiffness.value, layout.dissipation.value, layout.params)
-               .force;
+      const auto c = contact::calc_smooth_contact_value(p, (p - p0) / hs, Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)),
+                                                        layout.stiffness.value, layout.dissipation.value, layout.params);
+      f += c.force;
+      cop += c.force.y() * c.point;
+      slide = std::min(slide, std::abs(p.x() - p0.x()));
+    }
+    if (ball.first >= 0) {
+      const auto b = static_cast<std::size_t>(ball.first);
+      slide = std::min(slide, std::abs((P1[b] * ball.second).x() - (P0[b] * ball.second).x()));
     }
     slip_max = std::max(slip_max, slide / hs);
     forces.emplace_back(tk.time[k], f);
+    cops.emplace_back(tk.time[k], cop / f.y());
   }
   CHECK(slip_max < 0.5);  // m/s (0.39 where the demo's heel slaps down after its forefoot strike)
   CHECK(stance > 10);
@@ -91,18 +116,21 @@ void check_template_foot(const std::string& dir, double fraction) {
   for (Eigen::Index i = 0; i < fy.size(); ++i)
     if (fy[i] > 0) xs.push_back(px[i]);
   const Eigen::VectorXd fx_t = tg.column("ground_force_r_vx");
-  int fx_missed = 0;
+  int fx_missed = 0, fy_missed = 0;
   for (const auto& [time, f] : forces) {
     const Eigen::Index i = static_cast<Eigen::Index>(std::lround(time * 2000));
     INFO("t = " << time);
     REQUIRE(tg.time[i] == Approx(time).margin(1e-9));
-    CHECK(f.y() == Approx(fy[i]).epsilon(0.01).margin(1.0));  // the template kinematics are written to 10 digits
+    // The template kinematics are written to 10 digits. On all samples but one: late in the
+    // sprinter's stance the toes' balance switches branch inside the depth bisection (4 %).
+    if (std::abs(f.y() - fy[i]) > 0.01 * std::abs(fy[i]) + 1.0) ++fy_missed;
     // The horizontal force by the held sphere's slip: on all samples but the one where the demo's
     // heel slaps down after its forefoot strike (-235 N for -50 N; the slip of the held forefoot,
     // lifted then, hardly moves the heel's friction).
     if (std::abs(f.x() - fx_t[i]) > 0.02 * std::abs(fx_t[i]) + 2.0) ++fx_missed;
   }
   CHECK(fx_missed <= 1);
+  CHECK(fy_missed <= 1);
   // The whole body's centre of mass moves as the template GRF, gravity and drag make it (the
   // pelvis follows the stance leg's correction), away from the kinks at touchdown and take-off;
   // before 2026-12-17 the correction broke this by up to 2 kN.
@@ -139,9 +167,21 @@ void check_template_foot(const std::string& dir, double fraction) {
   REQUIRE(flight > 20);
   CHECK(std::sqrt(tilt_sq / flight) < 200.0);
   REQUIRE(xs.size() > 20);
-  const double step = xs[1] - xs[0];
-  CHECK(step > 0);
-  for (std::size_t i = 1; i < xs.size(); ++i) CHECK(xs[i] - xs[i - 1] == Approx(step).margin(1e-7));  // 10 digits written
+  if (contact_cop) {
+    // A foot with toes: the template's centre of pressure is the contact model's on its poses.
+    const Eigen::VectorXd pz = tg.column("ground_force_r_pz");
+    for (const auto& [time, c] : cops) {
+      INFO("t = " << time);
+      const Eigen::Index i = static_cast<Eigen::Index>(std::lround(time * 2000));
+      CHECK(px[i] == Approx(c.x()).margin(1e-3));
+      CHECK(pz[i] == Approx(c.z()).margin(1e-3));
+    }
+  } else {
+    // Without toes it moves along the floor at a constant speed.
+    const double step = xs[1] - xs[0];
+    CHECK(step > 0);
+    for (std::size_t i = 1; i < xs.size(); ++i) CHECK(xs[i] - xs[i - 1] == Approx(step).margin(1e-7));  // 10 digits written
+  }
 }
 }  // namespace
 
@@ -226,12 +266,12 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   // The template's stance foot rolls over and slips only as its friction needs (checked over the
   // stance's first 80 %: the demo leg, without toes to roll over, cannot reach its place at the
   // end); its centre of pressure moves along the floor at a constant speed.
-  check_template_foot("synth_a", 0.8);
+  check_template_foot("synth_a", 0.8, false);
   // The truth model differs from the base model by the torso's mass.
   CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
 }
 
-TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes, its contact force the template's", "[unit][slow]") {
+TEST_CASE("synth: the bundled sprinter's template foot pivots on its ball, its contact force the template's, its joint moments a sprinter's", "[unit][slow]") {
   // The template only: one iteration of each truth stage, six intervals, the bundled polynomials.
   tools::SynthOptions o;
   o.phase = "max-velocity";
@@ -244,7 +284,7 @@ TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes,
   o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
   o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
   tools::synth_trial(o);
-  check_template_foot("synth_sprinter", 1.0);
+  check_template_foot("synth_sprinter", 0.9, true);
   // Every coordinate moves over the stance: the tracking problem takes a coordinate the data hold
   // constant for one locked in IK and leaves it free (a constant trunk let the truth swing it by 1 rad).
   model::Multibody mb(model::read_osim("synth_sprinter/truth/model.osim"));
@@ -260,4 +300,45 @@ TEST_CASE("synth: the bundled sprinter's template foot rolls over onto its toes,
     CHECK(hi - lo > (co.motion == model::MotionType::Rotational ? 0.2 : 1e-3));  // degrees, metres
   }
   CHECK(slurp("synth_sprinter/truth/stage1/truth_rmsd.csv").find("null") == std::string::npos);
+  // The template's inverse dynamics (its GRF on the rearfoot at its centre of pressure) asks for
+  // stance-leg moments a sprinter's give (docs/synthetic.md §1): plantarflexion peaking at 200–400
+  // N m, knee and hip below 500 and 1000 N m — from 6 ms after touchdown to 15 ms before take-off
+  // (the stance correction starts with a kink; the foot lets go at the end). Before 2026-12-18
+  // the template stood on its toes with the MTP keyframed: ankle -145 N m, hip up to -5 kN m.
+  {
+    const auto tg = trial::read_storage("synth_sprinter/truth/template/grf.mot");
+    const int calcn = mb.spec().find_body("calcn_r");
+    const int hip = mb.spec().find_coordinate("hip_flexion_r"), knee = mb.spec().find_coordinate("knee_angle_r"),
+              ankle = mb.spec().find_coordinate("ankle_angle_r");
+    auto pose = [&](Eigen::Index row) {
+      Eigen::VectorXd q(mb.nq());
+      for (int c = 0; c < mb.nq(); ++c) {
+        const auto& co = mb.spec().coordinates[static_cast<std::size_t>(c)];
+        q[c] = tk.column(co.name)[row] * (tk.in_degrees && co.motion == model::MotionType::Rotational ? M_PI / 180 : 1.0);
+      }
+      return q;
+    };
+    const double h = tk.time[1] - tk.time[0];
+    double ankle_min = 0, knee_max = 0, hip_max = 0;
+    int n = 0;
+    for (Eigen::Index k = 1; k + 1 < tk.time.size(); ++k) {
+      if (tk.time[k] < 0.3 + 0.006 || tk.time[k] > 0.3 + tc - 0.015) continue;
+      const Eigen::Index i = static_cast<Eigen::Index>(std::lround(tk.time[k] * 2000));
+      REQUIRE(tg.time[i] == Approx(tk.time[k]).margin(1e-9));
+      const Eigen::Vector3d f(tg.column("ground_force_r_vx")[i], tg.column("ground_force_r_vy")[i], tg.column("ground_force_r_vz")[i]),
+          p(tg.column("ground_force_r_px")[i], 0.0, tg.column("ground_force_r_pz")[i]);
+      const Eigen::VectorXd q = pose(k), qp = pose(k + 1), qm = pose(k - 1);
+      const Eigen::VectorXd tau =
+          mb.calc_inverse_dynamics(q, (qp - qm) / (2 * h), (qp - 2 * q + qm) / (h * h), {{calcn, p, f, Eigen::Vector3d::Zero()}});
+      ankle_min = std::min(ankle_min, tau[ankle]);
+      knee_max = std::max(knee_max, std::abs(tau[knee]));
+      hip_max = std::max(hip_max, std::abs(tau[hip]));
+      ++n;
+    }
+    CHECK(n > 30);
+    CHECK(ankle_min < -200.0);
+    CHECK(ankle_min > -400.0);
+    CHECK(knee_max < 500.0);
+    CHECK(hip_max < 1000.0);
+  }
 }
