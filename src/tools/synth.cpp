@@ -199,7 +199,7 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
   const bool has_toes = std::any_of(layout.spheres.begin(), layout.spheres.end(), on_toes) &&
                     !std::all_of(layout.spheres.begin(), layout.spheres.end(), on_toes);
   auto holdable = [&](const contact::ContactSphereSpec& sp) { return !(has_toes && on_toes(sp)); };
-  // With toes the foot pivots about the ball (below) and rolls over onto nothing else but the toes.
+  // With toes the foot pivots about the ball (below) and rolls over onto no sphere.
   auto rolls_onto = [&](const contact::ContactSphereSpec&) { return !has_toes; };
   const double s = T.tc / T.stride;
   // The stance hip sweep that keeps the stance foot's lowest point in place (bisection).
