@@ -263,7 +263,8 @@ int cmd_synth(const Args& a, const char* argv0) {
   const auto r = tools::synth_trial(o, &std::cerr);
   std::cout << "synthetic " << o.phase << " trial in " << r.folder << (r.converged ? "" : "  (truth solve NOT CONVERGED: " + r.status + ")")
             << "\n  speed " << r.speed << " m/s, contact " << r.contact_time << " s, flight " << r.flight_time
-            << " s, step " << r.step_length << " m\n  peak vertical GRF " << r.peak_vertical_bw << " BW, braking "
+            << " s, step " << r.step_length << " m\n  COM vertical rate at touchdown " << r.com_rate_touchdown << " m/s, at take-off "
+            << r.com_rate_takeoff << " m/s\n  peak vertical GRF " << r.peak_vertical_bw << " BW, braking "
             << r.peak_braking_bw << " BW, propulsive " << r.peak_propulsive_bw << " BW\n";
   for (const auto& f : r.in_range_failures) std::cout << "  outside the published range: " << f << "\n";
   for (const auto& f : r.files) std::cout << "  wrote " << f << "\n";

@@ -195,6 +195,8 @@ PYBIND11_MODULE(_core, m) {
         d["contact_time"] = r.contact_time;
         d["flight_time"] = r.flight_time;
         d["step_length"] = r.step_length;
+        d["com_rate_touchdown"] = r.com_rate_touchdown;
+        d["com_rate_takeoff"] = r.com_rate_takeoff;
         d["peak_vertical_bw"] = r.peak_vertical_bw;
         d["peak_braking_bw"] = r.peak_braking_bw;
         d["peak_propulsive_bw"] = r.peak_propulsive_bw;

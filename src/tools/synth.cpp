@@ -1071,6 +1071,8 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
       };
       const double t_td = tg[first] - o.grf_time_offset, t_to = tg[last] - o.grf_time_offset, e = 1e-4;
       const double vy = (com_at(t_to + e).y() - com_at(t_to - e).y()) / (2 * e);
+      res.com_rate_takeoff = vy;
+      res.com_rate_touchdown = (com_at(t_td + e).y() - com_at(t_td - e).y()) / (2 * e);
       const double disc = vy * vy + 2 * kG * (com_at(t_to).y() - com_at(t_td).y());
       if (disc >= 0) res.flight_time = std::max(0.0, (vy + std::sqrt(disc)) / kG);  // 0: it never comes back up
     }
@@ -1192,7 +1194,9 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     << o.noise_angle_deg << "\nnoise_translation_m = " << o.noise_translation << "\nnoise_force_n = " << o.noise_force
     << "\nforce_threshold_n = 20\nemg = \"activation x white noise x gain (0.8-1.2 mV), 1 % baseline noise\"\n\n[metrics]\n"
     << "speed = " << res.speed << "\ncontact_time = " << res.contact_time << "\nflight_time = " << res.flight_time
-    << "\nstep_length = " << res.step_length << "\npeak_vertical_bw = " << res.peak_vertical_bw
+    << "\nstep_length = " << res.step_length << "\ncom_vertical_rate_touchdown = " << res.com_rate_touchdown
+    << "\ncom_vertical_rate_takeoff = " << res.com_rate_takeoff << "  # m/s; the template's " << -kG * T.tf / 2 << " and "
+    << kG * T.tf / 2 << "\npeak_vertical_bw = " << res.peak_vertical_bw
     << "\npeak_braking_bw = " << res.peak_braking_bw << "\npeak_propulsive_bw = " << res.peak_propulsive_bw
     << "\nin_published_ranges = " << (res.in_range_failures.empty() ? "true" : "false") << "\n";
   trial::write_file_atomic((out / "truth.toml").string(), t.str());

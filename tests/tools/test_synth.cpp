@@ -260,6 +260,10 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     CHECK(measured == Approx(a.flight_time));
     CHECK(measured >= 0);  // this 40-iteration truth is far from converged: no physical range here
     CHECK(measured != Approx(templ).epsilon(1e-6));
+    // The COM's vertical rates at touchdown and take-off behind it are listed too.
+    CHECK(value_after("[metrics]", "com_vertical_rate_touchdown") == Approx(a.com_rate_touchdown));
+    CHECK(value_after("[metrics]", "com_vertical_rate_takeoff") == Approx(a.com_rate_takeoff));
+    CHECK(a.com_rate_takeoff != 0.0);
   }
   CHECK(a.speed == Approx(b.speed));
   CHECK(c.speed != Approx(a.speed).epsilon(1e-9));

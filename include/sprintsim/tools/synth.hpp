@@ -66,6 +66,9 @@ struct SynthResult {
   std::string status;
   double speed = 0, contact_time = 0, flight_time = 0, step_length = 0;
   double peak_vertical_bw = 0, peak_braking_bw = 0, peak_propulsive_bw = 0;
+  /// The truth's whole-body COM vertical rate at touchdown and take-off [m/s] (the template's is
+  /// ∓ g t_f / 2): a truth whose COM moves flatter than the template's has a short flight.
+  double com_rate_touchdown = 0, com_rate_takeoff = 0;
   std::vector<std::string> in_range_failures;  ///< metrics outside the phase's published range
   std::vector<std::string> files;
 };
