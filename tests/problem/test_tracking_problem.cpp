@@ -64,6 +64,15 @@ Eigen::VectorXd contact_point(const problem::TrackingProblem& p, unsigned seed) 
     for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) x[p.layout().variable("grf", "demo", i, g)] = 300 + 50 * i;
   return x;
 }
+/// Gradient, Jacobian and Hessian of the whole NLP against finite differences at x.
+void check_exact_derivatives(const nlp::SparseNlp& p, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda) {
+  const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
+  INFO(r.worst);
+  CHECK(r.gradient_error < 1e-6);
+  CHECK(r.jacobian_error < 1e-6);
+  CHECK(r.hessian_error < 1e-3);  // the Hessian is itself a forward difference of exact gradients (check-derivatives uses the same bound)
+  CHECK(r.structure_violations == 0);
+}
 }  // namespace
 
 TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal central differences", "[derivative]") {
@@ -73,12 +82,7 @@ TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal c
   CHECK(p.reserve_coordinates().size() >= 2);
   const VectorXd x = contact_point(p, 5);
   const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
-  const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
-  INFO(r.worst);
-  CHECK(r.gradient_error < 1e-6);
-  CHECK(r.jacobian_error < 1e-6);
-  CHECK(r.hessian_error < 1e-3);  // the Hessian is itself a forward difference of exact gradients (check-derivatives uses the same bound)
-  CHECK(r.structure_violations == 0);
+  check_exact_derivatives(p, x, lambda);
   // The same through the [−1, 1] scaling the solver sees.
   const auto s = nlp::ScaledNlp::from_bounds(p, p.row_scale());
   const auto rs = nlp::check_derivatives(s, s.to_outer(x), 1.0, lambda);
@@ -112,12 +116,7 @@ TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, ea
   problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
   const VectorXd x = contact_point(p, 7);
   const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
-  const auto r = nlp::check_derivatives(p, x, 1.0, lambda);
-  INFO(r.worst);
-  CHECK(r.gradient_error < 1e-6);
-  CHECK(r.jacobian_error < 1e-6);
-  CHECK(r.hessian_error < 1e-3);
-  CHECK(r.structure_violations == 0);
+  check_exact_derivatives(p, x, lambda);
   // The objective is linear in each multiplier: J(2) − J(1) = J(1) − J(0) > 0.
   auto J = [&](double grf, const std::map<std::string, double>& coords) {
     problem::TrackingOptions oo;

@@ -38,6 +38,16 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
   return o;
 }
 
+/// The model's q at one row of a kinematics table (degrees converted for rotations).
+Eigen::VectorXd template_q(const model::Multibody& mb, const trial::Table& tk, Eigen::Index row) {
+  Eigen::VectorXd q(mb.nq());
+  for (int c = 0; c < mb.nq(); ++c) {
+    const auto& co = mb.spec().coordinates[static_cast<std::size_t>(c)];
+    q[c] = tk.column(co.name)[row] * (tk.in_degrees && co.motion == model::MotionType::Rotational ? M_PI / 180 : 1.0);
+  }
+  return q;
+}
+
 /// The template of a synth folder over the first `fraction` of the stance (docs/theory.md eq.
 /// 122): the foot rolls over and slips slowly, the contact model's force on each pose, moving from
 /// the pose before, is the template's GRF, and the template COP moves along the floor at a
@@ -49,14 +59,7 @@ void check_template_foot(const std::string& dir, double fraction, bool contact_c
   const auto tk = trial::read_storage(dir + "/truth/template/kinematics.mot");
   const std::string t = slurp(dir + "/truth.toml");
   const double tc = std::stod(t.substr(t.find("contact_time = ", t.find("[template]")) + 15));
-  auto pose = [&](Eigen::Index row) {
-    Eigen::VectorXd q(mb.nq());
-    for (int c = 0; c < mb.nq(); ++c) {
-      const auto& co = mb.spec().coordinates[static_cast<std::size_t>(c)];
-      q[c] = tk.column(co.name)[row] * (tk.in_degrees && co.motion == model::MotionType::Rotational ? M_PI / 180 : 1.0);
-    }
-    return q;
-  };
+  auto pose = [&](Eigen::Index row) { return template_q(mb, tk, row); };
   Eigen::Index td = 0;
   while (tk.time[td] < 0.3 - 1e-9) ++td;
   // Between consecutive stance samples some sphere hardly moves (the one the foot rolls over; it
@@ -314,14 +317,7 @@ TEST_CASE("synth: the bundled sprinter's template foot pivots on its ball, its c
     const int calcn = mb.spec().find_body("calcn_r");
     const int hip = mb.spec().find_coordinate("hip_flexion_r"), knee = mb.spec().find_coordinate("knee_angle_r"),
               ankle = mb.spec().find_coordinate("ankle_angle_r");
-    auto pose = [&](Eigen::Index row) {
-      Eigen::VectorXd q(mb.nq());
-      for (int c = 0; c < mb.nq(); ++c) {
-        const auto& co = mb.spec().coordinates[static_cast<std::size_t>(c)];
-        q[c] = tk.column(co.name)[row] * (tk.in_degrees && co.motion == model::MotionType::Rotational ? M_PI / 180 : 1.0);
-      }
-      return q;
-    };
+    auto pose = [&](Eigen::Index row) { return template_q(mb, tk, row); };
     const double h = tk.time[1] - tk.time[0];
     double ankle_min = 0, knee_max = 0, hip_max = 0;
     int n = 0;
