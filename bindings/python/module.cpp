@@ -116,7 +116,7 @@ PYBIND11_MODULE(_core, m) {
       .def("marker_positions", [](const model::Multibody& mb, const Eigen::VectorXd& q) {
         return Eigen::MatrixXd(mb.calc_marker_positions(q).transpose());
       })
-      .def("com", &model::Multibody::calc_com)
+      .def("com", [](const model::Multibody& m, const Eigen::VectorXd& q) { return m.calc_com(q); })
       .def("mass_matrix", &model::Multibody::calc_mass_matrix)
       .def("station_jacobian", &model::Multibody::calc_station_jacobian)
       .def("inverse_dynamics", &model::Multibody::calc_inverse_dynamics, py::arg("q"), py::arg("v"), py::arg("a"),

@@ -161,6 +161,31 @@ Eigen::Vector3d Multibody::calc_com(const Eigen::VectorXd& q) const {
   return m > 0 ? Eigen::Vector3d(c / m) : c;
 }
 
+Eigen::Vector3d Multibody::calc_com(const Eigen::VectorXd& q, Eigen::MatrixXd& jacobian) const {
+  std::vector<int> bodies;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> mass;
+  double m = 0;
+  for (size_t b = 0; b < spec_.bodies.size(); ++b) {
+    if (!(spec_.bodies[b].mass > 0)) continue;
+    bodies.push_back(static_cast<int>(b));
+    points.push_back(spec_.bodies[b].com);
+    mass.push_back(spec_.bodies[b].mass);
+    m += spec_.bodies[b].mass;
+  }
+  Eigen::Matrix3Xd p;
+  Eigen::MatrixXd J;
+  calc_stations(q, bodies, points, p, &J);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  jacobian.setZero(3, nq());
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    const double f = m > 0 ? mass[i] / m : 0.0;
+    c += f * p.col(static_cast<Eigen::Index>(i));
+    jacobian += f * J.middleRows(3 * static_cast<Eigen::Index>(i), 3);
+  }
+  return c;
+}
+
 Eigen::Vector3d Multibody::calc_com_velocity(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
   check_sizes(q, "q");
   check_sizes(v, "v");

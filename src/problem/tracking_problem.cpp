@@ -48,6 +48,8 @@ struct TrackingProblem::NodeEval {
   MatrixXd dgrf;          ///< 6 × columns (force rows, then moment rows)
   VectorXd tau_sim;       ///< n (rows of the root: 0)
   MatrixXd dtau_sim;      ///< n × columns
+  Vector3d com = Vector3d::Zero();  ///< whole-body COM (only where TrackingOptions::com_weight > 0)
+  MatrixXd dcom;          ///< 3 × columns (q columns only)
   Eigen::Matrix<double, 3, Eigen::Dynamic> force_model;  ///< contact model force per sphere
 };
 
@@ -100,6 +102,7 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
   if (trials_.empty()) throw InputError("tracking: no trials given");
   if (muscles_ && muscles_->nq != n_) throw std::logic_error("tracking: muscle set bound to another model");
   const auto names = spec.coordinate_names();
+  if (!(o_.com_weight >= 0)) throw InputError("tracking: the COM weight multiplier must be >= 0, found " + std::to_string(o_.com_weight));
   if (!(o_.grf_weight >= 0)) throw InputError("tracking: the GRF weight multiplier must be >= 0, found " + std::to_string(o_.grf_weight));
   for (const auto& [name, f] : o_.coordinate_weights) {
     if (spec.find_coordinate(name) < 0)
@@ -258,6 +261,11 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
         b.untracked.push_back(c);
       }
     }
+    // The COM of the data's q (eq. 107b); scaled as the pelvis translations are: 0.01 m fore-aft
+    // (the paper's pelvis_tx scale), a tenth of the range (at least 1 mm) vertically and sideways.
+    b.com_mesh.resize(b.N + 1, 3);
+    for (int i = 0; i <= b.N; ++i) b.com_mesh.row(i) = model_.calc_com(VectorXd(b.q_mesh.row(i).transpose())).transpose();
+    b.com_scale = Vector3d(0.01, std::max(0.1 * range_of(b.com_mesh, 1), 1e-3), std::max(0.1 * range_of(b.com_mesh, 2), 1e-3));
     b.f_scale.resize(3);
     b.m_scale.resize(3);
     for (int k = 0; k < 3; ++k) {
@@ -493,7 +501,13 @@ void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, No
   }
   e.tau_sim = tau_m + act + tau_e;
   for (int c : root_) e.tau_sim[c] = 0;
+  MatrixXd dcom_dq;
+  if (o_.com_weight > 0) e.com = derivatives ? model_.calc_com(q, dcom_dq) : model_.calc_com(q);
   if (!derivatives) return;
+  if (o_.com_weight > 0) {
+    e.dcom.setZero(3, NC);
+    e.dcom.middleCols(cq, n_) = dcom_dq;
+  }
 
   e.J.setZero(rows, NC);
   e.dgrf.setZero(6, NC);
@@ -802,6 +816,9 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
     }
     for (int c : tracked_moment_)
       track(e.tau_sim[c], b.tau_mesh(i, c), b.tau_scale[c], w[1], grad ? Eigen::RowVectorXd(e.dtau_sim.row(c)) : none);
+    if (o_.com_weight > 0)
+      for (int a = 0; a < 3; ++a)
+        track(e.com[a], b.com_mesh(i, a), b.com_scale[a], w[0] * o_.com_weight, grad ? Eigen::RowVectorXd(e.dcom.row(a)) : none);
   }
   return J;
 }
@@ -1171,10 +1188,12 @@ void TrackingProblem::build_hessian_groups() {
 }
 
 Eigen::VectorXd TrackingProblem::node_lagrangian_gradient(const NodeEval& e, const VectorXd& lambda_local,
-                                                          const VectorXd& mu_tau, const VectorXd& mu_grf) const {
+                                                          const VectorXd& mu_tau, const VectorXd& mu_grf,
+                                                          const Vector3d& mu_com) const {
   VectorXd g = e.J.transpose() * lambda_local;
   g.noalias() += e.dtau_sim.transpose() * mu_tau;
   g.noalias() += e.dgrf.transpose() * mu_grf;
+  if (e.dcom.rows() == 3) g.noalias() += e.dcom.transpose() * mu_com;
   return g;
 }
 
@@ -1187,6 +1206,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
   struct Task {
     int t, i;
     VectorXd lam, mu_tau, mu_grf, g0;
+    Vector3d mu_com = Vector3d::Zero();
     MatrixXd H;  ///< columns of the FD directions: q, v, p, then the F, A, dF groups (NC × (2n + np + 3))
     std::vector<double> gn;  ///< Gauss–Newton value per local pair
   };
@@ -1230,13 +1250,22 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       gn_grf[a] = wg * 2 / (b.f_scale[a] * b.f_scale[a]);
       gn_grf[3 + a] = wg * 2 / (b.m_scale[a] * b.m_scale[a]);
     }
-    T.g0 = node_lagrangian_gradient(e, T.lam, T.mu_tau, T.mu_grf);
+    Vector3d gn_com = Vector3d::Zero();
+    if (o_.com_weight > 0)
+      for (int a = 0; a < 3; ++a) {
+        const double wm = sigma * wc * w[0] * o_.com_weight, s2 = b.com_scale[a] * b.com_scale[a];
+        T.mu_com[a] = wm * 2 * (e.com[a] - b.com_mesh(T.i, a)) / s2;
+        gn_com[a] = wm * 2 / s2;
+      }
+    T.g0 = node_lagrangian_gradient(e, T.lam, T.mu_tau, T.mu_grf, T.mu_com);
     T.gn.assign(hes_local_.size(), 0.0);
     for (size_t s = 0; s < hes_local_.size(); ++s) {
       const auto [a, bb] = hes_local_[s];
       double v = 0;
       for (int c : tracked_moment_) v += gn_tau[c] * e.dtau_sim(c, a) * e.dtau_sim(c, bb);
       for (int r = 0; r < 6; ++r) v += gn_grf[r] * e.dgrf(r, a) * e.dgrf(r, bb);
+      if (o_.com_weight > 0)
+        for (int r = 0; r < 3; ++r) v += gn_com[r] * e.dcom(r, a) * e.dcom(r, bb);
       T.gn[s] = v;
     }
     T.H.setZero(static_cast<Eigen::Index>(T.g0.size()), ND);
@@ -1249,7 +1278,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] += h;
       node(xt, T.t, T.i, true, ep);
       for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] = x[cols[static_cast<size_t>(c)]];
-      T.H.col(d) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0;
+      T.H.col(d) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf, T.mu_com) - T.g0;
     };
     auto step_of = [&](int local) { return eps_of(x[cols[static_cast<size_t>(local)]]); };
     for (int g = 0; g < G; ++g) {
@@ -1296,7 +1325,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       Task& T = tasks[k];
       NodeEval ep;
       node(xp, T.t, T.i, true, ep);
-      T.H.col(dP + g) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf) - T.g0;
+      T.H.col(dP + g) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf, T.mu_com) - T.g0;
       for (Eigen::Index r = 0; r < T.H.rows(); ++r) {  // each row by the step of the member it belongs to
         const int o = owner[static_cast<size_t>(r)];
         if (o != -2) T.H(r, dP + g) /= eps_of(x[p0_ + (o >= 0 ? o - cP : members.front())]);

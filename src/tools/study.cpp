@@ -81,6 +81,7 @@ const std::vector<KeyDoc>& schema() {
       {"trial.emg_muscles", "{}", "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: the MTU named like the channel)"},
       {"weights.kinematics_grf", "0.1", "w1: tracking of coordinates and GRF"},
       {"weights.grf", "1.0", "multiplier of w1 on the six GRF terms"},
+      {"weights.com", "0.0", "multiplier of w1 on tracking the whole-body centre of mass (the COM of the data's q; 0: off)"},
       {"weights.coordinates", "{}", "inline table coordinate = multiplier of w1 on its kinematics term (1 where not named; 0: untracked)"},
       {"weights.joint_moments", "0.01", "w2: tracking of joint moments"},
       {"weights.effort", "0.001", "w3: squared activations weighted by maximal isometric force"},
@@ -333,6 +334,8 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     }
     st.options.grf_weight = R.number(*w, "grf", "weights.grf", 1.0);
     if (!(st.options.grf_weight >= 0)) R.fail(w->get("grf"), "'weights.grf' must be >= 0");
+    st.options.com_weight = R.number(*w, "com", "weights.com", 0.0);
+    if (!(st.options.com_weight >= 0)) R.fail(w->get("com"), "'weights.com' must be >= 0");
     if (const auto* cw = R.table(*w, "coordinates", "weights.coordinates"))
       for (auto&& [key, v] : *cw) {
         const std::string k = "weights.coordinates." + std::string(key.str());

@@ -67,6 +67,13 @@ TEST_CASE("station Jacobian and acceleration agree with differences", "[derivati
   // COM velocity is the time derivative of the COM.
   const auto com_at = [&](const VectorXd& tt) -> VectorXd { return mb.calc_com(s.q + s.v * tt[0]); };
   CHECK(test::relative_error(mb.calc_com_velocity(s.q, s.v), test::central_difference(com_at, VectorXd::Zero(1))) < 1e-7);
+  // The COM's Jacobian: central differences of the COM, its position the plain call's, and J v its velocity.
+  Eigen::MatrixXd Jc;
+  const Eigen::Vector3d c = mb.calc_com(s.q, Jc);
+  CHECK((c - mb.calc_com(s.q)).norm() < 1e-14);
+  const auto com = [&](const VectorXd& q) -> VectorXd { return mb.calc_com(q); };
+  CHECK(test::relative_error(Jc, test::central_difference(com, s.q)) < 1e-7);
+  CHECK((Jc * s.v - mb.calc_com_velocity(s.q, s.v)).norm() < 1e-12 * (1 + s.v.norm()));
 }
 
 TEST_CASE("inverse dynamics partials equal central differences of Simbody's ID (bundled model)", "[derivative]") {

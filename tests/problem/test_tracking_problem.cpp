@@ -141,6 +141,57 @@ TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, ea
                     Catch::Contains("'hip_flexion_r' must be >= 0"));
 }
 
+TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q, linear in its multiplier", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions o;
+  o.com_weight = 5.0;
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  const VectorXd x = contact_point(p, 11);
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  check_exact_derivatives(p, x, lambda);
+  o.hessian = "gauss-newton";  // the Gauss-Newton Hessian carries the COM's JᵀJ terms too
+  problem::TrackingProblem gn(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  REQUIRE(gn.hessian_pattern().size() == p.hessian_pattern().size());
+  auto J = [&](double com) {
+    problem::TrackingOptions oo;
+    oo.com_weight = com;
+    return problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, oo);
+  };
+  // The initial guess holds the data's q at the mesh points: the COM term adds nothing there.
+  const VectorXd x0 = p.initial_guess();
+  CHECK(J(5.0).objective(x0) == Approx(J(0.0).objective(x0)).epsilon(1e-12));
+  // Away from it the term is positive and linear in the multiplier.
+  const double j0 = J(0.0).objective(x), j1 = J(1.0).objective(x), j5 = p.objective(x);
+  CHECK(j1 - j0 > 1e-9 * j0);
+  CHECK(j5 - j0 == Approx(5 * (j1 - j0)).epsilon(1e-9));
+  // The Gauss-Newton Hessian's COM part (with and without the term) at the data's q, where the
+  // COM residual is zero and Gauss-Newton is exact: its quadratic form along a direction d equals
+  // the second difference of the COM term there.
+  problem::TrackingOptions g0o;
+  g0o.hessian = "gauss-newton";
+  problem::TrackingProblem gn0(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, g0o);
+  VectorXd h5, h0;
+  gn.hessian_values(x0, 1.0, VectorXd::Zero(p.num_constraints()), h5);
+  gn0.hessian_values(x0, 1.0, VectorXd::Zero(p.num_constraints()), h0);
+  const auto pat = gn.hessian_pattern();
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> U(-1, 1);
+  VectorXd d(x0.size());
+  for (Eigen::Index k = 0; k < d.size(); ++k) d[k] = U(rng) * std::max(1e-2, std::abs(x0[k]));
+  double quad = 0;
+  for (size_t k = 0; k < pat.size(); ++k)
+    quad += (pat.rows[k] == pat.cols[k] ? 1.0 : 2.0) * (h5[static_cast<Eigen::Index>(k)] - h0[static_cast<Eigen::Index>(k)]) * d[pat.rows[k]] * d[pat.cols[k]];
+  const double eps = 1e-4;
+  auto com_term = [&](const VectorXd& y) { return J(5.0).objective(y) - J(0.0).objective(y); };
+  const double second = (com_term(x0 + eps * d) + com_term(x0 - eps * d) - 2 * com_term(x0)) / (eps * eps);
+  CHECK(quad > 0);
+  CHECK(quad == Approx(second).epsilon(1e-4));
+  problem::TrackingOptions bad;
+  bad.com_weight = -1;
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("COM weight multiplier must be >= 0"));
+}
+
 TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {
   Fixture f(2);
   problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {}, {f.trial});

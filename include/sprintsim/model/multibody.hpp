@@ -80,6 +80,9 @@ public:
   /// 3 × n_markers, ground frame.
   Eigen::Matrix3Xd calc_marker_positions(const Eigen::VectorXd& q) const;
   Eigen::Vector3d calc_com(const Eigen::VectorXd& q) const;
+  /// The whole-body centre of mass and its 3 × nq Jacobian ∂c/∂q = Σ mᵢ Jᵢ / Σ mᵢ, Jᵢ the
+  /// station Jacobian of body i's mass centre (theory.md eq. 107b).
+  Eigen::Vector3d calc_com(const Eigen::VectorXd& q, Eigen::MatrixXd& jacobian) const;
   Eigen::Vector3d calc_com_velocity(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   Eigen::MatrixXd calc_mass_matrix(const Eigen::VectorXd& q) const;
 

@@ -55,6 +55,9 @@ struct TrackingOptions {
   /// kinematics term (1 where not named; 0 leaves the coordinate untracked but bounded).
   double grf_weight = 1.0;
   std::map<std::string, double> coordinate_weights;
+  /// Multiplier of w₁ on the whole-body centre of mass tracking (eq. 107b): the COM of the
+  /// solution's q against the COM of the data's q, at the mesh points. 0 (the default): off.
+  double com_weight = 0.0;
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
@@ -174,6 +177,8 @@ private:
     Eigen::MatrixXd q_mesh, v_mesh, a_mesh, f_mesh, m_mesh, tau_mesh;  ///< at mesh points
     Eigen::VectorXd q_scale, a_scale, f_scale, m_scale, tau_scale;
     Eigen::VectorXd q_weight;  ///< w₁ multiplier per coordinate (TrackingOptions::coordinate_weights)
+    Eigen::MatrixXd com_mesh;  ///< (N + 1) × 3: the COM of the data's q at the mesh points (eq. 107b)
+    Eigen::Vector3d com_scale = Eigen::Vector3d::Ones();
     Eigen::VectorXd q_lo, q_hi, v_lo, v_hi, a_lo, a_hi, torque_bound;
     std::vector<int> jac_start;            ///< per interval: first Jacobian entry of the node block
     std::vector<int> untracked;            ///< coordinates the data hold constant (not measured)
@@ -212,7 +217,8 @@ private:
   // Hessian: local pairs (a ≥ b) of a node's columns, their slot per (trial, node), constant diagonal terms.
   void build_hessian_pattern();
   Eigen::VectorXd node_lagrangian_gradient(const NodeEval& e, const Eigen::VectorXd& lambda_local,
-                                           const Eigen::VectorXd& mu_tau, const Eigen::VectorXd& mu_grf) const;
+                                           const Eigen::VectorXd& mu_tau, const Eigen::VectorXd& mu_grf,
+                                           const Eigen::Vector3d& mu_com) const;
   nlp::SparsityPattern hes_;
   // Differenced Hessian directions (docs/theory.md eq. 110b): the q and v columns of a node
   // grouped so that columns of one group touch disjoint rows except rows recovered from
