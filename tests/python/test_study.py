@@ -199,7 +199,7 @@ def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):
         sprintsim.synth("fast", tmp_path / "bad", model=MODEL)
 
 
-def test_weights_per_coordinate_and_on_the_grf_are_checked(demo_study, tmp_path):
+def test_weights_per_coordinate_on_the_grf_and_the_com_are_checked(demo_study, tmp_path):
     study = demo_study.read_text()
     typo = demo_study.parent / "study_weights_typo.toml"
     typo.write_text(study + "\n[weights]\ngrf = 10.0\ncoordinates = { knee_angle = 0.5 }\n")
@@ -213,4 +213,8 @@ def test_weights_per_coordinate_and_on_the_grf_are_checked(demo_study, tmp_path)
     grf.write_text(study + "\n[weights]\ngrf = -2.0\n")
     with pytest.raises(sprintsim.InputError, match=r"study_weights_grf.toml:\d+:\d+: 'weights.grf' must be >= 0"):
         sprintsim.run_study(grf, "track", output=tmp_path / "run_grf", report=False)
+    com = demo_study.parent / "study_weights_com.toml"
+    com.write_text(study + "\n[weights]\ncom = -0.5\n")
+    with pytest.raises(sprintsim.InputError, match=r"study_weights_com.toml:\d+:\d+: 'weights.com' must be >= 0"):
+        sprintsim.run_study(com, "track", output=tmp_path / "run_com", report=False)
     assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve
