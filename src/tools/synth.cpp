@@ -921,7 +921,11 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
      << "\nsearch_frames = " << truth_frames << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n"
      // The template's joint moments are the inverse dynamics of a motion and GRF that do not
      // agree with each other; the truth tracks the motion and the GRF only.
-     << "[weights]\njoint_moments = 0\n\n[solver]\nmax_iterations = 300\n"
+     // The whole-body COM tracked (eq. 107b) and the GRF 3 × harder: tracking the limbs and the
+     // pelvis alone, the truth moved its COM far flatter than the template's (flight 0.038 s,
+     // seed 1; docs/synthetic.md §6).
+     << "[weights]\njoint_moments = 0\ncom = " << num(o.truth_com_weight) << "\ngrf = " << num(o.truth_grf_weight)
+     << "\n\n[solver]\nmax_iterations = 300\n"
      << "hessian = \"gauss-newton\"\nprint_level = 5\n";
   const std::string truth_study = (out / "truth" / "study.toml").string();
   trial::write_file_atomic(truth_study, st.str());

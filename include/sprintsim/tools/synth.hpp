@@ -45,6 +45,8 @@ struct SynthOptions {
   bool muscles = true;
   bool force = false;
   std::vector<std::string> overrides;  ///< --set KEY=VALUE on the truth study
+  /// The truth study's weights.com and weights.grf (multipliers of w₁, theory.md (107a), (107b)).
+  double truth_com_weight = 5.0, truth_grf_weight = 3.0;
   // The truth model's effects (none on a default or a bound of the tracking study).
   bool drag = true;
   double drag_coefficient = 0.84, wind = 0.4;
