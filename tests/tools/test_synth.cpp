@@ -35,6 +35,11 @@ tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
   o.force = true;
   // Gauss–Newton in both stages: the differenced Hessian of stage 2 is slow under the sanitizers.
   o.overrides = {"solver.max_iterations=40", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+  // No COM term on this 6-interval mesh (two mesh points in the stance): with it the truth flies
+  // through the stance (zero GRF after 40 or 400 iterations; measured 2026-12-18), and these
+  // tests are about the files. The bundled trials are made with the defaults (5 and 3).
+  o.truth_com_weight = 0.0;
+  o.truth_grf_weight = 1.0;
   return o;
 }
 
@@ -224,6 +229,8 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     CHECK_THAT(slurp(f), Catch::Contains("\nstart = ") && Catch::Contains("\nend = "));
   }
   CHECK_THAT(slurp("synth_a/study.toml"), !Catch::Contains("\nstart = "));
+  // The truth study carries the truth weights of the options.
+  CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\ncom = 0\ngrf = 1\n"));
   // Rates of the lab: kinematics 250 Hz in degrees, GRF 2000 Hz, zero below the 20 N threshold.
   const auto kin = trial::read_storage("synth_a/sprint_kinematics.mot");
   CHECK(kin.in_degrees);

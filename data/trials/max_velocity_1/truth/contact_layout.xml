@@ -5,6 +5,7 @@
   <dynamic_friction>0.3</dynamic_friction>
   <viscous_friction>0.3</viscous_friction>
   <transition_velocity>0.1</transition_velocity>
+  <friction_smoothing>0.05</friction_smoothing>
   <stiffness><value>2500000</value><lower>100000</lower><upper>10000000</upper></stiffness>
   <dissipation><value>0.62</value><lower>0.01</lower><upper>2</upper></dissipation>
   <Sphere name="s1" body="toes_r">
