@@ -84,11 +84,11 @@ struct LegTemplate {
 };
 
 LegTemplate leg_template(const SprintPhase& ph, double s, double sweep) {
-  const double H = ph.hip_offset_deg, Kt = ph.knee_touchdown_deg;
+  const double H = ph.hip_offset_deg, Hs = ph.swing_hip_offset_deg, Kt = ph.knee_touchdown_deg;
   const double mid = 15 + H, half = 25 * sweep;
   return LegTemplate{
-      PeriodicCurve({{0, mid + half}, {s, mid - half}, {s + 0.07, mid - half - 6}, {0.45, 20 + H},
-                     {0.62, 65 + H}, {0.75, 80 + H}, {0.88, 62 + H}}),
+      PeriodicCurve({{0, mid + half}, {s, mid - half}, {s + 0.07, mid - half - 6}, {0.45, 20 + Hs},
+                     {0.62, 65 + Hs}, {0.75, 80 + Hs}, {0.88, 62 + Hs}}),
       PeriodicCurve({{0, 3}, {0.5 * s, 6}, {s, 2}, {0.5, -3}, {0.8, 0}}),
       PeriodicCurve({{0, -3}, {s, 5}, {0.6, 0}}),
       PeriodicCurve({{0, Kt}, {0.5 * s, Kt - 18}, {s, -22}, {s + 0.12, -75}, {0.55, -125}, {0.65, -125},
@@ -670,6 +670,35 @@ TemplateSeries make_template(const model::Multibody& mb, const SprintPhase& ph, 
       if (log && released)
         *log << "  template: the stance leg cannot reach its held point over the last " << std::setprecision(1)
              << 1000 * (T.tc - released_at) << " ms of the stance (joint corrections held, then faded)\n";
+      // The stance geometry: where the ball of the foot is under the hip at touchdown, how far
+      // the hip travels over the stance and how far the straight leg reaches.
+      const int femur = spec.find_body("femur_r");
+      if (log && femur >= 0 && first.body >= 0 && hip >= 0 && knee >= 0) {
+        const auto fb = static_cast<std::size_t>(femur);
+        auto row = [&](double t) {
+          const auto kk = static_cast<Eigen::Index>(std::lround((t - out.time[0]) * kTemplateRate));
+          return Eigen::VectorXd(out.q.row(std::clamp<Eigen::Index>(kk, 0, out.q.rows() - 1)).transpose());
+        };
+        const Eigen::VectorXd qa = row(kTouchdown), qb = row(kTouchdown + T.tc);
+        const Eigen::Vector3d hip_td = mb.calc_body_poses(qa)[fb].p, hip_to = mb.calc_body_poses(qb)[fb].p;
+        const Eigen::Vector3d ball = mb.calc_station_position(qa, first.body, first.point);
+        Eigen::VectorXd qs = mb.default_q();
+        qs[knee] = -3 * kDeg;
+        if (ankle >= 0) qs[ankle] = -30 * kDeg;
+        const double reach = (mb.calc_body_poses(qs)[fb].p - mb.calc_station_position(qs, first.body, first.point)).norm();
+        const double h_to = hip_to.y() - ball.y();
+        *log << "  template: at touchdown the ball is " << std::setprecision(3) << ball.x() - hip_td.x()
+             << " m ahead of the hip, the hip " << hip_td.y() - ball.y() << " m above it; the hip travels "
+             << hip_to.x() - hip_td.x() << " m over the stance; at take-off the ball " << hip_to.x() - ball.x()
+             << " m behind the hip, the leg (knee 3 deg, ankle 30 deg plantarflexed) reaches "
+             << std::sqrt(std::max(0.0, reach * reach - h_to * h_to)) << " m\n";
+        const int tibia = spec.find_body("tibia_r");
+        if (tibia >= 0) {
+          const Eigen::Vector3d knee_td = mb.calc_body_poses(qa)[static_cast<std::size_t>(tibia)].p, d = knee_td - hip_td;
+          *log << "  template: at touchdown the thigh is " << std::setprecision(1) << std::atan2(d.x(), -d.y()) / kDeg
+               << " deg forward of the vertical, the knee at " << qa[knee] / kDeg << " deg\n";
+        }
+      }
       break;
     }
     // The offset's rate: the missing angular momentum ΔH(t) = ∫ miss dt taken out by turning the
@@ -808,17 +837,17 @@ SprintPhase sprint_phase(const std::string& name) {
   auto range = [](double* r, double a, double b) { r[0] = a, r[1] = b; };
   if (name == "max-velocity") {
     p.speed = 9.5, p.contact_time = 0.100, p.flight_time = 0.120, p.acceleration = 0.0, p.braking_bw = 0.35;
-    p.trunk_lean_deg = 8, p.hip_offset_deg = 0, p.knee_touchdown_deg = -25;
+    p.trunk_lean_deg = 8, p.hip_offset_deg = 0, p.swing_hip_offset_deg = 0, p.knee_touchdown_deg = -25;
     range(p.range_speed, 8.5, 11.5), range(p.range_contact, 0.08, 0.12), range(p.range_flight, 0.10, 0.15);
     range(p.range_vertical_bw, 2.8, 4.8), range(p.range_propulsive_bw, 0.1, 0.6);
   } else if (name == "mid-acceleration") {
-    p.speed = 7.8, p.contact_time = 0.140, p.flight_time = 0.105, p.acceleration = 1.8, p.braking_bw = 0.25;
-    p.trunk_lean_deg = 20, p.hip_offset_deg = 3, p.knee_touchdown_deg = -30;
+    p.speed = 7.8, p.contact_time = 0.125, p.flight_time = 0.105, p.acceleration = 1.8, p.braking_bw = 0.25;
+    p.trunk_lean_deg = 20, p.hip_offset_deg = 20, p.swing_hip_offset_deg = 3, p.knee_touchdown_deg = -54;
     range(p.range_speed, 7.0, 9.0), range(p.range_contact, 0.10, 0.15), range(p.range_flight, 0.08, 0.13);
     range(p.range_vertical_bw, 2.3, 3.6), range(p.range_propulsive_bw, 0.2, 0.8);
   } else if (name == "early-acceleration") {
-    p.speed = 5.8, p.contact_time = 0.175, p.flight_time = 0.075, p.acceleration = 4.0, p.braking_bw = 0.12;
-    p.trunk_lean_deg = 40, p.hip_offset_deg = 12, p.knee_touchdown_deg = -40;
+    p.speed = 5.8, p.contact_time = 0.150, p.flight_time = 0.075, p.acceleration = 4.0, p.braking_bw = 0.12;
+    p.trunk_lean_deg = 40, p.hip_offset_deg = 32, p.swing_hip_offset_deg = 12, p.knee_touchdown_deg = -60;
     range(p.range_speed, 4.5, 7.0), range(p.range_contact, 0.13, 0.20), range(p.range_flight, 0.04, 0.10);
     range(p.range_vertical_bw, 1.8, 2.8), range(p.range_propulsive_bw, 0.4, 1.1);
   } else {

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "sprintsim/contact/foot_layout.hpp"
 #include "sprintsim/contact/smooth_contact.hpp"
@@ -57,7 +58,10 @@ Eigen::VectorXd template_q(const model::Multibody& mb, const trial::Table& tk, E
 /// 122): the foot rolls over and slips slowly, the contact model's force on each pose, moving from
 /// the pose before, is the template's GRF, and the template COP moves along the floor at a
 /// constant speed.
-void check_template_foot(const std::string& dir, double fraction, bool contact_cop) {
+/// slip_limit [m/s]: the fastest the foot's slowest point may slip between stance samples;
+/// tilt_limit [N m]: the pelvis-tilt row of the flights' inverse dynamics, RMS.
+void check_template_foot(const std::string& dir, double fraction, bool contact_cop, double slip_limit = 0.5,
+                         double tilt_limit = 200.0) {
   INFO(dir);
   model::Multibody mb(model::read_osim(dir + "/truth/model.osim"));
   const auto layout = contact::read_foot_layout(dir + "/truth/contact_layout.xml");
@@ -116,7 +120,7 @@ void check_template_foot(const std::string& dir, double fraction, bool contact_c
     forces.emplace_back(tk.time[k], f);
     cops.emplace_back(tk.time[k], cop / f.y());
   }
-  CHECK(slip_max < 0.5);  // m/s (0.39 where the demo's heel slaps down after its forefoot strike)
+  CHECK(slip_max < slip_limit);  // m/s (0.39 where the demo's heel slaps down after its forefoot strike)
   CHECK(stance > 10);
   const auto tg = trial::read_storage(dir + "/truth/template/grf.mot");
   const Eigen::VectorXd fy = tg.column("ground_force_r_vy"), px = tg.column("ground_force_r_px");
@@ -173,7 +177,7 @@ void check_template_foot(const std::string& dir, double fraction, bool contact_c
     tilt_sq += r * r, ++flight;
   }
   REQUIRE(flight > 20);
-  CHECK(std::sqrt(tilt_sq / flight) < 200.0);
+  CHECK(std::sqrt(tilt_sq / flight) < tilt_limit);
   REQUIRE(xs.size() > 20);
   if (contact_cop) {
     // A foot with toes: the template's centre of pressure is the contact model's on its poses.
@@ -283,6 +287,31 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   check_template_foot("synth_a", 0.8, false);
   // The truth model differs from the base model by the torso's mass.
   CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
+}
+
+TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the foot to 90 % of the stance", "[unit][slow]") {
+  // Before the acceleration postures of 2026-12-18 the leg could not reach the ball over the last
+  // 64.4 ms of the early-acceleration stance (seed 4, 37 %) and 36.6 ms of the mid-acceleration
+  // one (seed 3, 27 %); now 3.4 and 10.0 ms (docs/synthetic.md §1, stance geometry).
+  for (const auto& [phase, seed] : {std::pair<std::string, int>{"mid-acceleration", 3}, {"early-acceleration", 4}}) {
+    tools::SynthOptions o;
+    o.phase = phase;
+    o.model = test::source_path("data/models/sprintsim_sprinter.osim");
+    o.output = "synth_" + phase;
+    o.seed = static_cast<std::uint64_t>(seed);
+    o.intervals = 6;
+    o.tracking_intervals = 2;
+    o.force = true;
+    o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
+    o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+    tools::synth_trial(o);
+    // The early-acceleration foot slips at up to 0.77 m/s in the first quarter of the stance (the
+    // slip bisection finds the friction law's fast branch, μ_d + μ_v v, where the template's
+    // horizontal force is half its vertical; mid-acceleration 0.41 m/s at the first sample), and
+    // its flights' pelvis-tilt row is 339 N m RMS (the tilt offset's rounds are taken back after
+    // five; mid-acceleration passes the max-velocity bound of 200 N m). Measured 2026-12-18.
+    check_template_foot(o.output, 0.9, true, 0.8, 400.0);
+  }
 }
 
 TEST_CASE("synth: the bundled sprinter's template foot pivots on its ball, its contact force the template's, its joint moments a sprinter's", "[unit][slow]") {

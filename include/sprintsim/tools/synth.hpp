@@ -25,7 +25,9 @@ struct SprintPhase {
   double acceleration = 0;          ///< [m/s²] mean horizontal acceleration over the step
   double braking_bw = 0;            ///< amplitude of the braking/propulsion swing of the horizontal GRF [BW]
   double trunk_lean_deg = 0;        ///< forward lean of the trunk (pelvis tilt + lumbar extension)
-  double hip_offset_deg = 0, knee_touchdown_deg = 0;  ///< phase-specific posture
+  /// Phase-specific posture: the offset of the stance hip flexion keyframes and of the swing's,
+  /// the knee angle at touchdown [deg].
+  double hip_offset_deg = 0, swing_hip_offset_deg = 0, knee_touchdown_deg = 0;
   /// Published ranges (min, max): speed, contact, flight, peak vertical and peak
   /// horizontal (propulsive) GRF [BW]; sources in docs/synthetic.md.
   double range_speed[2]{}, range_contact[2]{}, range_flight[2]{}, range_vertical_bw[2]{}, range_propulsive_bw[2]{};
