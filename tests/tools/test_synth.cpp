@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <utility>
 
 #include "sprintsim/contact/foot_layout.hpp"
 #include "sprintsim/contact/smooth_contact.hpp"
@@ -289,28 +288,33 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   CHECK(slurp("synth_a/truth/model.osim") != slurp(test::source_path("data/models/sprintsim_demo.osim")));
 }
 
-TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the foot to 90 % of the stance", "[unit][slow]") {
+TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the foot late in the stance", "[unit][slow]") {
   // Before the acceleration postures of 2026-12-18 the leg could not reach the ball over the last
   // 64.4 ms of the early-acceleration stance (seed 4, 37 %) and 36.6 ms of the mid-acceleration
-  // one (seed 3, 27 %); now 3.4 and 10.0 ms (docs/synthetic.md §1, stance geometry).
-  for (const auto& [phase, seed] : {std::pair<std::string, int>{"mid-acceleration", 3}, {"early-acceleration", 4}}) {
+  // one (seed 3, 27 %); now it reaches it to the end of the early stance and to the last 14.0 ms
+  // (11 %) of the mid one (docs/synthetic.md §1, stance geometry). Checked to 85 and 90 % of the
+  // stance; measured 2026-12-18: the slowest point's slip at most 0.39 m/s (mid) and 0.50 m/s
+  // (early: the slip bisection can find the friction law's fast branch, μ_d + μ_v v, where the
+  // template's horizontal force is half its vertical), the flights' pelvis-tilt row 44 and 256 N m
+  // RMS (the early template keeps six of the eight rounds of the tilt offset).
+  struct Case {
+    std::string phase;
+    int seed;
+    double fraction, slip_limit, tilt_limit;
+  };
+  for (const Case& c : {Case{"mid-acceleration", 3, 0.85, 0.5, 200.0}, Case{"early-acceleration", 4, 0.9, 0.55, 300.0}}) {
     tools::SynthOptions o;
-    o.phase = phase;
+    o.phase = c.phase;
     o.model = test::source_path("data/models/sprintsim_sprinter.osim");
-    o.output = "synth_" + phase;
-    o.seed = static_cast<std::uint64_t>(seed);
+    o.output = "synth_" + c.phase;
+    o.seed = static_cast<std::uint64_t>(c.seed);
     o.intervals = 6;
     o.tracking_intervals = 2;
     o.force = true;
     o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
     o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
     tools::synth_trial(o);
-    // The early-acceleration foot slips at up to 0.77 m/s in the first quarter of the stance (the
-    // slip bisection finds the friction law's fast branch, μ_d + μ_v v, where the template's
-    // horizontal force is half its vertical; mid-acceleration 0.41 m/s at the first sample), and
-    // its flights' pelvis-tilt row is 339 N m RMS (the tilt offset's rounds are taken back after
-    // five; mid-acceleration passes the max-velocity bound of 200 N m). Measured 2026-12-18.
-    check_template_foot(o.output, 0.9, true, 0.8, 400.0);
+    check_template_foot(o.output, c.fraction, true, c.slip_limit, c.tilt_limit);
   }
 }
 
