@@ -857,6 +857,17 @@ SprintPhase sprint_phase(const std::string& name) {
   return p;
 }
 
+
+Contacts find_contacts(const Eigen::Ref<const Eigen::VectorXd>& fy, double threshold) {
+  Contacts c;
+  for (Eigen::Index i = 0; i < fy.size(); ++i) {
+    const bool on = fy[i] >= threshold;
+    if (on && (i == 0 || fy[i - 1] < threshold)) ++c.count;
+    if (on && c.count == 1) c.last = i, c.first = c.first < 0 ? i : c.first;
+  }
+  return c;
+}
+
 SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   SynthOptions o = options;
   if (o.output.empty()) throw InputError("synth: no output folder given (--output DIR)");
@@ -1075,27 +1086,28 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   for (Eigen::Index i = 0; i < fg.rows(); ++i)
     if (fg(i, 1) < 20.0) fg.row(i).setZero();
   // Metrics of the truth (before noise).
+  // A contact is a run of samples loaded to 20 N or more (the lab's event threshold); contact
+  // time, take-off and flight are those of the first one, and a truth with more than one is not
+  // a trial of one stance (not in range).
   double peak_y = 0, peak_brake = 0, peak_prop = 0;
-  int loaded = 0;
   for (Eigen::Index i = 0; i < fg_true.rows(); ++i) {
     peak_y = std::max(peak_y, fg_true(i, 1));
     peak_brake = std::min(peak_brake, fg_true(i, 0));
     peak_prop = std::max(peak_prop, fg_true(i, 0));
-    if (fg_true(i, 1) >= 20.0) ++loaded;
   }
+  const Contacts runs = find_contacts(fg_true.col(1), 20.0);
+  const Eigen::Index first = runs.first, last = runs.last;
+  res.contacts = runs.count;
   const double bw = mass * kG;
   res.peak_vertical_bw = peak_y / bw;
   res.peak_braking_bw = -peak_brake / bw;
   res.peak_propulsive_bw = peak_prop / bw;
-  res.contact_time = loaded / kGrfRate;
+  res.contact_time = first < 0 ? 0.0 : double(last - first + 1) / kGrfRate;
   // The flight time the truth's take-off gives (the window holds only part of each flight): its
   // centre of mass, leaving the ground with the truth's velocity, falls back to the height it
   // had at touchdown (a steady stride), t_f = (v_y + √(v_y² + 2 g (y_to − y_td)))/g.
   res.flight_time = 0;
   {
-    Eigen::Index first = -1, last = -1;
-    for (Eigen::Index i = 0; i < fg_true.rows(); ++i)
-      if (fg_true(i, 1) >= 20.0) last = i, first = first < 0 ? i : first;
     if (first >= 0) {
       auto com_at = [&](double t) {
         Eigen::VectorXd q, v;
@@ -1119,6 +1131,8 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     if (v < r[0] || v > r[1])
       res.in_range_failures.push_back(std::string(what) + " " + num(v) + " outside " + num(r[0]) + "–" + num(r[1]));
   };
+  if (res.contacts != 1)
+    res.in_range_failures.push_back(std::to_string(res.contacts) + " contacts (runs of samples loaded to 20 N), one expected");
   check("speed [m/s]", res.speed, ph.range_speed);
   check("contact time [s]", res.contact_time, ph.range_contact);
   check("flight time [s]", res.flight_time, ph.range_flight);
@@ -1226,7 +1240,7 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
     << "\n\n[lab]\nkinematics_rate_hz = " << kMocapRate << "\ngrf_rate_hz = " << kGrfRate << "\nnoise_angle_deg = "
     << o.noise_angle_deg << "\nnoise_translation_m = " << o.noise_translation << "\nnoise_force_n = " << o.noise_force
     << "\nforce_threshold_n = 20\nemg = \"activation x white noise x gain (0.8-1.2 mV), 1 % baseline noise\"\n\n[metrics]\n"
-    << "speed = " << res.speed << "\ncontact_time = " << res.contact_time << "\nflight_time = " << res.flight_time
+    << "speed = " << res.speed << "\ncontacts = " << res.contacts << "\ncontact_time = " << res.contact_time << "\nflight_time = " << res.flight_time
     << "\nstep_length = " << res.step_length << "\ncom_vertical_rate_touchdown = " << res.com_rate_touchdown
     << "\ncom_vertical_rate_takeoff = " << res.com_rate_takeoff << "  # m/s; the template's " << -kG * T.tf / 2 << " and "
     << kG * T.tf / 2 << "\npeak_vertical_bw = " << res.peak_vertical_bw

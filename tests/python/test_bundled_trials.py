@@ -34,6 +34,8 @@ def test_bundled_trial_is_complete_and_in_its_phase(name):
     truth = tomllib.loads((folder / "truth.toml").read_text())
     assert truth["phase"] == TRIALS[name]
     assert truth["converged"] is True, truth["status"]
+    assert truth["metrics"]["contacts"] == 1  # one stance: the foot does not leave the floor and land again
+    assert truth["metrics"]["in_published_ranges"] is True
     for key, (lo, hi) in RANGES[truth["phase"]].items():
         assert lo <= truth["metrics"][key] <= hi, (key, truth["metrics"][key])
     # What a lab writes, readable and consistent with the truth file.

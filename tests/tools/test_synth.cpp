@@ -194,7 +194,44 @@ void check_template_foot(const std::string& dir, double fraction, bool contact_c
     for (std::size_t i = 1; i < xs.size(); ++i) CHECK(xs[i] - xs[i - 1] == Approx(step).margin(1e-7));  // 10 digits written
   }
 }
+// The bundled sprinter's template only: one iteration of each truth stage on six intervals, the
+// bundled polynomials.
+tools::SynthOptions sprinter_template_options(const std::string& phase, int seed, const std::string& output) {
+  tools::SynthOptions o;
+  o.phase = phase;
+  o.model = test::source_path("data/models/sprintsim_sprinter.osim");
+  o.output = output;
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.intervals = 6;
+  o.tracking_intervals = 2;
+  o.force = true;
+  o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
+  o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+  return o;
+}
 }  // namespace
+
+TEST_CASE("synth: contacts are runs of loaded samples; the metrics take the first", "[unit]") {
+  Eigen::VectorXd fy = Eigen::VectorXd::Zero(12);
+  CHECK(tools::find_contacts(fy, 20.0).count == 0);
+  CHECK(tools::find_contacts(fy, 20.0).first == -1);
+  fy.segment(2, 4).setConstant(500.0);
+  fy[6] = 19.9;  // below the threshold: the first contact ends at sample 5
+  auto c = tools::find_contacts(fy, 20.0);
+  CHECK(c.count == 1);
+  CHECK(c.first == 2);
+  CHECK(c.last == 5);
+  fy.segment(8, 3).setConstant(20.0);  // a second contact, at the threshold
+  c = tools::find_contacts(fy, 20.0);
+  CHECK(c.count == 2);
+  CHECK(c.first == 2);
+  CHECK(c.last == 5);
+  fy[0] = 30.0;  // loaded from the first sample
+  c = tools::find_contacts(fy, 20.0);
+  CHECK(c.count == 3);
+  CHECK(c.first == 0);
+  CHECK(c.last == 0);
+}
 
 TEST_CASE("synth: phases and bad options are named errors", "[unit]") {
   CHECK(tools::sprint_phase("max-velocity").contact_time == Approx(0.1));
@@ -263,6 +300,9 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
   CHECK_THAT(t, Catch::Contains("truth_study_overrides = [\"solver.max_iterations=40\", \"solver.print_level=0\", "
                                 "\"solver.hessian=\\\"gauss-newton\\\"\"]"));
   CHECK(a.contact_time > 0);
+  CHECK(a.contacts >= 1);
+  CHECK(std::stoi(t.substr(t.find("contacts = ", t.find("[metrics]")) + 11)) == a.contacts);
+  if (a.contacts != 1) CHECK_THAT(a.in_range_failures.front(), Catch::Contains("contacts (runs of samples loaded to 20 N), one expected"));
   // The flight time is measured on the truth (its COM's ballistic flight from take-off back to
   // its touchdown height), not copied from the template.
   {
@@ -303,16 +343,7 @@ TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the
     double fraction, slip_limit, tilt_limit;
   };
   for (const Case& c : {Case{"mid-acceleration", 3, 0.85, 0.5, 200.0}, Case{"early-acceleration", 4, 0.9, 0.55, 300.0}}) {
-    tools::SynthOptions o;
-    o.phase = c.phase;
-    o.model = test::source_path("data/models/sprintsim_sprinter.osim");
-    o.output = "synth_" + c.phase;
-    o.seed = static_cast<std::uint64_t>(c.seed);
-    o.intervals = 6;
-    o.tracking_intervals = 2;
-    o.force = true;
-    o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
-    o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+    const auto o = sprinter_template_options(c.phase, c.seed, "synth_" + c.phase);
     tools::synth_trial(o);
     check_template_foot(o.output, c.fraction, true, c.slip_limit, c.tilt_limit);
   }
@@ -320,16 +351,7 @@ TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the
 
 TEST_CASE("synth: the bundled sprinter's template foot pivots on its ball, its contact force the template's, its joint moments a sprinter's", "[unit][slow]") {
   // The template only: one iteration of each truth stage, six intervals, the bundled polynomials.
-  tools::SynthOptions o;
-  o.phase = "max-velocity";
-  o.model = test::source_path("data/models/sprintsim_sprinter.osim");
-  o.output = "synth_sprinter";
-  o.seed = 1;
-  o.intervals = 6;
-  o.tracking_intervals = 2;
-  o.force = true;
-  o.polynomials = test::source_path("data/trials/max_velocity_1/polynomials.txt");
-  o.overrides = {"solver.max_iterations=1", "solver.print_level=0", "solver.hessian=\"gauss-newton\""};
+  const auto o = sprinter_template_options("max-velocity", 1, "synth_sprinter");
   tools::synth_trial(o);
   check_template_foot("synth_sprinter", 0.9, true);
   // Every coordinate moves over the stance: the tracking problem takes a coordinate the data hold

@@ -10,6 +10,8 @@
 /// EMG-like signals from the activations. Written: what a lab writes (.mot
 /// kinematics, GRF .mot + ExternalLoads .xml, EMG CSV), a truth file with every
 /// effect and its value, and study files that track the trial.
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <ostream>
 #include <string>
@@ -64,10 +66,21 @@ struct SynthOptions {
   double noise_angle_deg = 0.2, noise_translation = 0.0005, noise_force = 2.0;
 };
 
+/// Contacts in a vertical force record: runs of samples at or above threshold. first and last
+/// are the samples of the first run (−1 when there is none).
+struct Contacts {
+  int count = 0;
+  Eigen::Index first = -1, last = -1;
+};
+Contacts find_contacts(const Eigen::Ref<const Eigen::VectorXd>& fy, double threshold);
+
 struct SynthResult {
   std::string folder;
   bool converged = false;
   std::string status;
+  /// Runs of truth GRF samples loaded to 20 N or more; contact time, take-off and flight time
+  /// are those of the first (a trial of one stance has one).
+  int contacts = 0;
   double speed = 0, contact_time = 0, flight_time = 0, step_length = 0;
   double peak_vertical_bw = 0, peak_braking_bw = 0, peak_propulsive_bw = 0;
   /// The truth's whole-body COM vertical rate at touchdown and take-off [m/s] (the template's is
