@@ -857,7 +857,6 @@ SprintPhase sprint_phase(const std::string& name) {
   return p;
 }
 
-
 Contacts find_contacts(const Eigen::Ref<const Eigen::VectorXd>& fy, double threshold) {
   Contacts c;
   for (Eigen::Index i = 0; i < fy.size(); ++i) {
