@@ -103,6 +103,10 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
   if (muscles_ && muscles_->nq != n_) throw std::logic_error("tracking: muscle set bound to another model");
   const auto names = spec.coordinate_names();
   if (!(o_.com_weight >= 0)) throw InputError("tracking: the COM weight multiplier must be >= 0, found " + std::to_string(o_.com_weight));
+  if (!(o_.grf_floor_weight >= 0))
+    throw InputError("tracking: the GRF floor weight multiplier must be >= 0, found " + std::to_string(o_.grf_floor_weight));
+  if (!(o_.grf_floor_fraction >= 0 && o_.grf_floor_fraction <= 1))
+    throw InputError("tracking: the GRF floor fraction must be in [0, 1], found " + std::to_string(o_.grf_floor_fraction));
   if (!(o_.grf_weight >= 0)) throw InputError("tracking: the GRF weight multiplier must be >= 0, found " + std::to_string(o_.grf_weight));
   for (const auto& [name, f] : o_.coordinate_weights) {
     if (spec.find_coordinate(name) < 0)
@@ -819,6 +823,10 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
     if (o_.com_weight > 0)
       for (int a = 0; a < 3; ++a)
         track(e.com[a], b.com_mesh(i, a), b.com_scale[a], w[0] * o_.com_weight, grad ? Eigen::RowVectorXd(e.dcom.row(a)) : none);
+    // The stance floor (eq. 107c): one-sided, active only below the fraction of the tracked force.
+    const double floor = o_.grf_floor_fraction * b.f_mesh(i, 1);
+    if (o_.grf_floor_weight > 0 && e.force[1] < floor)
+      track(e.force[1], floor, b.f_scale[1], w[0] * o_.grf_floor_weight, grad ? Eigen::RowVectorXd(e.dgrf.row(1)) : none);
   }
   return J;
 }
@@ -1249,6 +1257,12 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
       T.mu_grf[3 + a] = wg * 2 * (e.moment[a] - b.m_mesh(T.i, a)) / (b.m_scale[a] * b.m_scale[a]);
       gn_grf[a] = wg * 2 / (b.f_scale[a] * b.f_scale[a]);
       gn_grf[3 + a] = wg * 2 / (b.m_scale[a] * b.m_scale[a]);
+    }
+    const double floor = o_.grf_floor_fraction * b.f_mesh(T.i, 1);
+    if (o_.grf_floor_weight > 0 && e.force[1] < floor) {  // eq. 107c where active
+      const double wf = sigma * wc * w[0] * o_.grf_floor_weight, s2 = b.f_scale[1] * b.f_scale[1];
+      T.mu_grf[1] += wf * 2 * (e.force[1] - floor) / s2;
+      gn_grf[1] += wf * 2 / s2;
     }
     Vector3d gn_com = Vector3d::Zero();
     if (o_.com_weight > 0)

@@ -192,6 +192,67 @@ TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q,
                     Catch::Contains("COM weight multiplier must be >= 0"));
 }
 
+TEST_CASE("stance floor: zero above the fraction of the tracked vertical GRF, exact derivatives below it, linear in its multiplier", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions o;
+  o.grf_floor_weight = 20.0;
+  o.grf_floor_fraction = 1.0;
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  auto J = [&](double weight, double fraction, const std::string& hessian = "differenced") {
+    problem::TrackingOptions oo;
+    oo.grf_floor_weight = weight;
+    oo.grf_floor_fraction = fraction;
+    oo.hessian = hessian;
+    return problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, oo);
+  };
+  const VectorXd x = contact_point(p, 17);
+  // The four spheres carry 1200 N and 1400 N at the two interval starts: below the data's force at one.
+  const auto sol = p.solution(x, 0);
+  int active = -1;
+  for (int i = 0; i < 2; ++i)
+    if (sol.grf_force(i, 1) < sol.grf_force_exp(i, 1)) active = i;
+  REQUIRE(active >= 0);
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  check_exact_derivatives(p, x, lambda);
+  // Positive where active and linear in the multiplier; nothing with the fraction 0 (the floor is 0 N
+  // and the forces here are positive).
+  const double j0 = J(0.0, 1.0).objective(x), j1 = J(1.0, 1.0).objective(x), j20 = p.objective(x);
+  CHECK(j1 - j0 > 1e-9 * j0);
+  CHECK(j20 - j0 == Approx(20 * (j1 - j0)).epsilon(1e-9));
+  CHECK(J(20.0, 0.0).objective(x) == Approx(j0).epsilon(1e-14));
+  // Forces well above the data's: the floor adds nothing.
+  VectorXd up = x;
+  for (int i = 0; i < 2; ++i)
+    for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) up[p.layout().variable("grf", "demo", i, g)] = 5000.0;
+  CHECK(J(20.0, 1.0).objective(up) == Approx(J(0.0, 1.0).objective(up)).epsilon(1e-14));
+  // The Gauss–Newton Hessian carries the floor's (exact, constant) curvature: its quadratic form
+  // along a direction in the active node's vertical controls equals the second difference of the term.
+  const auto gn = J(20.0, 1.0, "gauss-newton"), gn0 = J(0.0, 1.0, "gauss-newton");
+  VectorXd h, h0;
+  gn.hessian_values(x, 1.0, VectorXd::Zero(p.num_constraints()), h);
+  gn0.hessian_values(x, 1.0, VectorXd::Zero(p.num_constraints()), h0);
+  VectorXd d = VectorXd::Zero(x.size());
+  double k = 1;
+  for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) d[p.layout().variable("grf", "demo", active, g)] = k++;
+  const auto pat = gn.hessian_pattern();
+  double quad = 0;
+  for (size_t s = 0; s < pat.size(); ++s)
+    quad += (pat.rows[s] == pat.cols[s] ? 1.0 : 2.0) * (h[static_cast<Eigen::Index>(s)] - h0[static_cast<Eigen::Index>(s)]) * d[pat.rows[s]] * d[pat.cols[s]];
+  const double eps = 0.5;  // [N] per unit of d (staying below the floor): the term is quadratic in u while active
+  auto term = [&](const VectorXd& y) { return gn.objective(y) - gn0.objective(y); };
+  const double second = (term(x + eps * d) + term(x - eps * d) - 2 * term(x)) / (eps * eps);
+  CHECK(quad > 0);
+  CHECK(quad == Approx(second).epsilon(1e-6));
+  problem::TrackingOptions bad;
+  bad.grf_floor_weight = -1;
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("GRF floor weight multiplier must be >= 0, found -1"));
+  bad.grf_floor_weight = 1;
+  bad.grf_floor_fraction = 1.5;
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("GRF floor fraction must be in [0, 1], found 1.5"));
+}
+
 TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {
   Fixture f(2);
   problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), {}, {f.trial});

@@ -217,4 +217,9 @@ def test_weights_per_coordinate_on_the_grf_and_the_com_are_checked(demo_study, t
     com.write_text(study + "\n[weights]\ncom = -0.5\n")
     with pytest.raises(sprintsim.InputError, match=r"study_weights_com.toml:\d+:\d+: 'weights.com' must be >= 0"):
         sprintsim.run_study(com, "track", output=tmp_path / "run_com", report=False)
+    floor = demo_study.parent / "study_weights_floor.toml"
+    floor.write_text(study + "\n[weights]\ngrf_floor = 10.0\ngrf_floor_fraction = 1.5\n")
+    with pytest.raises(sprintsim.InputError,
+                       match=r"study_weights_floor.toml:\d+:\d+: 'weights.grf_floor_fraction' must be in \[0, 1\], found 1.5"):
+        sprintsim.run_study(floor, "track", output=tmp_path / "run_floor", report=False)
     assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve

@@ -58,6 +58,12 @@ struct TrackingOptions {
   /// Multiplier of w₁ on the whole-body centre of mass tracking (eq. 107b): the COM of the
   /// solution's q against the COM of the data's q, at the mesh points. 0 (the default): off.
   double com_weight = 0.0;
+  /// Multiplier of w₁ on the stance floor (eq. 107c): at each mesh point the one-sided penalty
+  /// ((φ Ĝ_y − G_y)₊ / s_y)² of a vertical GRF below the fraction φ = grf_floor_fraction of the
+  /// tracked one. It keeps a solve from taking a whole mesh interval off the floor inside the
+  /// data's stance (the held u_GRF make that an optimum of the transcription). 0 (the default): off.
+  double grf_floor_weight = 0.0;
+  double grf_floor_fraction = 0.5;
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
