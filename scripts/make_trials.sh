@@ -19,13 +19,15 @@ JOBS=${SPRINTSIM_TRIAL_JOBS:-2}
 export OMP_NUM_THREADS=1
 TRACKING=${SPRINTSIM_TRACKING_INTERVALS:-5}
 mkdir -p "$OUT"
-trial() {  # name phase seed
+trial() {  # name phase seed [--set KEY=VALUE ...]: the --set go to the truth solve
   local dir="$OUT/$1"
   if [ -n "$ONLY" ] && [[ " $ONLY " != *" $1 "* ]]; then return 0; fi
+  local name=$1 phase=$2 seed=$3
+  shift 3
   rc=0
-  "$T" synth --phase "$2" --seed "$3" --output "$dir" --force --intervals "$INTERVALS" \
-    --tracking-intervals "$TRACKING" > "$dir.log" 2>&1 || rc=$?
-  { echo "== $1: $2, seed $3 =="; tail -n 12 "$dir.log" | grep -v '^  wrote' || true; }
+  "$T" synth --phase "$phase" --seed "$seed" --output "$dir" --force --intervals "$INTERVALS" \
+    --tracking-intervals "$TRACKING" "$@" > "$dir.log" 2>&1 || rc=$?
+  { echo "== $name: $phase, seed $seed =="; tail -n 12 "$dir.log" | grep -v '^  wrote' || true; }
   rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
   return $rc
 }
@@ -38,8 +40,10 @@ launch() {  # runs trial "$@" in the background, at most JOBS at a time
 }
 launch max_velocity_1 max-velocity 1
 launch max_velocity_2 max-velocity 6
-launch mid_acceleration mid-acceleration 3
-launch early_acceleration early-acceleration 4
+# The acceleration truths carry a stance floor (docs/theory.md eq. 107c): without it they left the
+# floor for one mesh interval inside the stance and landed again (docs/synthetic.md §6).
+launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0
+launch early_acceleration early-acceleration 4 --set weights.grf_floor=100.0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 if [ "$OUT" = data/trials.check ]; then
   names=${ONLY:-max_velocity_1 max_velocity_2 mid_acceleration early_acceleration}
