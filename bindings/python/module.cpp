@@ -192,6 +192,7 @@ PYBIND11_MODULE(_core, m) {
         d["converged"] = r.converged;
         d["status"] = r.status;
         d["speed"] = r.speed;
+        d["contacts"] = r.contacts;
         d["contact_time"] = r.contact_time;
         d["flight_time"] = r.flight_time;
         d["step_length"] = r.step_length;

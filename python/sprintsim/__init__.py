@@ -67,7 +67,7 @@ def synth(phase, output, seed=1, model="", polynomials="", intervals=30, trackin
     """A synthetic sprint trial with known effects, as `track_sprint synth` makes it
     (docs/synthetic.md): phase "early-acceleration", "mid-acceleration" or "max-velocity".
     The model defaults to the bundled sprinter. Returns a dict (folder, converged, status, speed,
-    contact_time, flight_time, step_length, peak_vertical_bw, peak_braking_bw,
+    contacts (runs of truth GRF samples loaded to 20 N; the times are the first's), contact_time, flight_time, step_length, peak_vertical_bw, peak_braking_bw,
     peak_propulsive_bw, outside_published_ranges, files)."""
     model = str(model) if model else bundled_path("models", "sprintsim_sprinter.osim")
     return _synth(phase, str(output), int(seed), model, str(polynomials), int(intervals), int(tracking_intervals),

@@ -1,5 +1,6 @@
 """The study surface: run a study from TOML, read the run folder into DataFrames, errors."""
 import pathlib
+import tomllib
 import subprocess
 
 import pytest
@@ -193,6 +194,8 @@ def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):
     for f in ("sprint_kinematics.mot", "sprint_grf.mot", "sprint_grf.xml", "truth.toml", "study_truth.toml"):
         assert (folder / f).exists(), f
     assert r["contact_time"] > 0 and r["speed"] > 5
+    truth = tomllib.loads((folder / "truth.toml").read_text())
+    assert r["contacts"] == truth["metrics"]["contacts"] >= 1
     kin = sprintsim.read_storage(folder / "sprint_kinematics.mot", as_dataframe=True)
     assert "pelvis_tx" in kin.columns
     with pytest.raises(sprintsim.InputError, match="unknown sprint phase 'fast'"):
