@@ -19,6 +19,7 @@
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/tools/study.hpp"
+#include "sprintsim/tools/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/filter.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -948,6 +949,20 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
 
   // The truth solve: the template tracked by the truth model, two stages (docs/synthetic.md).
   const int truth_frames = static_cast<int>(std::lround(margin * kGrfRate));
+  // Its window: the stance ± truth_frames, as the trial builder finds it on the template, moved
+  // inward onto the lab's 250 Hz samples, so that the lab's kinematics span it exactly and the
+  // truth studies' mesh points fall on the truth solve's (the template's 500 Hz samples alone
+  // left the end 2 ms past the last lab sample for some stances).
+  double window_start = 0, window_end = 0;
+  {
+    TrialOptions to;
+    to.search_frames = truth_frames;
+    to.kinematics_cutoff = 0;
+    to.grf_cutoff = 0;
+    const Trial tw = make_trial(mb, tkin, txml, to);
+    window_start = std::ceil(tw.window.start * kMocapRate - 1e-6) / kMocapRate;
+    window_end = std::floor(tw.window.end * kMocapRate + 1e-6) / kMocapRate;
+  }
   std::ostringstream st;
   st << "# The truth solve of a synthetic trial (written by track_sprint synth).\n[model]\nfile = "
      << toml_string(truth_model) << "\nmuscles = " << (o.muscles ? "true" : "false") << "\n";
@@ -957,7 +972,8 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
      << (o.drag ? "true" : "false") << "\nwind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient)
      << "\n\n[effects.mtp_spring]\nenabled = true\nstiffness = " << num(o.mtp_stiffness) << "\n\n[[trial]]\nname = \"truth\"\n"
      << "kinematics = " << toml_string(tkin) << "\nloads = " << toml_string(txml) << "\nintervals = " << o.intervals
-     << "\nsearch_frames = " << truth_frames << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n"
+     << "\nsearch_frames = " << truth_frames << "\nstart = " << num(window_start) << "\nend = " << num(window_end)
+     << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n"
      // The template's joint moments are the inverse dynamics of a motion and GRF that do not
      // agree with each other; the truth tracks the motion and the GRF only.
      // The whole-body COM tracked (eq. 107b) and the GRF 3 × harder: tracking the limbs and the
