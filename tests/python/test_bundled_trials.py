@@ -50,6 +50,12 @@ def test_bundled_trial_is_complete_and_in_its_phase(name):
     for f in ("study.toml", "study_truth.toml", "study_no_drag.toml", "polynomials.txt", "truth/model.osim",
               "truth/contact_layout.xml"):
         assert (folder / f).exists(), f
+    # Every study's model resolves from the trial's folder (a trial made elsewhere and copied in
+    # once named the base model by a path relative to where it was made).
+    for f in ("study.toml", "study_truth.toml", "study_no_drag.toml"):
+        model = tomllib.loads((folder / f).read_text())["model"]["file"]
+        assert (folder / model).resolve().is_file(), (f, model)
+    assert (folder / tomllib.loads((folder / "truth.toml").read_text())["base_model"]).resolve().is_file()
     # Nothing withheld in the truth study: the record's delay is known, no further GRF filter.
     study_truth = tomllib.loads((folder / "study_truth.toml").read_text())
     assert study_truth["trial"][0]["grf_time_offset"] == truth["effects"]["grf_time_offset"]["seconds"]
