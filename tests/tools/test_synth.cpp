@@ -269,6 +269,17 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     CHECK_THAT(slurp(f), Catch::Contains("\nstart = ") && Catch::Contains("\nend = "));
   }
   CHECK_THAT(slurp("synth_a/study.toml"), !Catch::Contains("\nstart = "));
+  // ... which lies on the lab's 250 Hz samples, the first and the last of its kinematics.
+  {
+    const std::string tt = slurp("synth_a/truth.toml");
+    const auto p0 = tt.find("truth_window_s = [") + 18, p1 = tt.find(", ", p0);
+    const double w0 = std::stod(tt.substr(p0)), w1 = std::stod(tt.substr(p1 + 2));
+    const auto k = trial::read_storage("synth_a/sprint_kinematics.mot");
+    CHECK(k.time[0] == Approx(w0).margin(1e-9));
+    CHECK(k.time[k.time.size() - 1] == Approx(w1).margin(1e-9));
+    CHECK(std::abs(w1 * 250 - std::round(w1 * 250)) < 1e-6);
+    CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\nstart = ") && Catch::Contains("\nend = "));
+  }
   // The truth study carries the truth weights of the options.
   CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\ncom = 0\ngrf = 1\n"));
   // Rates of the lab: kinematics 250 Hz in degrees, GRF 2000 Hz, zero below the 20 N threshold.
