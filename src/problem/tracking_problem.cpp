@@ -107,6 +107,8 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
     throw InputError("tracking: the GRF floor weight multiplier must be >= 0, found " + std::to_string(o_.grf_floor_weight));
   if (!(o_.grf_floor_fraction >= 0 && o_.grf_floor_fraction <= 1))
     throw InputError("tracking: the GRF floor fraction must be in [0, 1], found " + std::to_string(o_.grf_floor_fraction));
+  if (!(o_.grf_step_weight >= 0))
+    throw InputError("tracking: the GRF step weight multiplier must be >= 0, found " + std::to_string(o_.grf_step_weight));
   if (!(o_.grf_weight >= 0)) throw InputError("tracking: the GRF weight multiplier must be >= 0, found " + std::to_string(o_.grf_weight));
   for (const auto& [name, f] : o_.coordinate_weights) {
     if (spec.find_coordinate(name) < 0)
@@ -828,6 +830,25 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
     if (o_.grf_floor_weight > 0 && e.force[1] < floor)
       track(e.force[1], floor, b.f_scale[1], w[0] * o_.grf_floor_weight, grad ? Eigen::RowVectorXd(e.dgrf.row(1)) : none);
   }
+  // The GRF step (eq. 107d): G_a(i) = Σ_s u_s,a(i) is linear in the controls.
+  if (o_.grf_step_weight > 0) {
+    const double wc = k * b.h * w[0] * o_.grf_step_weight;
+    auto sum = [&](int i, int a) {
+      double g = 0;
+      for (int s = 0; s < ns_; ++s) g += x[b.u0 + i * 3 * ns_ + 3 * s + a];
+      return g;
+    };
+    for (int i = 0; i + 1 < b.N; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const double d = (sum(i + 1, a) - sum(i, a)) / b.f_scale[a];
+        J += wc * d * d;
+        if (grad)
+          for (int s = 0; s < ns_; ++s) {
+            (*grad)[b.u0 + (i + 1) * 3 * ns_ + 3 * s + a] += wc * 2 * d / b.f_scale[a];
+            (*grad)[b.u0 + i * 3 * ns_ + 3 * s + a] -= wc * 2 * d / b.f_scale[a];
+          }
+      }
+  }
   return J;
 }
 
@@ -1033,6 +1054,19 @@ void TrackingProblem::build_hessian_pattern() {
       }
     }
   }
+  // The GRF step (eq. 107d): 2 c g gᵀ with g = (+1 on node i+1's u_a, −1 on node i's) / s_a.
+  if (o_.grf_step_weight > 0)
+    for (const auto& b : blocks_) {
+      const double c = b.h / b.T * w[0] * o_.grf_step_weight;
+      for (int i = 0; i + 1 < b.N; ++i)
+        for (int a = 0; a < 3; ++a) {
+          std::vector<std::pair<int, double>> g;
+          for (int n : {i, i + 1})
+            for (int s = 0; s < ns_; ++s) g.emplace_back(b.u0 + n * 3 * ns_ + 3 * s + a, (n == i ? -1.0 : 1.0) / b.f_scale[a]);
+          for (size_t p = 0; p < g.size(); ++p)
+            for (size_t q = 0; q <= p; ++q) hes_diag_.emplace_back(at(g[p].first, g[q].first), 2 * c * g[p].second * g[q].second);
+        }
+    }
   for (int j = 0; j < num_variables(); ++j) at(j, j);  // every diagonal (Ipopt's regularisation lands there)
 }
 

@@ -84,6 +84,7 @@ const std::vector<KeyDoc>& schema() {
       {"weights.com", "0.0", "multiplier of w1 on tracking the whole-body centre of mass (the COM of the data's q; 0: off)"},
       {"weights.grf_floor", "0.0", "multiplier of w1 on the one-sided penalty of a vertical GRF below grf_floor_fraction of the tracked one (0: off)"},
       {"weights.grf_floor_fraction", "0.5", "the stance floor's fraction of the tracked vertical GRF, in [0, 1]"},
+      {"weights.grf_step", "0.0", "multiplier of w1 on the squared step of each GRF component between neighbouring mesh points (0: off)"},
       {"weights.coordinates", "{}", "inline table coordinate = multiplier of w1 on its kinematics term (1 where not named; 0: untracked)"},
       {"weights.joint_moments", "0.01", "w2: tracking of joint moments"},
       {"weights.effort", "0.001", "w3: squared activations weighted by maximal isometric force"},
@@ -343,6 +344,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.options.grf_floor_fraction = R.number(*w, "grf_floor_fraction", "weights.grf_floor_fraction", 0.5);
     if (!(st.options.grf_floor_fraction >= 0 && st.options.grf_floor_fraction <= 1))
       R.fail(w->get("grf_floor_fraction"), "'weights.grf_floor_fraction' must be in [0, 1], found " + std::to_string(st.options.grf_floor_fraction));
+    st.options.grf_step_weight = R.number(*w, "grf_step", "weights.grf_step", 0.0);
+    if (!(st.options.grf_step_weight >= 0))
+      R.fail(w->get("grf_step"), "'weights.grf_step' must be >= 0, found " + std::to_string(st.options.grf_step_weight));
     if (const auto* cw = R.table(*w, "coordinates", "weights.coordinates"))
       for (auto&& [key, v] : *cw) {
         const std::string k = "weights.coordinates." + std::string(key.str());

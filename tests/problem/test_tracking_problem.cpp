@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <fstream>
+#include <map>
 #include <random>
 
 
@@ -72,6 +73,13 @@ void check_exact_derivatives(const nlp::SparseNlp& p, const Eigen::VectorXd& x, 
   CHECK(r.jacobian_error < 1e-6);
   CHECK(r.hessian_error < 1e-3);  // the Hessian is itself a forward difference of exact gradients (check-derivatives uses the same bound)
   CHECK(r.structure_violations == 0);
+}
+/// The quadratic form dᵀ (H − H₀) d of two Hessians' values on one lower-triangle pattern.
+double quadratic_form(const nlp::SparsityPattern& pat, const VectorXd& h, const VectorXd& h0, const VectorXd& d) {
+  double quad = 0;
+  for (size_t k = 0; k < pat.size(); ++k)
+    quad += (pat.rows[k] == pat.cols[k] ? 1.0 : 2.0) * (h[static_cast<Eigen::Index>(k)] - h0[static_cast<Eigen::Index>(k)]) * d[pat.rows[k]] * d[pat.cols[k]];
+  return quad;
 }
 }  // namespace
 
@@ -178,9 +186,7 @@ TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q,
   std::uniform_real_distribution<double> U(-1, 1);
   VectorXd d(x0.size());
   for (Eigen::Index k = 0; k < d.size(); ++k) d[k] = U(rng) * std::max(1e-2, std::abs(x0[k]));
-  double quad = 0;
-  for (size_t k = 0; k < pat.size(); ++k)
-    quad += (pat.rows[k] == pat.cols[k] ? 1.0 : 2.0) * (h5[static_cast<Eigen::Index>(k)] - h0[static_cast<Eigen::Index>(k)]) * d[pat.rows[k]] * d[pat.cols[k]];
+  const double quad = quadratic_form(pat, h5, h0, d);
   const double eps = 1e-4;
   auto com_term = [&](const VectorXd& y) { return J(5.0).objective(y) - J(0.0).objective(y); };
   const double second = (com_term(x0 + eps * d) + com_term(x0 - eps * d) - 2 * com_term(x0)) / (eps * eps);
@@ -235,9 +241,7 @@ TEST_CASE("stance floor: zero above the fraction of the tracked vertical GRF, ex
   double k = 1;
   for (const char* g : {"s3_y", "s4_y", "s5_y", "s6_y"}) d[p.layout().variable("grf", "demo", active, g)] = k++;
   const auto pat = gn.hessian_pattern();
-  double quad = 0;
-  for (size_t s = 0; s < pat.size(); ++s)
-    quad += (pat.rows[s] == pat.cols[s] ? 1.0 : 2.0) * (h[static_cast<Eigen::Index>(s)] - h0[static_cast<Eigen::Index>(s)]) * d[pat.rows[s]] * d[pat.cols[s]];
+  const double quad = quadratic_form(pat, h, h0, d);
   const double eps = 0.5;  // [N] per unit of d (staying below the floor): the term is quadratic in u while active
   auto term = [&](const VectorXd& y) { return gn.objective(y) - gn0.objective(y); };
   const double second = (term(x + eps * d) + term(x - eps * d) - 2 * term(x)) / (eps * eps);
@@ -251,6 +255,71 @@ TEST_CASE("stance floor: zero above the fraction of the tracked vertical GRF, ex
   bad.grf_floor_fraction = 1.5;
   CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
                     Catch::Contains("GRF floor fraction must be in [0, 1], found 1.5"));
+}
+
+TEST_CASE("GRF step: exact derivatives coupling neighbouring mesh points, zero on a flat force, linear in its multiplier", "[derivative]") {
+  Fixture f(2);
+  auto P = [&](double weight, const std::string& hessian = "differenced") {
+    problem::TrackingOptions o;
+    o.grf_step_weight = weight;
+    o.hessian = hessian;
+    return problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  };
+  const auto p = P(20.0);
+  const VectorXd x = contact_point(p, 23);  // 1200 N at the first interval start, 1400 N at the second
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  check_exact_derivatives(p, x, lambda);
+  // The pattern couples the two nodes' controls (off the per-node blocks).
+  const auto& lay = p.layout();
+  const int a = lay.variable("grf", "demo", 0, "s3_y"), b = lay.variable("grf", "demo", 1, "s6_y");
+  const auto pat = p.hessian_pattern();
+  bool coupled = false;
+  for (size_t k = 0; k < pat.size(); ++k) coupled |= pat.rows[k] == std::max(a, b) && pat.cols[k] == std::min(a, b);
+  CHECK(coupled);
+  CHECK_FALSE(P(0.0).hessian_pattern().size() == pat.size());
+  // Positive on a step, linear in the multiplier; zero where both nodes carry the same force.
+  const double j0 = P(0.0).objective(x), j1 = P(1.0).objective(x), j20 = p.objective(x);
+  CHECK(j1 - j0 > 1e-9 * j0);
+  CHECK(j20 - j0 == Approx(20 * (j1 - j0)).epsilon(1e-9));
+  VectorXd flat = x;
+  for (const char* sphere : {"s3", "s4", "s5", "s6"})  // the demo foot's spheres (no toes)
+    for (const char* axis : {"_x", "_y", "_z"}) {
+      const std::string g = std::string(sphere) + axis;
+      flat[lay.variable("grf", "demo", 1, g)] = flat[lay.variable("grf", "demo", 0, g)];
+    }
+  CHECK(P(20.0).objective(flat) == Approx(P(0.0).objective(flat)).epsilon(1e-14));
+  // Its curvature is constant and in both Hessian modes: the quadratic form along a direction in
+  // both nodes' controls equals the second difference of the term (exact: the term is quadratic).
+  for (const char* mode : {"gauss-newton", "differenced"}) {
+    INFO(mode);
+    const auto q = P(20.0, mode), q0 = P(0.0, mode);
+    VectorXd h, h0;
+    q.hessian_values(x, 1.0, VectorXd::Zero(q.num_constraints()), h);
+    q0.hessian_values(x, 1.0, VectorXd::Zero(q.num_constraints()), h0);
+    // h0 on q's pattern: the same values where q0 has them, zero on the coupling entries.
+    const auto pq = q.hessian_pattern(), p0 = q0.hessian_pattern();
+    std::map<std::pair<int, int>, double> v0;
+    for (size_t k = 0; k < p0.size(); ++k) v0[{p0.rows[k], p0.cols[k]}] += h0[static_cast<Eigen::Index>(k)];
+    VectorXd h0q = VectorXd::Zero(h.size());
+    for (size_t k = 0; k < pq.size(); ++k) {
+      const auto it = v0.find({pq.rows[k], pq.cols[k]});
+      if (it != v0.end()) h0q[static_cast<Eigen::Index>(k)] = it->second;
+    }
+    VectorXd d = VectorXd::Zero(x.size());
+    double k = 1;
+    for (int i = 0; i < 2; ++i)
+      for (const char* g : {"s3_x", "s3_y", "s5_y", "s6_z"}) d[lay.variable("grf", "demo", i, g)] = (i == 0 ? -1 : 2) * k++;
+    const double eps = 0.5;  // [N] per unit of d
+    auto term = [&](const VectorXd& y) { return q.objective(y) - q0.objective(y); };
+    const double second = (term(x + eps * d) + term(x - eps * d) - 2 * term(x)) / (eps * eps);
+    const double quad = quadratic_form(pq, h, h0q, d);
+    CHECK(quad > 0);
+    CHECK(quad == Approx(second).epsilon(1e-6));
+  }
+  problem::TrackingOptions bad;
+  bad.grf_step_weight = -2;
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
+                    Catch::Contains("GRF step weight multiplier must be >= 0, found -2"));
 }
 
 TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {

@@ -227,4 +227,9 @@ def test_weights_per_coordinate_on_the_grf_and_the_com_are_checked(demo_study, t
     with pytest.raises(sprintsim.InputError,
                        match=r"study_weights_floor.toml:\d+:\d+: 'weights.grf_floor_fraction' must be in \[0, 1\], found 1.5"):
         sprintsim.run_study(floor, "track", output=tmp_path / "run_floor", report=False)
+    step = demo_study.parent / "study_weights_step.toml"
+    step.write_text(study + "\n[weights]\ngrf_step = -1.0\n")
+    with pytest.raises(sprintsim.InputError,
+                       match=r"study_weights_step.toml:\d+:\d+: 'weights.grf_step' must be >= 0, found -1"):
+        sprintsim.run_study(step, "track", output=tmp_path / "run_step", report=False)
     assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve

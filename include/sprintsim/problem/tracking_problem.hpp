@@ -64,6 +64,10 @@ struct TrackingOptions {
   /// data's stance (the held u_GRF make that an optimum of the transcription). 0 (the default): off.
   double grf_floor_weight = 0.0;
   double grf_floor_fraction = 0.5;
+  /// Multiplier of w₁ on the GRF step (eq. 107d): at each pair of neighbouring mesh points the
+  /// squared change of each simulated force component, ((G_a(i+1) − G_a(i)) / s_a)². It damps the
+  /// staircase that alternates from mesh point to mesh point (the held u_GRF). 0 (the default): off.
+  double grf_step_weight = 0.0;
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
