@@ -39,7 +39,9 @@ launch() {  # runs trial "$@" in the background, at most JOBS at a time
   pids+=($!)
 }
 launch max_velocity_1 max-velocity 1
-launch max_velocity_2 max-velocity 6
+# Seed 23's truth with half the template's force as the floor left the floor for 3 ms late in the
+# stance (two contacts); 0.8 of it keeps one (docs/synthetic.md §6).
+launch max_velocity_2 max-velocity 23 --set weights.grf_floor=100.0 --set weights.grf_floor_fraction=0.8
 # The acceleration truths carry a stance floor (docs/theory.md eq. 107c): without it they left the
 # floor for one mesh interval inside the stance and landed again (docs/synthetic.md §6).
 launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0
