@@ -12,7 +12,9 @@
 #    gradients, which shrink as 1/w1), started from that solution (its trial renamed), with the
 #    monotone barrier from 1e-4.
 # 3. The RMSDs printed beside the lab's noise.
-# Measured here: about 55 min on one core (29 min for 1, 24 min for 2).
+# Measured here: about 55 min on one core (29 min for 1, 24 min for 2). A folder OUT/synth that
+# holds a truth solve already is reused (its lab files are still checked). SPRINTSIM_SET: further
+# --set arguments for the tracking solve.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-runs/noise_level}
@@ -33,9 +35,13 @@ PY
 ARGS=(--phase "${SYNTH[0]}" --seed "${SYNTH[1]}" --intervals "${SYNTH[2]}")
 for o in "${SYNTH[@]:3}"; do ARGS+=(--set "$o"); done
 TRACKING=$(sed -n 's/^intervals = \([0-9]*\)/\1/p' "$DIR/study.toml" | head -n 1)
-echo "== 1. truth solve: track_sprint synth ${ARGS[*]} --tracking-intervals $TRACKING"
-build/track_sprint synth "${ARGS[@]}" --tracking-intervals "$TRACKING" --output "$OUT/synth" --force \
-  > "$OUT/synth.log" 2>&1 || { tail -n 20 "$OUT/synth.log" >&2; echo "synthetic_noise_level: the truth solve failed (log: $OUT/synth.log)" >&2; exit 1; }
+if [ -f "$OUT/synth/truth/stage2/solution.csv" ]; then
+  echo "== 1. truth solve: reusing $OUT/synth (delete it to solve again)"
+else
+  echo "== 1. truth solve: track_sprint synth ${ARGS[*]} --tracking-intervals $TRACKING"
+  build/track_sprint synth "${ARGS[@]}" --tracking-intervals "$TRACKING" --output "$OUT/synth" --force \
+    > "$OUT/synth.log" 2>&1 || { tail -n 20 "$OUT/synth.log" >&2; echo "synthetic_noise_level: the truth solve failed (log: $OUT/synth.log)" >&2; exit 1; }
+fi
 for f in sprint_kinematics.mot sprint_grf.mot sprint_emg.csv; do
   cmp -s "$OUT/synth/$f" "$DIR/$f" || { echo "synthetic_noise_level: $OUT/synth/$f differs from the bundled $DIR/$f: this build does not regenerate the trial's truth" >&2; exit 1; }
 done
@@ -48,7 +54,7 @@ build/track_sprint track "$DIR/study_truth.toml" --output "$OUT/track" --force -
   --set "trial.0.intervals=${SYNTH[2]}" --set weights.kinematics_grf=10.0 \
   --set "solver.warm_start=\"$ABS_OUT/truth_solution\"" --set 'solver.mu_strategy="monotone"' \
   --set solver.ipopt.mu_init=1e-4 --set solver.ipopt.bound_push=1e-8 --set solver.ipopt.bound_frac=1e-8 \
-  > "$OUT/track.log" 2>&1 || rc=$?
+  ${SPRINTSIM_SET:-} > "$OUT/track.log" 2>&1 || rc=$?
 tail -n 3 "$OUT/track.log"
 echo "== 3. RMSD against the lab's record, and the lab's noise"
 .venv/bin/python - "$OUT/track/summary.json" "$DIR/truth.toml" <<'PY'
