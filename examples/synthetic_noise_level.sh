@@ -10,7 +10,10 @@
 # 2. The bundled study_truth.toml tracked on the truth's mesh with the kinematics/GRF weight
 #    w1 = 10 (the paper's 0.1 leaves the optimum off the truth by the effort and control terms'
 #    gradients, which shrink as 1/w1), started from that solution (its trial renamed), with the
-#    monotone barrier from 1e-4.
+#    monotone barrier from 1e-4, and the bounds on q, v, v̇ widened to 3 × the data's range
+#    beyond it (bounds.margin = 3): the study's bounds come from the lab's filtered kinematics,
+#    whose accelerations are smaller than the truth's (max_velocity_2: MTP v̇ up to 11,464 rad/s²
+#    against a bound of 2,435), and a start clipped to them is far from feasible (inf_pr 3.3).
 # 3. The RMSDs printed beside the lab's noise.
 # Measured here: about 55 min on one core (29 min for 1, 24 min for 2). A folder OUT/synth that
 # holds a truth solve already is reused (its lab files are still checked). SPRINTSIM_SET: further
@@ -54,7 +57,7 @@ build/track_sprint track "$DIR/study_truth.toml" --output "$OUT/track" --force -
   --set "trial.0.intervals=${SYNTH[2]}" --set weights.kinematics_grf=10.0 \
   --set "solver.warm_start=\"$ABS_OUT/truth_solution\"" --set 'solver.mu_strategy="monotone"' \
   --set solver.ipopt.mu_init=1e-4 --set solver.ipopt.bound_push=1e-8 --set solver.ipopt.bound_frac=1e-8 \
-  ${SPRINTSIM_SET:-} > "$OUT/track.log" 2>&1 || rc=$?
+  --set bounds.margin=3.0 ${SPRINTSIM_SET:-} > "$OUT/track.log" 2>&1 || rc=$?
 tail -n 3 "$OUT/track.log"
 echo "== 3. RMSD against the lab's record, and the lab's noise"
 .venv/bin/python - "$OUT/track/summary.json" "$DIR/truth.toml" <<'PY'
