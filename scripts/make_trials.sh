@@ -44,7 +44,9 @@ launch max_velocity_1 max-velocity 1
 launch max_velocity_2 max-velocity 23 --set weights.grf_floor=100.0 --set weights.grf_floor_fraction=0.8
 # The acceleration truths carry a stance floor (docs/theory.md eq. 107c): without it they left the
 # floor for one mesh interval inside the stance and landed again (docs/synthetic.md §6).
-launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0
+# The mid truth also carries the GRF step penalty (eq. 107d): without it its force alternated from
+# mesh point to mesh point.
+launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0 --set weights.grf_step=5.0
 launch early_acceleration early-acceleration 4 --set weights.grf_floor=100.0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 if [ "$OUT" = data/trials.check ]; then
