@@ -842,6 +842,8 @@ SprintPhase sprint_phase(const std::string& name) {
     range(p.range_speed, 8.5, 11.5), range(p.range_contact, 0.08, 0.12), range(p.range_flight, 0.10, 0.15);
     range(p.range_vertical_bw, 2.8, 4.8), range(p.range_propulsive_bw, 0.1, 0.6);
   } else if (name == "mid-acceleration") {
+    // a = 1.2 m/s²: (v_max − v)/τ of a mono-exponential velocity profile (τ ≈ 1.3 s, v_max ≈ 9.4 m/s);
+    // with 1.8 the truths pushed 0.93–1.03 BW, above the phase's range (docs/synthetic.md §1, §6).
     p.speed = 7.8, p.contact_time = 0.125, p.flight_time = 0.105, p.acceleration = 1.2, p.braking_bw = 0.25;
     p.trunk_lean_deg = 20, p.hip_offset_deg = 16, p.swing_hip_offset_deg = 3, p.knee_touchdown_deg = -56;
     range(p.range_speed, 7.0, 9.0), range(p.range_contact, 0.10, 0.15), range(p.range_flight, 0.08, 0.13);
