@@ -81,6 +81,15 @@ double quadratic_form(const nlp::SparsityPattern& pat, const VectorXd& h, const 
     quad += (pat.rows[k] == pat.cols[k] ? 1.0 : 2.0) * (h[static_cast<Eigen::Index>(k)] - h0[static_cast<Eigen::Index>(k)]) * d[pat.rows[k]] * d[pat.cols[k]];
   return quad;
 }
+/// The second central difference of f along d: (f(x + εd) + f(x − εd) − 2 f(x)) / ε².
+template <class F>
+double second_difference(const F& f, const VectorXd& x, const VectorXd& d, double eps) {
+  return (f(x + eps * d) + f(x - eps * d) - 2 * f(x)) / (eps * eps);
+}
+/// The problem refuses these options with a message containing `message`.
+void check_rejected(const Fixture& f, const problem::TrackingOptions& bad, const std::string& message) {
+  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad), Catch::Contains(message));
+}
 }  // namespace
 
 TEST_CASE("muscle-driven tracking: the whole NLP's Jacobian and gradient equal central differences", "[derivative]") {
@@ -142,11 +151,9 @@ TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, ea
   // Unknown names and negative multipliers are errors naming them.
   problem::TrackingOptions bad;
   bad.coordinate_weights = {{"hip_flex_r", 1.0}};
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("coordinate weight names 'hip_flex_r'"));
+  check_rejected(f, bad, "coordinate weight names 'hip_flex_r'");
   bad.coordinate_weights = {{"hip_flexion_r", -1.0}};
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("'hip_flexion_r' must be >= 0"));
+  check_rejected(f, bad, "'hip_flexion_r' must be >= 0");
 }
 
 TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q, linear in its multiplier", "[derivative]") {
@@ -189,13 +196,12 @@ TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q,
   const double quad = quadratic_form(pat, h5, h0, d);
   const double eps = 1e-4;
   auto com_term = [&](const VectorXd& y) { return J(5.0).objective(y) - J(0.0).objective(y); };
-  const double second = (com_term(x0 + eps * d) + com_term(x0 - eps * d) - 2 * com_term(x0)) / (eps * eps);
+  const double second = second_difference(com_term, x0, d, eps);
   CHECK(quad > 0);
   CHECK(quad == Approx(second).epsilon(1e-4));
   problem::TrackingOptions bad;
   bad.com_weight = -1;
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("COM weight multiplier must be >= 0"));
+  check_rejected(f, bad, "COM weight multiplier must be >= 0");
 }
 
 TEST_CASE("stance floor: zero above the fraction of the tracked vertical GRF, exact derivatives below it, linear in its multiplier", "[derivative]") {
@@ -244,17 +250,15 @@ TEST_CASE("stance floor: zero above the fraction of the tracked vertical GRF, ex
   const double quad = quadratic_form(pat, h, h0, d);
   const double eps = 0.5;  // [N] per unit of d (staying below the floor): the term is quadratic in u while active
   auto term = [&](const VectorXd& y) { return gn.objective(y) - gn0.objective(y); };
-  const double second = (term(x + eps * d) + term(x - eps * d) - 2 * term(x)) / (eps * eps);
+  const double second = second_difference(term, x, d, eps);
   CHECK(quad > 0);
   CHECK(quad == Approx(second).epsilon(1e-6));
   problem::TrackingOptions bad;
   bad.grf_floor_weight = -1;
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("GRF floor weight multiplier must be >= 0, found -1"));
+  check_rejected(f, bad, "GRF floor weight multiplier must be >= 0, found -1");
   bad.grf_floor_weight = 1;
   bad.grf_floor_fraction = 1.5;
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("GRF floor fraction must be in [0, 1], found 1.5"));
+  check_rejected(f, bad, "GRF floor fraction must be in [0, 1], found 1.5");
 }
 
 TEST_CASE("GRF step: exact derivatives coupling neighbouring mesh points, zero on a flat force, linear in its multiplier", "[derivative]") {
@@ -311,15 +315,14 @@ TEST_CASE("GRF step: exact derivatives coupling neighbouring mesh points, zero o
       for (const char* g : {"s3_x", "s3_y", "s5_y", "s6_z"}) d[lay.variable("grf", "demo", i, g)] = (i == 0 ? -1 : 2) * k++;
     const double eps = 0.5;  // [N] per unit of d
     auto term = [&](const VectorXd& y) { return q.objective(y) - q0.objective(y); };
-    const double second = (term(x + eps * d) + term(x - eps * d) - 2 * term(x)) / (eps * eps);
+    const double second = second_difference(term, x, d, eps);
     const double quad = quadratic_form(pq, h, h0q, d);
     CHECK(quad > 0);
     CHECK(quad == Approx(second).epsilon(1e-6));
   }
   problem::TrackingOptions bad;
   bad.grf_step_weight = -2;
-  CHECK_THROWS_WITH(problem::TrackingProblem(f.mb, &f.muscles, f.contact(true), {}, {f.trial}, bad),
-                    Catch::Contains("GRF step weight multiplier must be >= 0, found -2"));
+  check_rejected(f, bad, "GRF step weight multiplier must be >= 0, found -2");
 }
 
 TEST_CASE("directional derivative check: agrees on the tracking NLP and catches a wrong entry", "[derivative]") {
