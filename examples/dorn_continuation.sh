@@ -7,7 +7,8 @@
 #   2. the same problem from there with the differenced Hessian and a monotone barrier started
 #      small, to Ipopt's tolerance.
 # Usage: bash examples/dorn_continuation.sh [OUTPUT_DIR] [INTERVALS] [MODE STUDY.toml [ARGS...]]
-#   defaults: runs/continuation, 10, track examples/dorn_sprint_track.toml
+#   defaults: runs/continuation, 10, track examples/dorn_sprint_track.toml (paths relative to the
+#   repository root)
 #   MODE: track, calibrate or validate; ARGS go to both stages (validate: --parameters FILE).
 #   INTERVALS applies to every trial of the study.
 # Extra --set arguments for every stage: SPRINTSIM_SET="--set model.polynomials=\"FILE\"".
@@ -17,7 +18,7 @@
 # arithmetic (docs/benchmarks.md): stage 2 converged from one such end and stalled from another.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-OUT=${1:-runs/continuation}
+OUT=$(realpath -m "${1:-runs/continuation}")  # absolute: the warm start path is read relative to the study file
 N=${2:-10}
 MODE=${3:-track}
 T=${4:-examples/dorn_sprint_track.toml}
