@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <set>
@@ -908,6 +909,26 @@ std::vector<GroupViolation> constraint_violations(const problem::TrackingProblem
   return out;
 }
 
+std::vector<ActiveBound> active_bounds(const problem::TrackingProblem& P, const nlp::SparseNlp& nlp,
+                                       const Eigen::VectorXd& y, double tolerance) {
+  Eigen::VectorXd xl, xu, gl, gu;
+  nlp.bounds(xl, xu, gl, gu);
+  std::vector<ActiveBound> out;
+  std::map<std::pair<std::string, bool>, size_t> index;
+  for (Eigen::Index k = 0; k < y.size(); ++k) {
+    if (!(xu[k] > xl[k])) continue;
+    const bool lo = y[k] <= xl[k] + tolerance * 0.5 * (xu[k] - xl[k]), hi = y[k] >= xu[k] - tolerance * 0.5 * (xu[k] - xl[k]);
+    if (!lo && !hi) continue;
+    const std::string name = P.layout().variable_name(static_cast<int>(k));
+    const auto dot = name.rfind(".node");
+    const std::string series = name.substr(0, dot);
+    const auto [it, fresh] = index.try_emplace({series, hi}, out.size());
+    if (fresh) out.push_back({series, hi, {}});
+    if (dot != std::string::npos) out[it->second].nodes.push_back(std::stoi(name.substr(dot + 5)));
+  }
+  return out;
+}
+
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   const auto t_start = std::chrono::steady_clock::now();
   std::ostream* log = ro.progress;
@@ -973,6 +994,19 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   for (const auto& v : violations)
     progress_log << "  " << std::left << std::setw(24) << v.group << std::right << std::scientific << std::setprecision(3)
                  << v.violation << "  at " << v.at << "\n";
+  // Where bounds hold the result: every series with variables on a bound (eq. 108).
+  const auto on_bounds = active_bounds(P, scaled, res.x);
+  progress_log << "variables on a bound (within 1e-4 of the half-range), by series:";
+  if (on_bounds.empty()) progress_log << " none";
+  progress_log << "\n";
+  for (const auto& b : on_bounds) {
+    progress_log << "  " << std::left << std::setw(44) << b.series << std::right << (b.upper ? " upper" : " lower");
+    if (!b.nodes.empty()) {
+      progress_log << " at " << b.nodes.size() << " node" << (b.nodes.size() > 1 ? "s:" : ":");
+      for (const int n : b.nodes) progress_log << " " << n;
+    }
+    progress_log << "\n";
+  }
   text::write_file_atomic(out + "/solver_log.txt", progress_log.str());
 
   // ---- results ----

@@ -46,6 +46,10 @@ def test_run_study_and_read_the_run_folder(demo_study):
     assert "q.knee_angle_r_deg" in set(table["variable"])
     with pytest.raises(KeyError, match="unknown table"):
         run.table("demo", "kinematic")
+    # The solver log names where the result is infeasible and which variables sit on a bound.
+    log = (out / "solver_log.txt").read_text()
+    assert "largest scaled constraint violation per group:" in log
+    assert "variables on a bound (within 1e-4 of the half-range), by series:" in log
 
 
 def test_stop_at_infeasibility_ends_the_solve_early_and_says_so(demo_study, tmp_path):

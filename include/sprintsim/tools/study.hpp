@@ -153,4 +153,17 @@ struct GroupViolation {
 std::vector<GroupViolation> constraint_violations(const problem::TrackingProblem& problem, const nlp::SparseNlp& nlp,
                                                   const Eigen::VectorXd& y);
 
+/// The variables of `nlp` (a scaled view of `problem`, y in [-1, 1]) that sit on a bound at y:
+/// within `tolerance` of ±1, i.e. of the bound, in units of the variable's half-range. One entry
+/// per series (the layout's name up to ".node": one variable over the mesh) and side, with the
+/// nodes it is on that bound at. Fixed variables (lower = upper bound) are left out. An active
+/// bound on q, v or v̇ holds the solution off the data wherever it sits (docs/theory.md eq. 108).
+struct ActiveBound {
+  std::string series;  ///< e.g. "q[hip_flexion_l]@sprint_stance1"
+  bool upper = false;
+  std::vector<int> nodes;  ///< mesh nodes (or collocation points) on the bound; empty for a parameter
+};
+std::vector<ActiveBound> active_bounds(const problem::TrackingProblem& problem, const nlp::SparseNlp& nlp,
+                                       const Eigen::VectorXd& y, double tolerance = 1e-4);
+
 }  // namespace sprintsim::tools
