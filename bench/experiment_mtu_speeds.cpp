@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   for (size_t t = 0; t < ps.trials.size(); ++t) {
     const auto& T = ps.trials[t];
     std::vector<double> worst(static_cast<size_t>(nm), 0), when(static_cast<size_t>(nm), 0);
+    std::vector<double> stretch(static_cast<size_t>(nm), 0), when_stretch(static_cast<size_t>(nm), 0);
     std::vector<double> longest(static_cast<size_t>(nm), 0), shortest(static_cast<size_t>(nm), 1e9);
     for (Eigen::Index i = 0; i < T.time.size(); ++i) {
       const Eigen::VectorXd a = Eigen::VectorXd::Constant(nm, 0.5), F = Eigen::VectorXd::Constant(nm, 1.0),
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
         const auto& p = ms.parameters[static_cast<size_t>(m)];
         const double vn = -e.speed[m] / (p.max_contraction_velocity * p.optimal_fiber_length);
         if (vn > worst[static_cast<size_t>(m)]) worst[static_cast<size_t>(m)] = vn, when[static_cast<size_t>(m)] = T.time[i];
+        if (-vn > stretch[static_cast<size_t>(m)]) stretch[static_cast<size_t>(m)] = -vn, when_stretch[static_cast<size_t>(m)] = T.time[i];
         // Normalised fibre length with a rigid tendon (constant fibre width lᴹ₀ sin α₀).
         const double w = p.optimal_fiber_length * std::sin(p.pennation_at_optimal), d = e.length[m] - p.tendon_slack_length;
         const double lm = std::sqrt(d * d + w * w) / p.optimal_fiber_length;
@@ -75,6 +77,16 @@ int main(int argc, char** argv) {
       ++shown;
     }
     if (!shown) std::printf("  none\n");
+    // Lengthening beyond v_max: the fibre velocity (bounded to [-1, 1] v_max) cannot follow either.
+    std::sort(idx.begin(), idx.end(), [&](int x, int y) { return stretch[static_cast<size_t>(x)] > stretch[static_cast<size_t>(y)]; });
+    std::printf("  MTUs lengthening faster than v_max with a rigid tendon (peak/vmax, at [s]):");
+    shown = 0;
+    for (int m : idx) {
+      if (stretch[static_cast<size_t>(m)] <= 1.0) break;
+      std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n   ", ms.names[static_cast<size_t>(m)].c_str(),
+                  stretch[static_cast<size_t>(m)], when_stretch[static_cast<size_t>(m)]);
+    }
+    std::printf("%s\n", shown ? "" : " none");
     // Fibre lengths outside the force–length curve's useful range (rigid tendon): beyond 1.6 lᴹ₀
     // the passive force alone exceeds ~2.6 Fᴹ₀·cos α; below 0.5 there is little active force.
     std::printf("  rigid-tendon fibre lengths outside [0.5, 1.6] lM0 (MTU: min-max):");
