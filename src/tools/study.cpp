@@ -49,6 +49,7 @@ const std::vector<KeyDoc>& schema() {
       {"model.muscles", "true", "false: every non-pelvis coordinate torque-driven (no MTUs)"},
       {"model.strength_scale", "2.0", "factor on every maximal isometric force (the paper's 2)"},
       {"model.max_contraction_velocity", "12.0", "[optimal fibre lengths/s]"},
+      {"model.fiber_damping", "0.01", "β of the Hill equilibrium (eq. 69; Falisse et al. 2019): the fibre's damping force β ṽ, >= 0"},
       {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
       {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
       {"contact.transition_velocity", "0 (the layout's: 0.001)", "[m/s] friction transition velocity of every sphere; larger is smoother (continuation), the paper's 0.001"},
@@ -95,6 +96,7 @@ const std::vector<KeyDoc>& schema() {
       {"bounds.mtp_reserve", "40.0", "[N m] MTP reserves"},
       {"bounds.margin", "0.25", "skeletal bounds: fraction of the experimental range beyond min and max"},
       {"bounds.tendon_force_rate", "100.0", "[1/s] |dF/dt| of normalised tendon force"},
+      {"bounds.activation", "0.05", "lower bound of every activation, in (0, 1) (Falisse et al. 2019: 0.05)"},
       {"bounds.grf_bw", "4.0", "[body weights] per sphere and component"},
       {"solver.initial_guess", "\"paper\"", "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"},
       {"solver.tolerance", "1e-4", "Ipopt tol (the paper's)"},
@@ -296,6 +298,8 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
   st.muscles = R.boolean(*m, "muscles", "model.muscles", true);
   st.strength_scale = R.number(*m, "strength_scale", "model.strength_scale", 2.0);
   st.max_contraction_velocity = R.number(*m, "max_contraction_velocity", "model.max_contraction_velocity", 12.0);
+  st.fiber_damping = R.number(*m, "fiber_damping", "model.fiber_damping", 0.01);
+  if (!(st.fiber_damping >= 0)) R.fail(m->get("fiber_damping"), "'model.fiber_damping' must be >= 0, found " + std::to_string(st.fiber_damping));
   st.height = R.number(*m, "height", "model.height", 1.80);
   if (!(st.strength_scale > 0)) R.fail(m->get("strength_scale"), "'model.strength_scale' must be > 0");
   if (!(st.height > 0)) R.fail(m->get("height"), "'model.height' must be > 0");
@@ -364,6 +368,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.options.bound_margin = R.number(*b, "margin", "bounds.margin", 0.25);
     st.options.tendon_force_rate_bound = R.number(*b, "tendon_force_rate", "bounds.tendon_force_rate", 100.0);
     st.options.grf_bound_bw = R.number(*b, "grf_bw", "bounds.grf_bw", 4.0);
+    st.options.activation_lower = R.number(*b, "activation", "bounds.activation", 0.05);
+    if (!(st.options.activation_lower > 0 && st.options.activation_lower < 1))
+      R.fail(b->get("activation"), "'bounds.activation' must be in (0, 1), found " + std::to_string(st.options.activation_lower));
   }
   st.options.height = st.height;
   // [solver]
@@ -585,7 +592,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     if (polys.empty()) throw InputError(study.model + ": the model has no muscles; set model.muscles = false");
     bind_polynomials(polys, spec);
     muscles = std::make_unique<muscle::MuscleSet>(
-        make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity));
+        make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity, study.fiber_damping));
   }
 
   // Trials.

@@ -1,4 +1,5 @@
 """The study surface: run a study from TOML, read the run folder into DataFrames, errors."""
+import json
 import pathlib
 import tomllib
 import subprocess
@@ -237,3 +238,39 @@ def test_weights_per_coordinate_on_the_grf_and_the_com_are_checked(demo_study, t
                        match=r"study_weights_step.toml:\d+:\d+: 'weights.grf_step' must be >= 0, found -1"):
         sprintsim.run_study(step, "track", output=tmp_path / "run_step", report=False)
     assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve
+
+
+def test_activation_bound_and_fiber_damping_reach_the_muscle_problem(tmp_path):
+    """bounds.activation is every activation's lower bound; model.fiber_damping is the β of the
+    Hill equilibrium (eq. 69): on the bundled 92-MTU sprinter, at the start (no iteration)."""
+    study = ROOT / "data" / "trials" / "max_velocity_1" / "study.toml"
+    base = ["trial.0.intervals=2", "solver.max_iterations=0", "contact.calibrate=[]"]
+
+    def start(name, *extra):
+        r = sprintsim.run_study(study, "track", output=tmp_path / name, overrides=base + list(extra), report=False)
+        sol = (tmp_path / name / "solution.csv").read_text().splitlines()[1:]
+        act = [float(line.rsplit(",", 1)[1]) for line in sol if line.startswith("activation[")]
+        return r, act
+
+    r, act = start("a20", "bounds.activation=0.2")
+    assert act and min(act) >= 0.2 - 1e-9  # the default start (0.1) lies below: pushed onto the bound
+    _, act = start("a05")
+    assert min(act) < 0.2
+    eq = {}
+    for beta in ("0.0", "0.5"):
+        r, _ = start("b" + beta, "model.fiber_damping=" + beta)
+        summary = json.loads((tmp_path / ("b" + beta) / "summary.json").read_text())
+        eq[beta] = summary["constraint_violation"]["equilibrium"]["scaled"]
+    assert eq["0.5"] != pytest.approx(eq["0.0"], rel=1e-6)  # β ṽ enters every equilibrium row
+    bad = tmp_path / "bad.toml"
+    text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
+    text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
+    text = text.replace('kinematics = "sprint_kinematics.mot"', f'kinematics = "{study.parent / "sprint_kinematics.mot"}"')
+    text = text.replace('loads = "sprint_grf.xml"', f'loads = "{study.parent / "sprint_grf.xml"}"')
+    text = text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
+    bad.write_text(text.replace("height = 1.79", "height = 1.79\nfiber_damping = -0.1"))
+    with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'model.fiber_damping' must be >= 0, found -0.1"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
+    bad.write_text(text + "\n[bounds]\nactivation = 1.0\n")
+    with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'bounds.activation' must be in \(0, 1\), found 1"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)

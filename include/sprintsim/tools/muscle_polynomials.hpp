@@ -50,6 +50,7 @@ namespace sprintsim::tools {
 /// from the model's muscles with Fᴹ₀ × strength_scale (the paper uses 2) and
 /// vᴹmax = 12 lᴹ₀/s.
 muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
-                                  double strength_scale = 2.0, double max_contraction_velocity = 12.0);
+                                  double strength_scale = 2.0, double max_contraction_velocity = 12.0,
+                                  double fiber_damping = 0.01);
 
 }  // namespace sprintsim::tools
