@@ -4,6 +4,12 @@
 // no active force beyond it), the time of the peak, and the normalised tendon-force rate the
 // tendon would need to take up the excess at F̃ᵀ = 1 (dlᵀ/dF̃ᵀ ≈ lᵀₛ/(k_T·F̃ᵀ) from the
 // exponential tendon curve) — to compare with bounds.tendon_force_rate.
+// Then the hard limits of the implicit formulation on a slack MTU (F̃ᵀ at its bound 0, so the
+// tendon at its slack length and the fibre following the MTU): its length may not fall below
+// lᵀₛ (the fibre's cos α would turn negative), and it may shorten only as fast as the fibre's
+// force at full activation, f_a f_v(ṽ) + f_p + β ṽ, stays >= 0 (eq. 69; the speed ṽ* where it
+// is 0; at lower activation the limit is slower). With β > 0 and a short fibre (f_a small) ṽ*
+// is small. Faster than ṽ* the MTU must be loaded beforehand so the tendon can recoil.
 //
 //   build/bench/experiment_mtu_speeds examples/dorn_sprint_track.toml [--set KEY=VALUE]...
 #include <algorithm>
@@ -14,6 +20,7 @@
 
 #include <sys/stat.h>
 
+#include "sprintsim/muscle/degroote2016.hpp"
 #include "sprintsim/muscle/muscle_set.hpp"
 #include "sprintsim/tools/study.hpp"
 
@@ -44,6 +51,8 @@ int main(int argc, char** argv) {
     std::vector<double> worst(static_cast<size_t>(nm), 0), when(static_cast<size_t>(nm), 0);
     std::vector<double> stretch(static_cast<size_t>(nm), 0), when_stretch(static_cast<size_t>(nm), 0);
     std::vector<double> longest(static_cast<size_t>(nm), 0), shortest(static_cast<size_t>(nm), 1e9);
+    std::vector<double> slack_ratio(static_cast<size_t>(nm), 0), when_slack(static_cast<size_t>(nm), 0), lmt_min(static_cast<size_t>(nm), 1e9),
+        when_short(static_cast<size_t>(nm), 0);
     for (Eigen::Index i = 0; i < T.time.size(); ++i) {
       const Eigen::VectorXd a = Eigen::VectorXd::Constant(nm, 0.5), F = Eigen::VectorXd::Constant(nm, 1.0),
                             dF = Eigen::VectorXd::Zero(nm);
@@ -56,6 +65,20 @@ int main(int argc, char** argv) {
         // Normalised fibre length with a rigid tendon (constant fibre width lᴹ₀ sin α₀).
         const double w = p.optimal_fiber_length * std::sin(p.pennation_at_optimal), d = e.length[m] - p.tendon_slack_length;
         const double lm = std::sqrt(d * d + w * w) / p.optimal_fiber_length;
+        const double dn = d / p.optimal_fiber_length;
+        if (dn < lmt_min[static_cast<size_t>(m)]) lmt_min[static_cast<size_t>(m)] = dn, when_short[static_cast<size_t>(m)] = T.time[i];
+        if (d > 0 && e.speed[m] < 0) {  // slack: the fibre shortens with the MTU (rigid, slack tendon)
+          const double cosa = d / (lm * p.optimal_fiber_length), fa = muscle::calc_active_force_length(lm).f,
+                       fp = muscle::calc_passive_force_length(lm).f;
+          auto force = [&](double vt) { return fa * muscle::calc_force_velocity(vt).f + fp + p.fiber_damping * vt; };
+          double lo = -3.0, hi = 0.0;  // force(0) > 0; bisect for the zero-force speed ṽ* in [-3, 0]
+          if (force(lo) < 0) {
+            for (int it = 0; it < 60; ++it) (force(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+            const double vdata = e.speed[m] * cosa / (p.max_contraction_velocity * p.optimal_fiber_length);
+            const double ratio = vdata / hi;  // > 1: shorter faster than a slack MTU can
+            if (ratio > slack_ratio[static_cast<size_t>(m)]) slack_ratio[static_cast<size_t>(m)] = ratio, when_slack[static_cast<size_t>(m)] = T.time[i];
+          }
+        }
         longest[static_cast<size_t>(m)] = std::max(longest[static_cast<size_t>(m)], d > 0 ? lm : 0.0);
         shortest[static_cast<size_t>(m)] = std::min(shortest[static_cast<size_t>(m)], d > 0 ? lm : 0.0);
       }
@@ -85,6 +108,23 @@ int main(int argc, char** argv) {
       if (stretch[static_cast<size_t>(m)] <= 1.0) break;
       std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n   ", ms.names[static_cast<size_t>(m)].c_str(),
                   stretch[static_cast<size_t>(m)], when_stretch[static_cast<size_t>(m)]);
+    }
+    std::printf("%s\n", shown ? "" : " none");
+    std::printf("  slack-MTU limits (full activation, the study's fibre damping %.3g):\n", ms.parameters.empty() ? 0.0 : ms.parameters[0].fiber_damping);
+    std::printf("    MTU shorter than its tendon slack length (min (lMT - lTs)/lM0, at [s]):");
+    shown = 0;
+    for (int m = 0; m < nm; ++m)
+      if (lmt_min[static_cast<size_t>(m)] < 0)
+        std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n     ", ms.names[static_cast<size_t>(m)].c_str(),
+                    lmt_min[static_cast<size_t>(m)], when_short[static_cast<size_t>(m)]);
+    std::printf("%s\n", shown ? "" : " none");
+    std::sort(idx.begin(), idx.end(), [&](int x, int y) { return slack_ratio[static_cast<size_t>(x)] > slack_ratio[static_cast<size_t>(y)]; });
+    std::printf("    shortening faster than a slack MTU can (peak speed / zero-force speed, at [s]):");
+    shown = 0;
+    for (int m : idx) {
+      if (slack_ratio[static_cast<size_t>(m)] <= 1.0) break;
+      std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n     ", ms.names[static_cast<size_t>(m)].c_str(),
+                  slack_ratio[static_cast<size_t>(m)], when_slack[static_cast<size_t>(m)]);
     }
     std::printf("%s\n", shown ? "" : " none");
     // Fibre lengths outside the force–length curve's useful range (rigid tendon): beyond 1.6 lᴹ₀
