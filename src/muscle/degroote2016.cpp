@@ -28,9 +28,11 @@ T active_fl(const T& l) {
   }
   return f;
 }
+/// The offset o of (61a): f_p is zero at l̃ = zero_length.
+double passive_offset(double zero_length) { return zero_length == 1.0 ? 1.0 : std::exp(kPE * (zero_length - 1.0) / kE0); }
 template <class T>
-T passive_fl(const T& l) {
-  return (exp(kPE * (l - 1.0) / kE0) - 1.0) / (std::exp(kPE) - 1.0);  // (61)
+T passive_fl(const T& l, double offset) {
+  return (exp(kPE * (l - 1.0) / kE0) - offset) / (std::exp(kPE) - offset);  // (61), (61a)
 }
 template <class T>
 T force_velocity(const T& v) {
@@ -70,7 +72,7 @@ T equilibrium(const MuscleParameters& p, const T& a, const T& F, const T& dF, co
     *out_cos = detail::value_of(cos_a);
     *out_lT = detail::value_of(lT_norm);
   }
-  const T fM = a * active_fl(lM_norm) * force_velocity(vM_norm) + passive_fl(lM_norm) + p.fiber_damping * vM_norm;
+  const T fM = a * active_fl(lM_norm) * force_velocity(vM_norm) + passive_fl(lM_norm, passive_offset(p.passive_zero_length)) + p.fiber_damping * vM_norm;
   return fM * cos_a - F;  // (69)
 }
 
@@ -95,12 +97,17 @@ void check(const MuscleParameters& p) {
   pos(p.tendon_slack_length, "tendon_slack_length");
   pos(p.max_contraction_velocity, "max_contraction_velocity");
   pos(p.tendon_stiffness, "tendon_stiffness");
+  if (!(p.passive_zero_length >= 0 && p.passive_zero_length <= 1))
+    throw InputError("muscle parameter passive_zero_length = " + std::to_string(p.passive_zero_length) + ", expected in [0, 1]");
 }
 
 }  // namespace
 
 CurveValue calc_active_force_length(double l) { return curve([](const auto& x) { return active_fl(x); }, l); }
-CurveValue calc_passive_force_length(double l) { return curve([](const auto& x) { return passive_fl(x); }, l); }
+CurveValue calc_passive_force_length(double l, double zero_length) {
+  const double o = passive_offset(zero_length);
+  return curve([o](const auto& x) { return passive_fl(x, o); }, l);
+}
 CurveValue calc_force_velocity(double v) { return curve([](const auto& x) { return force_velocity(x); }, v); }
 double calc_force_velocity_inverse(double f) { return (std::sinh((f - kD4) / kD1) - kD3) / kD2; }
 CurveValue calc_tendon_force_length(double l, double kT) {
@@ -137,7 +144,7 @@ void fill(const double* out, bool hessian, EquilibriumResult& r) {
 
 bool valid(const MuscleParameters& p) {
   return p.max_isometric_force > 0 && p.optimal_fiber_length > 0 && p.tendon_slack_length > 0 &&
-         p.max_contraction_velocity > 0 && p.tendon_stiffness > 0;
+         p.max_contraction_velocity > 0 && p.tendon_stiffness > 0 && p.passive_zero_length >= 0 && p.passive_zero_length <= 1;
 }
 
 }  // namespace
@@ -151,7 +158,8 @@ EquilibriumResult calc_equilibrium(const MuscleParameters& p, double a, double F
   double out[kOut];
   equilibrium_kernel<double, ScalarMath>(p.optimal_fiber_length, p.optimal_fiber_length * std::sin(p.pennation_at_optimal),
                                          p.max_contraction_velocity, p.tendon_slack_length, p.tendon_stiffness,
-                                         p.fiber_damping, a, F, dF, lMT, vMT, with_hessian, out);
+                                         p.fiber_damping, passive_offset(p.passive_zero_length), a, F, dF, lMT, vMT,
+                                         with_hessian, out);
   EquilibriumResult r;
   r.tendon_force = p.max_isometric_force * F;
   fill(out, with_hessian, r);
@@ -166,17 +174,18 @@ EquilibriumSet make_equilibrium_set(std::vector<MuscleParameters> parameters) {
   EquilibriumSet s;
   s.parameters = std::move(parameters);
   const size_t n = s.parameters.size(), groups = (n + 3) / 4;
-  s.packed.assign(groups * 24, 0.0);
+  s.packed.assign(groups * kPacked, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const auto& p = s.parameters[i];
     check(p);
-    double* g = s.packed.data() + (i / 4) * 24 + i % 4;
+    double* g = s.packed.data() + (i / 4) * kPacked + i % 4;
     g[0] = p.optimal_fiber_length;
     g[4] = p.optimal_fiber_length * std::sin(p.pennation_at_optimal);
     g[8] = p.max_contraction_velocity;
     g[12] = p.tendon_slack_length;
     g[16] = p.tendon_stiffness;
     g[20] = p.fiber_damping;
+    g[24] = passive_offset(p.passive_zero_length);
   }
   return s;
 }
@@ -188,9 +197,9 @@ void calc_equilibria(const EquilibriumSet& set, const double* a, const double* F
   auto one = [&](int i) {
     double* o = out + static_cast<size_t>(i) * kOut;
     if (F[i] + kC3 > 0) {
-      const double* g = set.packed.data() + static_cast<size_t>(i / 4) * 24 + i % 4;
-      equilibrium_kernel<double, ScalarMath>(g[0], g[4], g[8], g[12], g[16], g[20], a[i], F[i], dF[i], lMT[i], vMT[i],
-                                             hessian, o);
+      const double* g = set.packed.data() + static_cast<size_t>(i / 4) * kPacked + i % 4;
+      equilibrium_kernel<double, ScalarMath>(g[0], g[4], g[8], g[12], g[16], g[20], g[24], a[i], F[i], dF[i], lMT[i],
+                                             vMT[i], hessian, o);
       return;
     }
     const auto r = calc_equilibrium_reference(set.parameters[static_cast<size_t>(i)], a[i], F[i], dF[i], lMT[i], vMT[i],
@@ -210,7 +219,7 @@ void calc_equilibria(const EquilibriumSet& set, const double* a, const double* F
   if (vector)
     for (; i + 4 <= count; i += 4) {
       if (F[i] + kC3 > 0 && F[i + 1] + kC3 > 0 && F[i + 2] + kC3 > 0 && F[i + 3] + kC3 > 0)
-        kernel::equilibria4_avx2(set.packed.data() + static_cast<size_t>(i / 4) * 24, a + i, F + i, dF + i, lMT + i,
+        kernel::equilibria4_avx2(set.packed.data() + static_cast<size_t>(i / 4) * kPacked, a + i, F + i, dF + i, lMT + i,
                                  vMT + i, hessian, out + static_cast<size_t>(i) * kOut);
       else
         for (int j = i; j < i + 4; ++j) one(j);

@@ -23,10 +23,10 @@ struct VectorMath {
 
 void equilibria4_avx2(const double* packed, const double* a, const double* F, const double* dF, const double* lMT,
                       const double* vMT, bool hessian, double* out) {
-  __m256d p[6];
-  for (int i = 0; i < 6; ++i) p[i] = _mm256_loadu_pd(packed + 4 * i);
+  __m256d p[kParameters];
+  for (int i = 0; i < kParameters; ++i) p[i] = _mm256_loadu_pd(packed + 4 * i);
   __m256d o[kOut];
-  equilibrium_kernel<__m256d, VectorMath>(p[0], p[1], p[2], p[3], p[4], p[5], _mm256_loadu_pd(a), _mm256_loadu_pd(F),
+  equilibrium_kernel<__m256d, VectorMath>(p[0], p[1], p[2], p[3], p[4], p[5], p[6], _mm256_loadu_pd(a), _mm256_loadu_pd(F),
                                           _mm256_loadu_pd(dF), _mm256_loadu_pd(lMT), _mm256_loadu_pd(vMT), hessian, o);
   alignas(32) double lanes[kOut][4];
   for (int k = 0; k < kOut; ++k)

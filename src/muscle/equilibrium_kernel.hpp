@@ -17,6 +17,9 @@ inline constexpr double kPE = 4.0, kE0 = 0.6;
 inline constexpr double kC1 = 0.2, kC2 = 0.995, kC3 = 0.25;
 
 
+/// Parameters per group of four MTUs in EquilibriumSet::packed: l₀, w, v_max, lᵀ_s, k_T, β, o (eq. 61a).
+inline constexpr int kParameters = 7, kPacked = 4 * kParameters;
+
 /// Outputs of the equilibrium kernel, per lane.
 enum : int { kRes = 0, kJac = 1, kHess = 6, kLM = 21, kVM = 22, kCos = 23, kLT = 24, kOut = 25 };
 
@@ -28,7 +31,7 @@ enum : int { kRes = 0, kJac = 1, kHess = 6, kLM = 21, kVM = 22, kCos = 23, kLT =
 /// a scalar T (one MTU) and for four lanes (four MTUs); `M` supplies exp, log and sqrt.
 template <class T, class M>
 inline void equilibrium_kernel(const T& l0, const T& w, const T& vmax, const T& ls,
-                                                              const T& kT, const T& beta, const T& a, const T& F,
+                                                              const T& kT, const T& beta, const T& po, const T& a, const T& F,
                                                               const T& dF, const T& lMT, const T& vMT, bool hessian,
                                                               T* out) {
   // Tendon (64–65): u = F̃ᵀ + c₃, lˢ/(k_T u) = ∂(lᵀ)/∂F̃ᵀ.
@@ -55,9 +58,9 @@ inline void equilibrium_kernel(const T& l0, const T& w, const T& vmax, const T& 
   }
   // Passive force–length (61) and force–velocity (62).
   constexpr double kp = kPE / kE0;
-  const double ipe = 1.0 / (std::exp(kPE) - 1.0);
+  const T ipe = 1.0 / (std::exp(kPE) - po);  // (61a): f_p = (exp(k_pe (l − 1)/e₀) − o)/(exp(k_pe) − o)
   const T ep = M::exp(kp * (l - 1.0)) * ipe;
-  const T fp = ep - ipe, fp1 = kp * ep, fp2 = kp * kp * ep;
+  const T fp = ep - po * ipe, fp1 = kp * ep, fp2 = kp * kp * ep;
   const T z = kD2 * v + kD3, sq = M::sqrt(z * z + 1.0), is = 1.0 / sq;
   const T fv = kD1 * M::log(z + sq) + kD4, fv1 = kD1 * kD2 * is, fv2 = -fv1 * kD2 * z * is * is;
   // B = a f_a f_v + f_p + β ṽ; G = B cos α.
@@ -109,7 +112,7 @@ inline void equilibrium_kernel(const T& l0, const T& w, const T& vmax, const T& 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #define SPRINTSIM_AVX2_KERNELS 1
 /// Four equilibria at once on a CPU with AVX2 and FMA (the caller checks):
-/// packed = (lᴹ₀, w, vᴹmax, lᵀₛ, k_T, β) × 4 lanes; a … vMT: four values each;
+/// packed = (lᴹ₀, w, vᴹmax, lᵀₛ, k_T, β, o) × 4 lanes; a … vMT: four values each;
 /// out: kOut values per MTU, one MTU after the other.
 void equilibria4_avx2(const double* packed, const double* a, const double* F, const double* dF, const double* lMT,
                       const double* vMT, bool hessian, double* out);

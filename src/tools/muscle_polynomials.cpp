@@ -306,7 +306,8 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 namespace sprintsim::tools {
 
 muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
-                                  double strength_scale, double vmax, double fiber_damping) {
+                                  double strength_scale, double vmax, double fiber_damping,
+                                  double passive_zero_length) {
   model::check_muscle_parameters(spec);
   bind_polynomials(polys, spec);
   muscle::MuscleSet s;
@@ -324,6 +325,7 @@ muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<musc
     mp.pennation_at_optimal = m.pennation_angle;
     mp.max_contraction_velocity = vmax;
     mp.fiber_damping = fiber_damping;
+    mp.passive_zero_length = passive_zero_length;
     s.names.push_back(m.name);
     s.parameters.push_back(mp);
     s.paths.push_back(std::move(p));

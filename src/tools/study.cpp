@@ -49,6 +49,7 @@ const std::vector<KeyDoc>& schema() {
       {"model.muscles", "true", "false: every non-pelvis coordinate torque-driven (no MTUs)"},
       {"model.strength_scale", "2.0", "factor on every maximal isometric force (the paper's 2)"},
       {"model.max_contraction_velocity", "12.0", "[optimal fibre lengths/s]"},
+      {"model.passive_zero_length", "1.0", "normalised fibre length where the passive force-length curve is zero (eq. 61a), in [0, 1]: 1 is De Groote 2016's curve (slightly negative below 1, as the paper's), 0.2 keeps it >= 0 above 0.2"},
       {"model.fiber_damping", "0.01", "β of the Hill equilibrium (eq. 69; Falisse et al. 2019): the fibre's damping force β ṽ, >= 0"},
       {"model.height", "1.80", "[m] athlete height: drag frontal area, moment-row scaling"},
       {"contact.layout", "\"\" (default)", "contact sphere layout .xml (track_sprint writes one per run)"},
@@ -299,6 +300,9 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
   st.strength_scale = R.number(*m, "strength_scale", "model.strength_scale", 2.0);
   st.max_contraction_velocity = R.number(*m, "max_contraction_velocity", "model.max_contraction_velocity", 12.0);
   st.fiber_damping = R.number(*m, "fiber_damping", "model.fiber_damping", 0.01);
+  st.passive_zero_length = R.number(*m, "passive_zero_length", "model.passive_zero_length", 1.0);
+  if (!(st.passive_zero_length >= 0 && st.passive_zero_length <= 1))
+    R.fail(m->get("passive_zero_length"), "'model.passive_zero_length' must be in [0, 1], found " + std::to_string(st.passive_zero_length));
   if (!(st.fiber_damping >= 0)) R.fail(m->get("fiber_damping"), "'model.fiber_damping' must be >= 0, found " + std::to_string(st.fiber_damping));
   st.height = R.number(*m, "height", "model.height", 1.80);
   if (!(st.strength_scale > 0)) R.fail(m->get("strength_scale"), "'model.strength_scale' must be > 0");
@@ -592,7 +596,8 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     if (polys.empty()) throw InputError(study.model + ": the model has no muscles; set model.muscles = false");
     bind_polynomials(polys, spec);
     muscles = std::make_unique<muscle::MuscleSet>(
-        make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity, study.fiber_damping));
+        make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity, study.fiber_damping,
+                        study.passive_zero_length));
   }
 
   // Trials.

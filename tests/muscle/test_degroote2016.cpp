@@ -37,6 +37,13 @@ TEST_CASE("De Groote 2016 curves hit their landmarks", "[unit]") {
   CHECK(muscle::calc_active_force_length(0.3).f < 0.15);
   CHECK(muscle::calc_passive_force_length(1.0).f == Approx(0.0).margin(1e-15));
   CHECK(muscle::calc_passive_force_length(1.6).f == Approx(1.0).margin(1e-12));
+  CHECK(muscle::calc_passive_force_length(0.5).f < 0);  // De Groote 2016's curve dips below zero under l̃ = 1
+  // Shifted to be zero at 0.2 (eq. 61a): non-negative above it, still 1 at 1.6, the same slope.
+  CHECK(muscle::calc_passive_force_length(0.2, 0.2).f == Approx(0.0).margin(1e-15));
+  CHECK(muscle::calc_passive_force_length(0.5, 0.2).f > 0);
+  CHECK(muscle::calc_passive_force_length(1.6, 0.2).f == Approx(1.0).margin(1e-12));
+  CHECK(muscle::calc_passive_force_length(1.3, 0.2).df ==
+        Approx(muscle::calc_passive_force_length(1.3).df * (std::exp(4.0) - 1) / (std::exp(4.0) - std::exp(-4.0 * 0.8 / 0.6))).epsilon(1e-12));
   CHECK(muscle::calc_force_velocity(0.0).f == Approx(1.0).margin(3e-3));
   CHECK(muscle::calc_force_velocity(-1.0).f == Approx(0.0).margin(0.02));  // maximal shortening
   CHECK(muscle::calc_force_velocity(1.0).f > 1.4);                          // eccentric
@@ -50,7 +57,8 @@ TEST_CASE("De Groote 2016 curves hit their landmarks", "[unit]") {
 TEST_CASE("curve derivatives agree with central differences", "[derivative]") {
   for (double x : {0.4, 0.7, 0.95, 1.0, 1.2, 1.5}) {
     check_curve(muscle::calc_active_force_length, x);
-    check_curve(muscle::calc_passive_force_length, x);
+    check_curve([](double l) { return muscle::calc_passive_force_length(l); }, x);
+    check_curve([](double l) { return muscle::calc_passive_force_length(l, 0.2); }, x);
   }
   for (double v : {-0.9, -0.3, 0.0, 0.2, 0.8}) check_curve(muscle::calc_force_velocity, v);
   for (double l : {0.99, 1.0, 1.02, 1.05}) check_curve([](double x) { return muscle::calc_tendon_force_length(x); }, l);
@@ -58,10 +66,11 @@ TEST_CASE("curve derivatives agree with central differences", "[derivative]") {
 }
 
 TEST_CASE("equilibrium residual: first and second derivatives agree with central differences", "[derivative]") {
-  const auto p = vastus();
+  auto p = vastus();
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> U(0, 1);
   for (int k = 0; k < 100; ++k) {
+    p.passive_zero_length = k % 2 ? 1.0 : 0.2;
     const double x[5] = {0.05 + 0.95 * U(rng), 0.05 + 1.5 * U(rng), -20 + 40 * U(rng),
                          p.tendon_slack_length + p.optimal_fiber_length * (0.7 + 0.6 * U(rng)), -1.0 + 2.0 * U(rng)};
     const auto r = muscle::calc_equilibrium(p, x[0], x[1], x[2], x[3], x[4], true);
@@ -162,6 +171,7 @@ TEST_CASE("equilibrium: the chain-rule derivatives equal the all-input dual-numb
   std::uniform_real_distribution<double> U(0, 1);
   for (int k = 0; k < 200; ++k) {
     p.pennation_at_optimal = k % 2 ? 0.0 : 0.3 * U(rng);
+    p.passive_zero_length = k % 3 ? 1.0 : 0.2;
     const double x[5] = {0.01 + 0.99 * U(rng), -0.2 + 2.0 * U(rng), -50 + 100 * U(rng),
                          p.tendon_slack_length + p.optimal_fiber_length * (0.3 + 1.3 * U(rng)), -2.0 + 4.0 * U(rng)};
     for (bool hess : {false, true}) {
@@ -192,6 +202,7 @@ TEST_CASE("equilibria in batches (four lanes where the CPU has AVX2) equal one M
     p.tendon_slack_length *= 0.5 + U(rng);
     p.pennation_at_optimal = i % 3 ? 0.4 * U(rng) : 0.0;
     p.max_contraction_velocity = 10 + 4 * U(rng);
+    p.passive_zero_length = i % 4 == 1 ? 0.2 : 1.0;  // a lane of its own in some groups
     params.push_back(p);
     a[i] = 0.01 + 0.99 * U(rng);
     F[i] = -0.2 + 2.0 * U(rng);
@@ -228,4 +239,7 @@ TEST_CASE("equilibria in batches (four lanes where the CPU has AVX2) equal one M
   auto bad = params;
   bad[5].tendon_slack_length = 0;
   CHECK_THROWS_WITH(muscle::make_equilibrium_set(bad), Catch::Contains("tendon_slack_length = 0"));
+  bad = params;
+  bad[2].passive_zero_length = 1.5;
+  CHECK_THROWS_WITH(muscle::make_equilibrium_set(bad), Catch::Contains("passive_zero_length = 1.5"));
 }

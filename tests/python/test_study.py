@@ -240,9 +240,10 @@ def test_weights_per_coordinate_on_the_grf_and_the_com_are_checked(demo_study, t
     assert not (tmp_path / "run_typo" / "summary.json").exists()  # stopped before any solve
 
 
-def test_activation_bound_and_fiber_damping_reach_the_muscle_problem(tmp_path):
+def test_activation_bound_fiber_damping_and_passive_zero_length_reach_the_muscle_problem(tmp_path):
     """bounds.activation is every activation's lower bound; model.fiber_damping is the β of the
-    Hill equilibrium (eq. 69): on the bundled 92-MTU sprinter, at the start (no iteration)."""
+    Hill equilibrium (eq. 69), model.passive_zero_length the l0 of its passive curve (eq. 61a):
+    on the bundled 92-MTU sprinter, at the start (no iteration)."""
     study = ROOT / "data" / "trials" / "max_velocity_1" / "study.toml"
     base = ["trial.0.intervals=2", "solver.max_iterations=0", "contact.calibrate=[]"]
 
@@ -262,6 +263,12 @@ def test_activation_bound_and_fiber_damping_reach_the_muscle_problem(tmp_path):
         summary = json.loads((tmp_path / ("b" + beta) / "summary.json").read_text())
         eq[beta] = summary["constraint_violation"]["equilibrium"]["scaled"]
     assert eq["0.5"] != pytest.approx(eq["0.0"], rel=1e-6)  # β ṽ enters every equilibrium row
+    viol = {}
+    for zero in ("1.0", "0.2"):
+        start("p" + zero, "model.passive_zero_length=" + zero)
+        summary = json.loads((tmp_path / ("p" + zero) / "summary.json").read_text())
+        viol[zero] = summary["constraint_violation"]["equilibrium"]["scaled"]
+    assert viol["0.2"] != pytest.approx(viol["1.0"], rel=1e-9)  # f_p shifted up below l̃ = 1
     bad = tmp_path / "bad.toml"
     text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
     text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
@@ -270,6 +277,9 @@ def test_activation_bound_and_fiber_damping_reach_the_muscle_problem(tmp_path):
     text = text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
     bad.write_text(text.replace("height = 1.79", "height = 1.79\nfiber_damping = -0.1"))
     with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'model.fiber_damping' must be >= 0, found -0.1"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
+    bad.write_text(text.replace("height = 1.79", "height = 1.79\npassive_zero_length = 1.2"))
+    with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'model.passive_zero_length' must be in \[0, 1\], found 1.2"):
         sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
     bad.write_text(text + "\n[bounds]\nactivation = 1.0\n")
     with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'bounds.activation' must be in \(0, 1\), found 1"):

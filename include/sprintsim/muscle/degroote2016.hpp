@@ -16,8 +16,10 @@ struct CurveValue {
 
 /// f_a(l̃ᴹ): three Gaussians (eq. 60); f_a(1) ≈ 1.
 CurveValue calc_active_force_length(double fiber_length_norm);
-/// f_p(l̃ᴹ) = (exp(k_pe (l̃ᴹ − 1)/e₀) − 1)/(exp(k_pe) − 1), k_pe 4, e₀ 0.6 (eq. 61); 0 at 1, 1 at 1.6.
-CurveValue calc_passive_force_length(double fiber_length_norm);
+/// f_p(l̃ᴹ) = (exp(k_pe (l̃ᴹ − 1)/e₀) − o)/(exp(k_pe) − o), k_pe 4, e₀ 0.6, o = exp(k_pe (l̃₀ − 1)/e₀)
+/// (eqs. 61, 61a): zero at l̃₀ = `zero_length`, 1 at 1.6. l̃₀ = 1 is De Groote 2016's curve (slightly
+/// negative below 1, down to −1/(exp(k_pe) − 1)); l̃₀ = 0.2 keeps it >= 0 above 0.2.
+CurveValue calc_passive_force_length(double fiber_length_norm, double zero_length = 1.0);
 /// f_v(ṽᴹ) = d₁ ln(d₂ ṽ + d₃ + √((d₂ ṽ + d₃)² + 1)) + d₄, ṽ ∈ [−1, 1] (eq. 62); f_v(0) ≈ 1.
 CurveValue calc_force_velocity(double fiber_velocity_norm);
 /// The inverse of f_v: ṽ = (sinh((f − d₄)/d₁) − d₃)/d₂.
@@ -35,6 +37,7 @@ struct MuscleParameters {
   double max_contraction_velocity = 12;  ///< [lᴹ₀/s]
   double tendon_stiffness = 35;        ///< k_T [-]
   double fiber_damping = 0.01;         ///< β [-] (Falisse et al. 2019a)
+  double passive_zero_length = 1.0;    ///< l̃₀ where f_p = 0 (eq. 61a), in [0, 1]; 1: De Groote 2016
 };
 
 /// Inputs x = [a, F̃ᵀ, dF̃ᵀ/dt, lᴹᵀ, vᴹᵀ] of the equilibrium.
@@ -76,7 +79,7 @@ enum EquilibriumValue : int {
 /// packed four MTUs at a time.
 struct EquilibriumSet {
   std::vector<MuscleParameters> parameters;
-  std::vector<double> packed;  ///< per group of four: lᴹ₀, w = lᴹ₀ sin α₀, vᴹmax, lᵀₛ, k_T, β (× 4 lanes)
+  std::vector<double> packed;  ///< per group of four: lᴹ₀, w = lᴹ₀ sin α₀, vᴹmax, lᵀₛ, k_T, β, o (eq. 61a) (× 4 lanes)
 };
 /// Throws (naming the field) when a parameter is missing or non-positive.
 EquilibriumSet make_equilibrium_set(std::vector<MuscleParameters> parameters);

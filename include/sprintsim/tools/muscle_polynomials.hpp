@@ -51,6 +51,6 @@ namespace sprintsim::tools {
 /// vᴹmax = 12 lᴹ₀/s.
 muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
                                   double strength_scale = 2.0, double max_contraction_velocity = 12.0,
-                                  double fiber_damping = 0.01);
+                                  double fiber_damping = 0.01, double passive_zero_length = 1.0);
 
 }  // namespace sprintsim::tools

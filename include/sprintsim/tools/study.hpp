@@ -47,7 +47,8 @@ struct Study {
   std::string model, polynomials;
   bool muscles = true;
   double strength_scale = 2.0, max_contraction_velocity = 12.0, height = 1.80;
-  double fiber_damping = 0.01;  ///< β of eq. 69 (model.fiber_damping)
+  double fiber_damping = 0.01;        ///< β of eq. 69 (model.fiber_damping)
+  double passive_zero_length = 1.0;   ///< l̃₀ of eq. 61a (model.passive_zero_length)
   // [contact]
   std::string contact_layout;
   std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
