@@ -32,7 +32,7 @@ T active_fl(const T& l) {
 double passive_offset(double zero_length) { return zero_length == 1.0 ? 1.0 : std::exp(kPE * (zero_length - 1.0) / kE0); }
 template <class T>
 T passive_fl(const T& l, double offset) {
-  return (exp(kPE * (l - 1.0) / kE0) - offset) / (std::exp(kPE) - offset);  // (61), (61a)
+  return (exp(kPE * (l - 1.0) / kE0) - offset) / (std::exp(kPE) - 1.0);  // (61), (61a)
 }
 template <class T>
 T force_velocity(const T& v) {

@@ -58,7 +58,7 @@ inline void equilibrium_kernel(const T& l0, const T& w, const T& vmax, const T& 
   }
   // Passive force–length (61) and force–velocity (62).
   constexpr double kp = kPE / kE0;
-  const T ipe = 1.0 / (std::exp(kPE) - po);  // (61a): f_p = (exp(k_pe (l − 1)/e₀) − o)/(exp(k_pe) − o)
+  const double ipe = 1.0 / (std::exp(kPE) - 1.0);  // (61a): f_p = (exp(k_pe (l − 1)/e₀) − o)/(exp(k_pe) − 1)
   const T ep = M::exp(kp * (l - 1.0)) * ipe;
   const T fp = ep - po * ipe, fp1 = kp * ep, fp2 = kp * kp * ep;
   const T z = kD2 * v + kD3, sq = M::sqrt(z * z + 1.0), is = 1.0 / sq;

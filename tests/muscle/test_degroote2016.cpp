@@ -38,12 +38,15 @@ TEST_CASE("De Groote 2016 curves hit their landmarks", "[unit]") {
   CHECK(muscle::calc_passive_force_length(1.0).f == Approx(0.0).margin(1e-15));
   CHECK(muscle::calc_passive_force_length(1.6).f == Approx(1.0).margin(1e-12));
   CHECK(muscle::calc_passive_force_length(0.5).f < 0);  // De Groote 2016's curve dips below zero under l̃ = 1
-  // Shifted to be zero at 0.2 (eq. 61a): non-negative above it, still 1 at 1.6, the same slope.
+  // Raised to be zero at 0.2 (eq. 61a, Falisse et al.'s code): non-negative above it, +0.0186 at
+  // l̃ = 1, the same slope everywhere.
   CHECK(muscle::calc_passive_force_length(0.2, 0.2).f == Approx(0.0).margin(1e-15));
   CHECK(muscle::calc_passive_force_length(0.5, 0.2).f > 0);
-  CHECK(muscle::calc_passive_force_length(1.6, 0.2).f == Approx(1.0).margin(1e-12));
-  CHECK(muscle::calc_passive_force_length(1.3, 0.2).df ==
-        Approx(muscle::calc_passive_force_length(1.3).df * (std::exp(4.0) - 1) / (std::exp(4.0) - std::exp(-4.0 * 0.8 / 0.6))).epsilon(1e-12));
+  CHECK(muscle::calc_passive_force_length(1.0, 0.2).f == Approx(0.0186).margin(1e-4));
+  for (double l : {0.3, 1.0, 1.6})
+    CHECK(muscle::calc_passive_force_length(l, 0.2).f - muscle::calc_passive_force_length(l).f ==
+          Approx((1 - std::exp(-4.0 * 0.8 / 0.6)) / (std::exp(4.0) - 1)).epsilon(1e-12));
+  CHECK(muscle::calc_passive_force_length(1.3, 0.2).df == Approx(muscle::calc_passive_force_length(1.3).df).epsilon(1e-14));
   CHECK(muscle::calc_force_velocity(0.0).f == Approx(1.0).margin(3e-3));
   CHECK(muscle::calc_force_velocity(-1.0).f == Approx(0.0).margin(0.02));  // maximal shortening
   CHECK(muscle::calc_force_velocity(1.0).f > 1.4);                          // eccentric

@@ -16,9 +16,10 @@ struct CurveValue {
 
 /// f_a(l̃ᴹ): three Gaussians (eq. 60); f_a(1) ≈ 1.
 CurveValue calc_active_force_length(double fiber_length_norm);
-/// f_p(l̃ᴹ) = (exp(k_pe (l̃ᴹ − 1)/e₀) − o)/(exp(k_pe) − o), k_pe 4, e₀ 0.6, o = exp(k_pe (l̃₀ − 1)/e₀)
-/// (eqs. 61, 61a): zero at l̃₀ = `zero_length`, 1 at 1.6. l̃₀ = 1 is De Groote 2016's curve (slightly
-/// negative below 1, down to −1/(exp(k_pe) − 1)); l̃₀ = 0.2 keeps it >= 0 above 0.2.
+/// f_p(l̃ᴹ) = (exp(k_pe (l̃ᴹ − 1)/e₀) − o)/(exp(k_pe) − 1), k_pe 4, e₀ 0.6, o = exp(k_pe (l̃₀ − 1)/e₀)
+/// (eqs. 61, 61a): zero at l̃₀ = `zero_length`. l̃₀ = 1 is De Groote 2016's curve (1 at 1.6,
+/// slightly negative below 1, down to −1/(exp(k_pe) − 1)); l̃₀ = 0.2 is Falisse et al.'s code (the
+/// paper's): the same curve raised by (1 − o)/(exp(k_pe) − 1) ≈ 0.0186, >= 0 above 0.2.
 CurveValue calc_passive_force_length(double fiber_length_norm, double zero_length = 1.0);
 /// f_v(ṽᴹ) = d₁ ln(d₂ ṽ + d₃ + √((d₂ ṽ + d₃)² + 1)) + d₄, ṽ ∈ [−1, 1] (eq. 62); f_v(0) ≈ 1.
 CurveValue calc_force_velocity(double fiber_velocity_norm);
