@@ -69,10 +69,12 @@ int main(int argc, char** argv) {
         if (dn < lmt_min[static_cast<size_t>(m)]) lmt_min[static_cast<size_t>(m)] = dn, when_short[static_cast<size_t>(m)] = T.time[i];
         if (d > 0 && e.speed[m] < 0) {  // slack: the fibre shortens with the MTU (rigid, slack tendon)
           const double cosa = d / (lm * p.optimal_fiber_length), fa = muscle::calc_active_force_length(lm).f,
-                       fp = muscle::calc_passive_force_length(lm).f;
+                       fp = muscle::calc_passive_force_length(lm, p.passive_zero_length).f;
           auto force = [&](double vt) { return fa * muscle::calc_force_velocity(vt).f + fp + p.fiber_damping * vt; };
           double lo = -3.0, hi = 0.0;  // force(0) > 0; bisect for the zero-force speed ṽ* in [-3, 0]
-          if (force(lo) < 0) {
+          if (force(0.0) < 0) {  // pushes even at rest (f_p < 0 of eq. 61 beats f_a): no speed is feasible
+            slack_ratio[static_cast<size_t>(m)] = HUGE_VAL, when_slack[static_cast<size_t>(m)] = T.time[i];
+          } else if (force(lo) < 0) {
             for (int it = 0; it < 60; ++it) (force(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
             const double vdata = e.speed[m] * cosa / (p.max_contraction_velocity * p.optimal_fiber_length);
             const double ratio = vdata / hi;  // > 1: shorter faster than a slack MTU can
@@ -123,8 +125,12 @@ int main(int argc, char** argv) {
     shown = 0;
     for (int m : idx) {
       if (slack_ratio[static_cast<size_t>(m)] <= 1.0) break;
-      std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n     ", ms.names[static_cast<size_t>(m)].c_str(),
-                  slack_ratio[static_cast<size_t>(m)], when_slack[static_cast<size_t>(m)]);
+      if (std::isinf(slack_ratio[static_cast<size_t>(m)]))
+        std::printf("%s %s at rest %.3f", shown++ % 4 ? "," : "\n     ", ms.names[static_cast<size_t>(m)].c_str(),
+                    when_slack[static_cast<size_t>(m)]);
+      else
+        std::printf("%s %s %.2f %.3f", shown++ % 4 ? "," : "\n     ", ms.names[static_cast<size_t>(m)].c_str(),
+                    slack_ratio[static_cast<size_t>(m)], when_slack[static_cast<size_t>(m)]);
     }
     std::printf("%s\n", shown ? "" : " none");
     // Fibre lengths outside the force–length curve's useful range (rigid tendon): beyond 1.6 lᴹ₀
