@@ -193,10 +193,11 @@ def test_a_coordinate_locked_in_the_data_is_untracked_and_has_no_rmsd(demo_study
 
 
 def test_synth_writes_a_lab_trial_and_its_truth(tmp_path):
-    # 60 iterations of each truth stage: enough for this small truth to stand on the floor (with
-    # 30 it had not yet loaded a sphere to 20 N once the window moved onto the lab's samples).
+    # 300 iterations of each truth stage: enough for this small truth to stand on the floor. With
+    # 60 it did on one machine and, on another (2026-12-21; the previous release's build too),
+    # stage 2 solved to a truth whose foot never loads a sphere to 20 N (about 28 s here).
     r = sprintsim.synth("max-velocity", tmp_path / "syn", seed=3, model=MODEL, intervals=6, tracking_intervals=2,
-                        overrides=["solver.max_iterations=60", "solver.print_level=0"])
+                        overrides=["solver.max_iterations=300", "solver.print_level=0"])
     folder = pathlib.Path(r["folder"])
     for f in ("sprint_kinematics.mot", "sprint_grf.mot", "sprint_grf.xml", "truth.toml", "study_truth.toml"):
         assert (folder / f).exists(), f
