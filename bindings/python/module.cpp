@@ -113,6 +113,14 @@ PYBIND11_MODULE(_core, m) {
              for (size_t i = 0; i < P.size(); ++i) out.row(i) = P[i].p.transpose();
              return out;
            })
+      .def(
+          "station_position",
+          [](const model::Multibody& mb, const Eigen::VectorXd& q, const std::string& body, const Eigen::Vector3d& point) {
+            const int b = mb.spec().find_body(body);
+            if (b < 0) throw InputError("no body named '" + body + "'");
+            return mb.calc_station_position(q, b, point);
+          },
+          py::arg("q"), py::arg("body"), py::arg("point"), "ground-frame position [m] of a point fixed in a body (its frame)")
       .def("marker_positions", [](const model::Multibody& mb, const Eigen::VectorXd& q) {
         return Eigen::MatrixXd(mb.calc_marker_positions(q).transpose());
       })

@@ -55,6 +55,23 @@ def test_derivatives_match_finite_differences():
     assert np.max(np.abs(fd - d["dtau_dq"])) < 1e-6 * np.max(np.abs(fd))
 
 
+def test_station_position_matches_body_origin_and_station_jacobian():
+    m = sprintsim.load_model(MODEL)
+    q, _, _ = _random_state(m, 2)
+    b = m.body_index("calcn_r")
+    np.testing.assert_allclose(m.station_position(q, "calcn_r", np.zeros(3)), m.body_positions(q)[b], atol=1e-12)
+    point = np.array([0.04, -0.02, 0.01])
+    h = 1e-6
+    fd = np.empty((3, m.nq))
+    for i in range(m.nq):
+        e = np.zeros(m.nq)
+        e[i] = h
+        fd[:, i] = (m.station_position(q + e, "calcn_r", point) - m.station_position(q - e, "calcn_r", point)) / (2 * h)
+    np.testing.assert_allclose(fd, m.station_jacobian(q, b, point), atol=1e-7)
+    with pytest.raises(Exception, match="no body named 'calcn_x'"):
+        m.station_position(q, "calcn_x", point)
+
+
 def test_storage_reads_as_dataframe(tmp_path):
     p = tmp_path / "k.mot"
     p.write_text("Coordinates\nversion=1\ninDegrees=yes\nendheader\ntime\tknee_angle_r\n0\t-10\n0.01\t-12\n")
