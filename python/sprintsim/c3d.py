@@ -225,8 +225,78 @@ def import_c3d(path, out_dir, name=None, threshold=20.0, rotation=None, overwrit
     return files, d
 
 
+def grf_delay(t_ref, f_ref, t, f, max_delay=0.03, step=0.0005):
+    """The delay d (s, 0..max_delay in steps of `step`) by which the record (t, f) lags the
+    reference (t_ref, f_ref): the d minimising the RMS of f(τ + d) − f_ref(τ) over the
+    reference's times inside both records (linear interpolation). f, f_ref: one column or
+    several (same columns). Returns (delay, rms at it, rms at 0)."""
+    t_ref, t = np.asarray(t_ref, float), np.asarray(t, float)
+    f_ref = np.asarray(f_ref, float).reshape(len(t_ref), -1)
+    f = np.asarray(f, float).reshape(len(t), -1)
+    if f.shape[1] != f_ref.shape[1]:
+        raise C3dError(f"grf_delay: {f.shape[1]} columns against {f_ref.shape[1]} in the reference")
+    if step <= 0 or max_delay < 0:
+        raise C3dError(f"grf_delay: step must be > 0 and max_delay >= 0, got step={step}, max_delay={max_delay}")
+    delays = np.arange(0.0, max_delay + 0.5 * step, step)
+    inside = (t_ref >= t[0]) & (t_ref + max_delay <= t[-1])
+    if inside.sum() < 2:
+        raise C3dError("grf_delay: the two records do not overlap")
+    tr = t_ref[inside]
+
+    def rms(d):
+        g = np.column_stack([np.interp(tr + d, t, f[:, k]) for k in range(f.shape[1])])
+        return float(np.sqrt(np.mean((g - f_ref[inside]) ** 2)))
+
+    errs = [rms(d) for d in delays]
+    k = int(np.argmin(errs))
+    return float(delays[k]), errs[k], errs[0]
+
+
+def main(argv=None):
+    import argparse
+    import sys
+
+    from . import read_storage
+
+    p = argparse.ArgumentParser(prog="python -m sprintsim.c3d", description="Import a .c3d, or measure a GRF file's delay.")
+    sub = p.add_subparsers(dest="command", required=True)
+    imp = sub.add_parser("import", help="write .trc, _grf.mot, _grf.xml and _emg.csv of a .c3d")
+    imp.add_argument("c3d")
+    imp.add_argument("output")
+    imp.add_argument("--overwrite", action="store_true")
+    dl = sub.add_parser("delay", help="the delay of a GRF .mot behind the raw force plates of a .c3d, per column")
+    dl.add_argument("c3d")
+    dl.add_argument("grf_mot")
+    dl.add_argument("--max-delay", type=float, default=0.03)
+    a = p.parse_args(argv)
+    try:
+        if a.command == "import":
+            files, _ = import_c3d(a.c3d, a.output, overwrite=a.overwrite)
+            for v in files.values():
+                print(v)
+            return 0
+        grf = read_c3d(a.c3d)["grf"]
+        mot = read_storage(a.grf_mot)
+        for side in ("r", "l"):
+            for k, axis in enumerate("xyz"):
+                col = f"ground_force_{side}_v{axis}"
+                if col not in mot["labels"]:
+                    raise C3dError(f"{a.grf_mot}: no column {col}")
+                ref = grf[side]["force"][:, k]
+                d, e, e0 = grf_delay(grf["time"], ref, mot["time"], mot["data"][:, mot["labels"].index(col)], a.max_delay)
+                print(f"{col}: delay {1000 * d:.1f} ms (RMS difference {e:.1f} N; {e0:.1f} N without)")
+        return 0
+    except (C3dError, OSError, ValueError) as e:
+        print(f"sprintsim.c3d: error: {e}", file=sys.stderr)
+        return 2
+
+
 def _write(path, text):
     path = pathlib.Path(path)
     tmp = path.with_name(path.name + ".tmp-sprintsim")
     tmp.write_text(text)
     tmp.replace(path)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

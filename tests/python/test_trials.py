@@ -100,3 +100,37 @@ def test_c3d_import_matches_the_distributed_files(tmp_path):
     assert [s["foot"] for s in info2["stances"]][:2] == ["r", "l"]
     with pytest.raises(c3d.C3dError, match="exists"):
         c3d.import_c3d(DORN / "c3d" / "JA1Gait35.c3d", tmp_path)
+
+
+def test_grf_delay_recovers_a_known_delay_and_rejects_mismatched_columns():
+    from sprintsim import c3d
+
+    t = np.arange(0, 0.5, 0.001)
+    f = np.where((t > 0.1) & (t < 0.22), np.sin(np.pi * (t - 0.1) / 0.12), 0.0) * 2000
+    # The second record is the first delayed by 7 ms (sampled at another rate).
+    t2 = np.arange(0, 0.5, 0.0004)
+    f2 = np.interp(t2 - 0.007, t, f)
+    d, e, e0 = c3d.grf_delay(t, f, t2, f2, max_delay=0.02, step=0.0005)
+    assert d == pytest.approx(0.007, abs=1e-9)
+    assert e < 0.01 * e0
+    with pytest.raises(c3d.C3dError, match="2 columns against 1"):
+        c3d.grf_delay(t, f, t2, np.column_stack([f2, f2]))
+    with pytest.raises(c3d.C3dError, match="do not overlap"):
+        c3d.grf_delay(t, f, t2 + 10, f2)
+
+
+@needs_data
+def test_the_distributed_sprint_grf_lags_the_force_plates_by_about_9_ms(capsys, tmp_path):
+    from sprintsim import c3d
+
+    assert c3d.main(["import", str(DORN / "c3d" / "JA1Gait21.c3d"), str(tmp_path)]) == 0
+    assert (tmp_path / "JA1Gait21_grf.xml").is_file()
+    assert c3d.main(["import", str(DORN / "c3d" / "JA1Gait21.c3d"), str(tmp_path)]) == 2  # exists
+    assert "exists" in capsys.readouterr().err
+
+    assert c3d.main(["delay", str(DORN / "c3d" / "JA1Gait35.c3d"), str(DORN / "sprint" / "sprint_grf.mot")]) == 0
+    out = capsys.readouterr().out
+    delays = {line.split(":")[0]: float(line.split("delay ")[1].split(" ms")[0]) for line in out.splitlines()}
+    assert set(delays) == {f"ground_force_{s}_v{a}" for s in "rl" for a in "xyz"}
+    assert all(8.0 <= v <= 10.0 for v in delays.values()), delays
+    assert c3d.main(["delay", str(DORN / "c3d" / "JA1Gait35.c3d"), str(DORN / "nope.mot")]) == 2
