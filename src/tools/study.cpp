@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <tuple>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -57,6 +58,10 @@ const std::vector<KeyDoc>& schema() {
       {"contact.friction_smoothing", "0 (the layout's: 0)", "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0 (Simbody's exact min, whose kink at v_slip = v_t can make Newton steps cycle) or the layout's <friction_smoothing>"},
       {"contact.calibrate", "[\"positions\", \"stiffness\", \"dissipation\"]",
        "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"},
+      {"contact.stiffness", "{} (the layout's: 1e6 in [1e5, 1e7])",
+       "[N/m^2] { value = V, lower = L, upper = U } (any of the three) replaces the layout's initial value and bounds of the shared stiffness"},
+      {"contact.dissipation", "{} (the layout's: 0.5 in [0.01, 2])",
+       "[s/m] { value, lower, upper } as contact.stiffness, for the shared Hunt-Crossley dissipation"},
       {"effects.drag.enabled", "false", "aerodynamic drag (Samozino et al. 2016) at the pelvis"},
       {"effects.drag.wind", "0.0", "[m/s] tail wind positive"},
       {"effects.drag.drag_coefficient", "0.9", "[-]"},
@@ -315,6 +320,22 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
     st.contact_transition_velocity = R.number(*c, "transition_velocity", "contact.transition_velocity", 0.0);
     if (st.contact_transition_velocity < 0)
       R.fail(c->get("transition_velocity"), "'contact.transition_velocity' must be > 0 (or 0: the layout's value)");
+    for (const char* name : {"stiffness", "dissipation"}) {
+      const std::string where = std::string("contact.") + name;
+      const toml::table* b = R.table(*c, name, where);
+      if (!b) continue;
+      R.check_keys(*b, where, {"value", "lower", "upper"});
+      auto& o = std::string(name) == "stiffness" ? st.contact_stiffness : st.contact_dissipation;
+      o = {R.number(*b, "value", where + ".value", NAN), R.number(*b, "lower", where + ".lower", NAN),
+           R.number(*b, "upper", where + ".upper", NAN)};
+      for (const char* k : {"value", "lower", "upper"})
+        if (const toml::node* n = b->get(k); n && !(*n->value<double>() >= 0))
+          R.fail(n, "'" + where + "." + k + "' must be >= 0, found " + std::to_string(*n->value<double>()));
+      const double lo = std::isnan(o.lower) ? -INFINITY : o.lower, hi = std::isnan(o.upper) ? INFINITY : o.upper;
+      if (lo > hi) R.fail(b->get("lower"), "'" + where + ".lower' (" + std::to_string(lo) + ") is above its upper bound (" + std::to_string(hi) + ")");
+      if (!std::isnan(o.value) && (o.value < lo || o.value > hi))
+        R.fail(b->get("value"), "'" + where + ".value' (" + std::to_string(o.value) + ") is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
     st.contact_friction_smoothing = R.number(*c, "friction_smoothing", "contact.friction_smoothing", 0.0);
     if (!(st.contact_friction_smoothing >= 0) || st.contact_friction_smoothing > 1)
       R.fail(c->get("friction_smoothing"), "'contact.friction_smoothing' must be in [0, 1] (0: Simbody's exact law)");
@@ -670,6 +691,16 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
                                              : contact::read_foot_layout(study.contact_layout);
   if (study.contact_transition_velocity > 0) layout.params.transition_velocity = study.contact_transition_velocity;
   if (study.contact_friction_smoothing > 0) layout.params.friction_smoothing = study.contact_friction_smoothing;
+  // contact.stiffness / contact.dissipation replace what they name; the result must still hold value in [lower, upper].
+  for (auto [key, over, target] : {std::tuple{"contact.stiffness", &study.contact_stiffness, &layout.stiffness},
+                                   std::tuple{"contact.dissipation", &study.contact_dissipation, &layout.dissipation}}) {
+    if (!std::isnan(over->value)) target->value = over->value;
+    if (!std::isnan(over->lower)) target->lower = over->lower;
+    if (!std::isnan(over->upper)) target->upper = over->upper;
+    if (!(target->lower <= target->value && target->value <= target->upper))
+      throw InputError(study.file + ": '" + key + "': the value " + std::to_string(target->value) + " is outside [" +
+                       std::to_string(target->lower) + ", " + std::to_string(target->upper) + "] (with the contact layout's)");
+  }
   if (study.contact_layout.empty()) {
     // The default layout assumes rearfoot and forefoot segments; a model without toes keeps the rearfoot spheres.
     auto& sp = layout.spheres;

@@ -285,3 +285,37 @@ def test_activation_bound_fiber_damping_and_passive_zero_length_reach_the_muscle
     bad.write_text(text + "\n[bounds]\nactivation = 1.0\n")
     with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'bounds.activation' must be in \(0, 1\), found 1"):
         sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
+
+
+def test_contact_stiffness_and_dissipation_keys_set_the_start_and_bounds(tmp_path):
+    """contact.stiffness / contact.dissipation replace the layout's initial value and bounds:
+    the run's contact_layout.xml and the start of its solution hold them; bad values are errors
+    with file:line:column, the merged value outside its bounds an error naming the key."""
+    study = ROOT / "data" / "trials" / "max_velocity_1" / "study.toml"
+    base = ["trial.0.intervals=2", "solver.max_iterations=0"]
+    sprintsim.run_study(study, "track", output=tmp_path / "a", report=False,
+                        overrides=base + ["contact.dissipation={value = 0.1, upper = 0.5}", "contact.stiffness.lower=2e5"])
+    layout = (tmp_path / "a" / "contact_layout.xml").read_text()
+    assert "<dissipation><value>0.1</value><lower>0.01</lower><upper>0.5</upper></dissipation>" in layout
+    assert "<stiffness><value>1000000</value><lower>200000</lower><upper>10000000</upper></stiffness>" in layout
+    sol = (tmp_path / "a" / "solution.csv").read_text().splitlines()
+    assert any(line.startswith("parameters[foot_contact.dissipation],") and float(line.split(",")[-1]) == pytest.approx(0.1) for line in sol)
+    text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
+    text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
+    text = text.replace('kinematics = "sprint_kinematics.mot"', f'kinematics = "{study.parent / "sprint_kinematics.mot"}"')
+    text = text.replace('loads = "sprint_grf.xml"', f'loads = "{study.parent / "sprint_grf.xml"}"')
+    text = text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
+    bad = tmp_path / "bad.toml"
+    for entry, message in [
+        ("dissipation = { value = 0.1, uper = 0.5 }", r"bad.toml:10:30: unknown key 'contact.dissipation.uper' \(did you mean 'contact.dissipation.upper'\?\)"),
+        ("dissipation = { value = 3.0, upper = 0.5 }", r"bad.toml:10:25: 'contact.dissipation.value' \(3.0+\) is outside \[-inf, 0.50+\]"),
+        ("stiffness = { lower = -1 }", r"bad.toml:10:23: 'contact.stiffness.lower' must be >= 0, found -1"),
+        ("stiffness = 1e6", r"bad.toml:10:13: 'contact.stiffness' must be a table, found a number"),
+    ]:
+        bad.write_text(text.replace("[contact]\n", "[contact]\n" + entry + "\n"))
+        with pytest.raises(sprintsim.InputError, match=message):
+            sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
+    # Merged with the layout's bounds: a lower bound above the layout's value.
+    bad.write_text(text.replace("[contact]\n", "[contact]\ndissipation = { lower = 1.0 }\n"))
+    with pytest.raises(sprintsim.InputError, match=r"bad.toml: 'contact.dissipation': the value 0.50+ is outside \[1.0+, 2.0+\]"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sprintsim/contact/foot_layout.hpp"
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
 #include "sprintsim/tools/trial_builder.hpp"
@@ -52,6 +53,9 @@ struct Study {
   // [contact]
   std::string contact_layout;
   std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
+  /// contact.stiffness / contact.dissipation: NaN members keep the layout's value or bound.
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  contact::BoundedValue contact_stiffness{kNaN, kNaN, kNaN}, contact_dissipation{kNaN, kNaN, kNaN};
   double contact_friction_smoothing = 0;   ///< > 0 replaces the layout's ε of eq. 37a (0: Simbody's exact min)
   double contact_transition_velocity = 0;  ///< > 0 replaces the layout's friction transition velocity [m/s]
   // [effects.*]
