@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Issue 6's calibration check on the Dorn et al. 2012 data, end to end, as the runs that
-# converged were made (docs/benchmarks.md, "Smoothed friction"):
+# converged were made (docs/benchmarks.md, "The GRF's 9 ms lag and the contact damping"):
 #   1. the MTU polynomials of JA1_SCALED.osim, fitted once (OUT/polynomials.txt);
 #   2. the sprint's first right stance and the jog's right stance, each tracked alone by the
 #      two-stage chain of examples/dorn_continuation.sh (their contact parameters calibrated);
-#   3. the simultaneous calibration of both trials, warm-started from the two runs
-#      (one shared set of sphere positions, stiffness and dissipation);
+#   3. the simultaneous calibration of both trials (one shared set of sphere positions,
+#      stiffness and dissipation) by the same chain: warm-started from the two runs instead, it
+#      cycled at inf_pr 0.3-0.5 with the GRF offset and dissipation bound of 2026-12-21;
 #   4. the validation on the sprint's second right stance with the calibrated parameters
 #      (the two-stage chain again).
 # Every stage uses the continuation's friction transition velocity 0.1 m/s and the smooth
@@ -24,13 +25,7 @@ mkdir -p "$OUT"
 export SPRINTSIM_SET="--set model.polynomials=\"$OUT/polynomials.txt\" --set contact.friction_smoothing=0.05 ${SPRINTSIM_SET:-}"
 bash examples/dorn_continuation.sh "$OUT/sprint" "$N" track examples/dorn_sprint_track.toml
 bash examples/dorn_continuation.sh "$OUT/jog" "$N" track examples/dorn_jog_track.toml
-# shellcheck disable=SC2086
-"$TS" calibrate examples/dorn_calibrate.toml --output "$OUT/calibrate" --force --no-report \
-  --set contact.transition_velocity=0.1 $SPRINTSIM_SET --set "trial.0.intervals=$N" --set "trial.1.intervals=$N" \
-  --set "solver.warm_start=[\"$OUT/sprint/stage2\", \"$OUT/jog/stage2\"]" --set 'solver.mu_strategy="monotone"' \
-  --set solver.ipopt.mu_init=1e-4 --set solver.ipopt.bound_push=1e-8 --set solver.ipopt.bound_frac=1e-8 \
-  --set solver.max_iterations=400
-"$TS" report "$OUT/calibrate"
+bash examples/dorn_continuation.sh "$OUT/calibrate" "$N" calibrate examples/dorn_calibrate.toml
 bash examples/dorn_continuation.sh "$OUT/validate" "$N" validate examples/dorn_validate.toml \
-  --parameters "$OUT/calibrate/parameters.toml"
-echo "calibration: $OUT/calibrate/summary.json; validation: $OUT/validate/stage2/summary.json"
+  --parameters "$OUT/calibrate/stage2/parameters.toml"
+echo "calibration: $OUT/calibrate/stage2/summary.json; validation: $OUT/validate/stage2/summary.json"
