@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <tuple>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -17,6 +16,7 @@
 #include <numeric>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <toml++/toml.h>
 
 #include "sprintsim/contact/foot_layout.hpp"

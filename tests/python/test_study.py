@@ -13,6 +13,16 @@ MODEL = ROOT / "data" / "models" / "sprintsim_demo.osim"
 TRACK_SPRINT = ROOT / "build" / "track_sprint"
 
 
+def _bundled_study_text(study):
+    """The bundled study's text with its relative paths made absolute, so that a copy written
+    elsewhere (a deliberately bad variant) reads the same model and trial files."""
+    text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
+    text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
+    text = text.replace('kinematics = "sprint_kinematics.mot"', f'kinematics = "{study.parent / "sprint_kinematics.mot"}"')
+    text = text.replace('loads = "sprint_grf.xml"', f'loads = "{study.parent / "sprint_grf.xml"}"')
+    return text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
+
+
 @pytest.fixture(scope="module")
 def demo_study(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
@@ -271,11 +281,7 @@ def test_activation_bound_fiber_damping_and_passive_zero_length_reach_the_muscle
         viol[zero] = summary["constraint_violation"]["equilibrium"]["scaled"]
     assert viol["0.2"] != pytest.approx(viol["1.0"], rel=1e-9)  # f_p shifted up below l̃ = 1
     bad = tmp_path / "bad.toml"
-    text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
-    text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
-    text = text.replace('kinematics = "sprint_kinematics.mot"', f'kinematics = "{study.parent / "sprint_kinematics.mot"}"')
-    text = text.replace('loads = "sprint_grf.xml"', f'loads = "{study.parent / "sprint_grf.xml"}"')
-    text = text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
+    text = _bundled_study_text(study)
     bad.write_text(text.replace("height = 1.79", "height = 1.79\nfiber_damping = -0.1"))
     with pytest.raises(sprintsim.InputError, match=r"bad.toml:\d+:\d+: 'model.fiber_damping' must be >= 0, found -0.1"):
         sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
@@ -300,11 +306,7 @@ def test_contact_stiffness_and_dissipation_keys_set_the_start_and_bounds(tmp_pat
     assert "<stiffness><value>1000000</value><lower>200000</lower><upper>10000000</upper></stiffness>" in layout
     sol = (tmp_path / "a" / "solution.csv").read_text().splitlines()
     assert any(line.startswith("parameters[foot_contact.dissipation],") and float(line.split(",")[-1]) == pytest.approx(0.1) for line in sol)
-    text = study.read_text().replace('polynomials = "polynomials.txt"', f'polynomials = "{study.parent / "polynomials.txt"}"')
-    text = text.replace('file = "../../models/', f'file = "{ROOT / "data" / "models"}/')
-    text = text.replace('kinematics = "sprint_kinematics.mot"', f'kinematics = "{study.parent / "sprint_kinematics.mot"}"')
-    text = text.replace('loads = "sprint_grf.xml"', f'loads = "{study.parent / "sprint_grf.xml"}"')
-    text = text.replace('emg = ["sprint_emg.csv"]', f'emg = ["{study.parent / "sprint_emg.csv"}"]')
+    text = _bundled_study_text(study)
     bad = tmp_path / "bad.toml"
     for entry, message in [
         ("dissipation = { value = 0.1, uper = 0.5 }", r"bad.toml:10:30: unknown key 'contact.dissipation.uper' \(did you mean 'contact.dissipation.upper'\?\)"),
