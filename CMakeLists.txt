@@ -91,6 +91,12 @@ target_include_directories(sprintsim PUBLIC
 target_link_libraries(sprintsim PUBLIC Eigen3::Eigen
   PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT PkgConfig::TOMLPP OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
+# Eigen parallelises its dense products with OpenMP when the file is built with -fopenmp (ours
+# are, for the node loops): tiny products (the IK's JᵀJ, 138 × 29) then fork a team each, and on
+# a busy machine every fork waits for a descheduled thread — the IK of the Dorn sprint took 75 s
+# instead of 0.46 s beside another solve (docs/benchmarks.md, bench/bench_ik). Our parallelism is
+# the node loops; Eigen's stays off (results unchanged: it splits the result, not the sums).
+target_compile_definitions(sprintsim PUBLIC EIGEN_DONT_PARALLELIZE)
 # Debian's Simbody is built without NDEBUG and its classes change layout with
 # that flag (BUILD_NOTES.md pitfall 1): every file that includes Simbody must
 # be compiled with NDEBUG undefined.

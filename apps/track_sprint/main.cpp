@@ -318,6 +318,10 @@ int cmd_ik(const Args& a) {
                 static_cast<int>(res.motion.time.size()), res.markers_used.size(), 1000 * mean_rms, 1000 * max_err,
                 out.c_str());
   }
+  if (res.frames_not_converged)
+    std::cerr << "ik: " << res.frames_not_converged << " of " << res.motion.time.size()
+              << " frames did not converge (still moving after the solver's iteration limit); their poses are the "
+                 "last iterate and the motion file's name says NOT CONVERGED\n";
   return res.frames_not_converged ? 1 : 0;
 }
 

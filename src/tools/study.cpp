@@ -636,6 +636,9 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
         io.locks[c] = spec.coordinates[static_cast<size_t>(ci)].motion == model::MotionType::Translational ? v : v / kDeg;
       }
       const auto ik = run_inverse_kinematics(mb, trial::read_trc(st.markers), io);
+      if (log && ik.frames_not_converged)
+        *log << "trial " << st.name << ": inverse kinematics did not converge in " << ik.frames_not_converged << " of "
+             << ik.motion.time.size() << " frames (still moving after the iteration limit; their last iterate is used)\n";
       kin = out + "/" + st.name + "_ik.mot";
       trial::write_storage(kin, ik.motion);
     }

@@ -28,6 +28,12 @@ expect(0 "largest difference from the true motion" demo --output demo --model ${
 expect(2 "output folder exists; pass --force" demo --output demo --model ${M})
 expect(0 "ik: 121 frames" ik --model ${M} --markers demo/demo_markers.trc --output ik.mot --lock lumbar_bending=0)
 expect(2 "--lock names coordinate 'lumbar_bend'" ik --model ${M} --markers demo/demo_markers.trc --output ik2.mot --lock lumbar_bend=0)
+# Frames the IK leaves unconverged are named on stderr and make the exit status 1 (the real Dorn
+# sprint: its first frames crawl along a flat direction past the iteration limit).
+set(DORN ${SOURCE_DIR}/../shared/data/dorn2012_sprint)
+if(EXISTS ${DORN}/sprint/sprint.trc)
+  expect(1 "ik: 3 of 3 frames did not converge" ik --model ${DORN}/model/JA1_SCALED.osim --markers ${DORN}/sprint/sprint.trc --output dorn_ik.mot --start 0.015 --end 0.025)
+endif()
 expect(0 "id: 121 rows x 18" id --model ${M} --kinematics ik.mot --loads demo/demo_grf.xml --cutoff 12 --output id.sto)
 expect(0 "smallest pelvis force residual at offset" id --model ${M} --kinematics ik.mot --loads demo/demo_grf.xml --cutoff 12 --output id_scan.sto --scan-grf-offset 0.01:0.002)
 expect(2 "--start and --end go together" id --model ${M} --kinematics ik.mot --loads demo/demo_grf.xml --cutoff 12 --output id_scan2.sto --scan-grf-offset 0.01 --start 0.5)
