@@ -13,5 +13,5 @@ target_compile_definitions(bench_tracking PRIVATE SPRINTSIM_BENCH_DEFAULT_STUDY=
 add_executable(experiment_mtu_speeds experiment_mtu_speeds.cpp)
 target_link_libraries(experiment_mtu_speeds PRIVATE sprintsim::sprintsim)
 add_executable(bench_ik bench_ik.cpp)
-target_link_libraries(bench_ik PRIVATE sprintsim::sprintsim)
+target_link_libraries(bench_ik PRIVATE sprintsim::sprintsim OpenMP::OpenMP_CXX)
 target_compile_definitions(bench_ik PRIVATE SPRINTSIM_BENCH_DEFAULT_DATA="${CMAKE_SOURCE_DIR}/../shared/data/dorn2012_sprint")

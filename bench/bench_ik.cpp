@@ -1,9 +1,10 @@
 // The study's inverse kinematics (tools::run_inverse_kinematics, every frame of a .trc) alone and
-// beside busy threads — a machine shared with another solve. Eigen's OpenMP-parallel products
+// beside a busy neighbour: an OpenMP team of K threads running short parallel loops back to back,
+// as a solve's node loops do — a machine shared with another solve. Eigen's OpenMP-parallel products
 // used to fork a thread team for every small JᵀJ and wait for descheduled threads there
 // (docs/benchmarks.md, "Eigen's threads on a busy machine"). Usage:
 //   build/bench/bench_ik [MODEL.osim TRIAL.trc] [--busy K]
-// Default: JA1_SCALED.osim and the Dorn sprint.trc with the Dorn studies' IK locks; K = 1.
+// Default: JA1_SCALED.osim and the Dorn sprint.trc with the Dorn studies' IK locks; K = 2.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <omp.h>
 
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
@@ -32,7 +35,7 @@ double seconds_of(const model::Multibody& mb, const trial::MarkerData& data, con
 int main(int argc, char** argv) {
   std::string model_path = SPRINTSIM_BENCH_DEFAULT_DATA "/model/JA1_SCALED.osim";
   std::string trc = SPRINTSIM_BENCH_DEFAULT_DATA "/sprint/sprint.trc";
-  int busy = 1;
+  int busy = 2;
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--busy") && i + 1 < argc) busy = std::atoi(argv[++i]);
@@ -56,16 +59,18 @@ int main(int argc, char** argv) {
   int nc_alone = 0, nc_busy = 0;
   const double alone = seconds_of(mb, data, o, &nc_alone);
   std::atomic<bool> stop{false};
-  std::vector<std::thread> spinners;
-  for (int k = 0; k < busy; ++k)
-    spinners.emplace_back([&stop] {
-      volatile double x = 1.0;
-      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
-    });
+  std::thread neighbour([&stop, busy] {
+    std::vector<double> x(4096, 1.0);
+    while (!stop.load(std::memory_order_relaxed)) {
+#pragma omp parallel for num_threads(busy) schedule(dynamic)
+      for (int i = 0; i < 4096; ++i) x[static_cast<size_t>(i)] = std::sqrt(x[static_cast<size_t>(i)] + 1e-9);
+    }
+  });
   const double shared = seconds_of(mb, data, o, &nc_busy);
   stop = true;
-  for (auto& t : spinners) t.join();
-  std::printf("%s: %zu frames (%d not converged), %d busy thread(s)\n", trc.c_str(), data.frames.size(), nc_alone, busy);
-  std::printf("IK alone %.2f s, beside the busy threads %.2f s: ratio %.2f\n", alone, shared, shared / alone);
+  neighbour.join();
+  std::printf("%s: %zu frames (%d not converged); neighbour: an OpenMP team of %d\n", trc.c_str(), data.frames.size(),
+              nc_alone, busy);
+  std::printf("IK alone %.2f s, beside the neighbour %.2f s: ratio %.2f\n", alone, shared, shared / alone);
   return nc_alone == nc_busy ? 0 : 1;
 }
