@@ -14,8 +14,6 @@
 #include <thread>
 #include <vector>
 
-#include <omp.h>
-
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/tools/ik_tool.hpp"
 #include "sprintsim/trial/trc.hpp"

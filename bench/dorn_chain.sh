@@ -45,12 +45,10 @@ s = out / "stage2" / "summary.json"
 if s.exists():
     d = json.loads(s.read_text())
     print(f"stage 2 converged: {d['converged']}; largest pelvis residual {d['max_pelvis_residual_bw']:.2g} BW")
-    mean = lambda v: sum(v) / len(v)
-    for name, t in d["trials"].items():
-        r = {k: v for k, v in t["rmsd"].items() if v is not None}
-        limb = [v for k, v in r.items() if re.match(r"q\.(hip|knee|ankle|subtalar)_.*_deg$", k)]
-        print(f"{name}: pelvis angles {mean([r[f'q.pelvis_{a}_deg'] for a in ('tilt', 'list', 'rotation')]):.2f} deg (< 1), "
-              f"translations {mean([r[f'q.pelvis_t{a}_cm'] for a in 'xyz']):.2f} cm (< 0.5), "
-              f"lower-limb angles {mean(limb):.2f} deg (< 2), vertical GRF {r['grf.fy_percent']:.1f} % (< 8)")
+    # The category RMSDs as track_sprint prints them (the last table of the chain's log: stage 2's).
+    lines = [l for l in (out / "chain.log").read_text().splitlines() if re.match(r"trial \S+: pelvis angles", l)]
+    for line in lines[-len(d["trials"]):]:
+        print(line)
+    print("targets: pelvis angles < 1 deg, translations < 0.5 cm, lower-limb angles < 2 deg, vertical GRF < 8 %, residual <= 1e-3 BW")
 sys.exit(rc)
 EOF
