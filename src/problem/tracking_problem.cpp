@@ -1246,7 +1246,7 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
   const int cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cR = cdF + 2 * nm_, cT = cR + nr, cU = cT + nt, cP = cU + 3 * ns_;
   const double* w = o_.weights.w;
   struct Task {
-    int t, i;
+    int t = 0, i = 0;
     VectorXd lam, mu_tau, mu_grf, g0;
     Vector3d mu_com = Vector3d::Zero();
     MatrixXd H;  ///< columns of the FD directions: q, v, p, then the F, A, dF groups (NC × (2n + np + 3))
@@ -1254,7 +1254,12 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
   };
   std::vector<Task> tasks;
   for (size_t t = 0; t < blocks_.size(); ++t)
-    for (int i = 0; i < blocks_[t].N; ++i) tasks.push_back({static_cast<int>(t), i, {}, {}, {}, {}, {}, {}});
+    for (int i = 0; i < blocks_[t].N; ++i) {
+      Task task;
+      task.t = static_cast<int>(t);
+      task.i = i;
+      tasks.push_back(std::move(task));
+    }
   apply_parameters(x);
   // Directions (columns of T.H): the q/v groups, the solo v̇ directions, the parameters, the
   // three muscle groups (eq. 110b).

@@ -1093,6 +1093,25 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       }
     trial::write_storage(base + "_kinematics.mot", table("Coordinates (simulated)" + mark, names, s.time, qd, true));
     trial::write_storage(base + "_kinematics_experimental.mot", table("Coordinates (experimental, tracked)", names, s.time, qe, true));
+    {  // The processed data at their own (motion-capture) sampling rate over the window.
+      const Trial& T = ps.trials[static_cast<size_t>(t)];
+      Eigen::MatrixXd qm = T.q;
+      for (size_t c = 0; c < names.size(); ++c)
+        if (rot[c]) qm.col(static_cast<Eigen::Index>(c)) *= kDeg;
+      trial::write_storage(base + "_kinematics_measured.mot", table("Coordinates (processed data)", names, T.time, qm, true));
+      trial::write_storage(base + "_moments_measured.sto", T.joint_moments);
+      const std::string foot = study.trials[static_cast<size_t>(t)].foot;
+      for (const auto& g : T.grf) {
+        if (g.foot != foot) continue;
+        std::vector<std::string> lab;
+        for (const char* k : {"vx", "vy", "vz", "px", "py", "pz"}) lab.push_back("ground_force_" + foot + "_" + k);
+        for (const char* k : {"x", "y", "z"}) lab.push_back("ground_torque_" + foot + "_" + k);
+        Eigen::MatrixXd G(T.time.size(), 9);
+        G << g.force, g.cop, g.moment;
+        trial::write_storage(base + "_grf_measured.mot", table("GRF (processed data)", lab, T.time, G, false));
+      }
+      if (T.emg.data.cols() > 0) trial::write_storage(base + "_emg_measured.sto", T.emg);
+    }
     // GRF (.mot, OpenSim names) with the centre of pressure from force and moment.
     const std::string f = study.trials[static_cast<size_t>(t)].foot;
     std::vector<std::string> gl;
