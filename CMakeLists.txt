@@ -68,15 +68,15 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/trial/quintic_spline.cpp
   src/trial/emg.cpp
   src/trial/events.cpp
-  src/tools/loads.cpp
-  src/tools/id_tool.cpp
-  src/tools/ik_tool.cpp
-  src/tools/demo.cpp
-  src/tools/synth.cpp
-  src/tools/trial_builder.cpp
-  src/tools/muscle_polynomials.cpp
-  src/tools/tracking.cpp
-  src/tools/study.cpp
+  src/preprocess/loads.cpp
+  src/preprocess/id_tool.cpp
+  src/preprocess/ik_tool.cpp
+  src/synth/demo_trial.cpp
+  src/synth/synth.cpp
+  src/preprocess/trial_builder.cpp
+  src/preprocess/muscle_polynomials.cpp
+  src/preprocess/tracked_trial.cpp
+  src/study/study.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
   src/problem/skeletal_dynamics.cpp

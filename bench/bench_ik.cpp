@@ -1,4 +1,4 @@
-// The study's inverse kinematics (tools::run_inverse_kinematics, every frame of a .trc) alone and
+// The study's inverse kinematics (preprocess::run_inverse_kinematics, every frame of a .trc) alone and
 // beside a busy neighbour: an OpenMP team of K threads running short parallel loops back to back,
 // as a solve's node loops do — a machine shared with another solve. Eigen's OpenMP-parallel products
 // used to fork a thread team for every small JᵀJ and wait for descheduled threads there
@@ -15,16 +15,16 @@
 #include <vector>
 
 #include "sprintsim/model/model.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
 #include "sprintsim/trial/trc.hpp"
 
 using namespace sprintsim;
 
 namespace {
-double seconds_of(const model::Multibody& mb, const trial::MarkerData& data, const tools::IkToolOptions& o,
+double seconds_of(const model::Multibody& mb, const trial::MarkerData& data, const preprocess::IkToolOptions& o,
                   int* frames_not_converged) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = tools::run_inverse_kinematics(mb, data, o);
+  const auto r = preprocess::run_inverse_kinematics(mb, data, o);
   *frames_not_converged = r.frames_not_converged;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   }
   model::Multibody mb(model::read_osim(model_path));
   const auto data = trial::read_trc(trc);
-  tools::IkToolOptions o;
+  preprocess::IkToolOptions o;
   for (const char* c : {"mtp_angle_r", "mtp_angle_l", "wrist_flex_r", "wrist_flex_l", "wrist_dev_r", "wrist_dev_l"})
     if (mb.spec().find_coordinate(c) >= 0) o.locks[c] = 0.0;
   for (const char* c : {"pro_sup_r", "pro_sup_l"})

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "sprintsim/muscle/muscle_set.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
 
 using namespace sprintsim;
 
@@ -23,8 +23,8 @@ int main(int argc, char** argv) {
   const double scale = argc > 3 ? std::stod(argv[3]) : 2.0 / 3.0;  // JA1 forces are 3× generic; the paper uses 2×
   const auto spec = model::read_osim(path);
   model::Multibody mb(spec);
-  const auto fit = tools::fit_muscle_polynomials(mb);
-  const auto set = tools::make_muscle_set(spec, fit.polynomials, scale);
+  const auto fit = preprocess::fit_muscle_polynomials(mb);
+  const auto set = preprocess::make_muscle_set(spec, fit.polynomials, scale);
   const auto nm = static_cast<Eigen::Index>(set.names.size());
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-0.3, 0.3), P(0.1, 0.9);

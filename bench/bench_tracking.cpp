@@ -12,7 +12,7 @@
 
 #include "bench_util.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
-#include "sprintsim/tools/study.hpp"
+#include "sprintsim/study/study.hpp"
 
 using namespace sprintsim;
 
@@ -60,11 +60,11 @@ int main(int argc, char** argv) {
     else study_file = argv[i];
   }
   try {
-    auto study = tools::read_study(study_file, {"trial.0.intervals=" + std::to_string(intervals)});
-    tools::RunOptions ro;
+    auto study = study::read_study(study_file, {"trial.0.intervals=" + std::to_string(intervals)});
+    study::RunOptions ro;
     const std::string out = "/tmp/sprintsim_bench_tracking";
     std::system(("mkdir -p " + out).c_str());
-    const auto ps = tools::prepare_study(study, study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track, ro, out);
+    const auto ps = study::prepare_study(study, study.trials.size() > 1 ? study::StudyMode::Calibrate : study::StudyMode::Track, ro, out);
     const auto& P = *ps.problem;
     const auto S = nlp::ScaledNlp::from_bounds(P, P.row_scale());
     std::printf("study %s, %d intervals: %d variables, %d constraints, %zu Jacobian, %zu Hessian entries\n",

@@ -14,8 +14,8 @@
 
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/torque_tracking.hpp"
-#include "sprintsim/tools/demo.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/synth/demo_trial.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 
 using namespace sprintsim;
 
@@ -117,8 +117,8 @@ int main(int argc, char** argv) {
   const int max_iter = argc > 2 ? std::stoi(argv[2]) : 500;
   model::Multibody mb(model::read_osim(std::string(SPRINTSIM_SOURCE_DIR) + "/data/models/sprintsim_demo.osim"));
   mkdir("experiment_fd_hessian", 0755);
-  const auto files = tools::make_demo_trial(mb, "experiment_fd_hessian");
-  const auto T = tools::make_trial(mb, files.truth_mot, files.grf_xml);
+  const auto files = synth::make_demo_trial(mb, "experiment_fd_hessian");
+  const auto T = preprocess::make_trial(mb, files.truth_mot, files.grf_xml);
   problem::TrackingData d;
   std::vector<Eigen::Index> rows;
   for (Eigen::Index k = 0; k < T.time.size(); k += stride) rows.push_back(k);

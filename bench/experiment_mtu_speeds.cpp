@@ -22,7 +22,7 @@
 
 #include "sprintsim/muscle/degroote2016.hpp"
 #include "sprintsim/muscle/muscle_set.hpp"
-#include "sprintsim/tools/study.hpp"
+#include "sprintsim/study/study.hpp"
 
 using namespace sprintsim;
 
@@ -34,12 +34,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2)
     if (std::string(argv[i]) == "--set") overrides.push_back(argv[i + 1]);
-  const auto study = tools::read_study(argv[1], overrides);
-  tools::RunOptions ro;
+  const auto study = study::read_study(argv[1], overrides);
+  study::RunOptions ro;
   const std::string out = "/tmp/sprintsim_mtu_speeds";
   mkdir(out.c_str(), 0755);
-  const auto mode = study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track;
-  const auto ps = tools::prepare_study(study, mode, ro, out);
+  const auto mode = study.trials.size() > 1 ? study::StudyMode::Calibrate : study::StudyMode::Track;
+  const auto ps = study::prepare_study(study, mode, ro, out);
   if (!ps.muscles) {
     std::fprintf(stderr, "the study has no muscles\n");
     return 2;

@@ -19,8 +19,8 @@ add_executable(sprintsim_unit_tests
   trial/test_storage.cpp
   trial/test_filter.cpp
   trial/test_events_emg.cpp
-  tools/test_demo_roundtrip.cpp
-  tools/test_synth.cpp
+  synth/test_demo_roundtrip.cpp
+  synth/test_synth.cpp
   muscle/test_degroote2016.cpp
   transcription/test_radau_layout.cpp
   transcription/test_double_integrator.cpp
@@ -40,9 +40,9 @@ target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)
 # Regression tests on ../shared/data; exit code 77 (skipped) when it is absent.
 add_executable(sprintsim_data_tests
   model/test_real_models.cpp
-  tools/test_real_ik_id.cpp
+  preprocess/test_real_ik_id.cpp
   effects/test_real_effects.cpp
-  tools/test_real_trial.cpp
+  preprocess/test_real_trial.cpp
   muscle/test_real_polynomials.cpp
   support/data_main.cpp)
 target_link_libraries(sprintsim_data_tests PRIVATE sprintsim_test_support)

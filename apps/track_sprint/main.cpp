@@ -23,14 +23,14 @@
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/model/multibody.hpp"
-#include "sprintsim/tools/demo.hpp"
-#include "sprintsim/tools/id_tool.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
-#include "sprintsim/tools/study.hpp"
-#include "sprintsim/tools/synth.hpp"
+#include "sprintsim/synth/demo_trial.hpp"
+#include "sprintsim/preprocess/id_tool.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
+#include "sprintsim/study/study.hpp"
+#include "sprintsim/synth/synth.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
@@ -239,9 +239,9 @@ std::string find_bundled_sprinter(const char* argv0) {
 
 int cmd_synth(const Args& a, const char* argv0) {
   if (!a.positional.empty()) throw InputError("synth: unexpected argument '" + a.positional[0] + "' (options only)");
-  tools::SynthOptions o;
+  synth::SynthOptions o;
   o.phase = a.need("phase");
-  tools::sprint_phase(o.phase);  // a bad phase fails before anything is written
+  synth::sprint_phase(o.phase);  // a bad phase fails before anything is written
   o.output = a.need("output");
   o.model = a.options.count("model") ? a.get("model") : find_bundled_sprinter(argv0);
   o.polynomials = a.get("polynomials");
@@ -260,7 +260,7 @@ int cmd_synth(const Args& a, const char* argv0) {
   integer("intervals", o.intervals);
   integer("tracking-intervals", o.tracking_intervals);
   for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) o.overrides.push_back(it->second);
-  const auto r = tools::synth_trial(o, &std::cerr);
+  const auto r = synth::synth_trial(o, &std::cerr);
   std::cout << "synthetic " << o.phase << " trial in " << r.folder << (r.converged ? "" : "  (truth solve NOT CONVERGED: " + r.status + ")")
             << "\n  speed " << r.speed << " m/s, contact " << r.contact_time << " s, flight " << r.flight_time
             << " s, step " << r.step_length << " m\n  COM vertical rate at touchdown " << r.com_rate_touchdown << " m/s, at take-off "
@@ -284,7 +284,7 @@ int cmd_ik(const Args& a) {
   check_output(out, {model_path, trc});
   model::Multibody mb(model::read_osim(model_path));
   const auto data = trial::read_trc(trc);
-  tools::IkToolOptions o;
+  preprocess::IkToolOptions o;
   for (auto [it, end] = a.options.equal_range("lock"); it != end; ++it) {
     const auto eq = it->second.find('=');
     if (eq == std::string::npos) throw InputError("ik: --lock " + it->second + ": expected NAME=DEGREES");
@@ -298,11 +298,11 @@ int cmd_ik(const Args& a) {
     }
     o.locks[name] = mb.spec().coordinates[c].motion == model::MotionType::Translational ? v : v * M_PI / 180.0;
   }
-  if (a.options.count("weights")) o.weights = tools::read_marker_weights(a.get("weights"), &o.weights_exclusive);
+  if (a.options.count("weights")) o.weights = preprocess::read_marker_weights(a.get("weights"), &o.weights_exclusive);
   if (a.options.count("start")) o.start_time = text::parse_double(a.get("start"), "--start", "time");
   if (a.options.count("end")) o.end_time = text::parse_double(a.get("end"), "--end", "time");
   std::cerr << "ik: " << data.frames.size() << " frames, " << mb.nq() << " coordinates\n";
-  auto res = tools::run_inverse_kinematics(mb, data, o);
+  auto res = preprocess::run_inverse_kinematics(mb, data, o);
   if (res.frames_not_converged) res.motion.name = "Coordinates (NOT CONVERGED in " + std::to_string(res.frames_not_converged) + " frames)";
   trial::write_storage(out, res.motion);
   const std::string err_path = a.get("marker-errors");
@@ -329,7 +329,7 @@ int cmd_id(const Args& a) {
   const std::string model_path = a.need("model"), kin = a.need("kinematics"), out = a.need("output");
   const std::string loads_path = a.get("loads");
   check_output(out, {model_path, kin, loads_path});
-  tools::IdToolOptions o;
+  preprocess::IdToolOptions o;
   o.cutoff_hz = text::parse_double(a.need("cutoff"), "--cutoff", "cut-off frequency [Hz]");
   model::Multibody mb(model::read_osim(model_path));
   const auto k = trial::read_storage(kin);
@@ -340,10 +340,10 @@ int cmd_id(const Args& a) {
     if (loads.datafile.empty()) throw InputError(loads_path + ": <datafile> is empty, expected the GRF .mot");
     grf = trial::read_storage(loads.datafile);
   }
-  const auto tau = tools::run_inverse_dynamics(mb, k, loads_path.empty() ? nullptr : &loads,
+  const auto tau = preprocess::run_inverse_dynamics(mb, k, loads_path.empty() ? nullptr : &loads,
                                                loads_path.empty() ? nullptr : &grf, o);
   trial::write_storage(out, tau);
-  tools::GrfOffsetScan scan;
+  preprocess::GrfOffsetScan scan;
   if (a.has("scan-grf-offset")) {
     if (loads_path.empty()) throw InputError("id --scan-grf-offset: needs --loads (the GRF to shift)");
     const std::string v = a.get("scan-grf-offset");
@@ -357,7 +357,7 @@ int cmd_id(const Args& a) {
     if (a.has("start") != a.has("end") || (a.has("end") && !(t1 > t0)))
       throw InputError("id --scan-grf-offset: --start and --end go together, with end > start; found start " +
                        a.get("start", "-") + ", end " + a.get("end", "-"));
-    scan = tools::scan_grf_offset(mb, k, loads, grf, o, mx, st, t0, t1);
+    scan = preprocess::scan_grf_offset(mb, k, loads, grf, o, mx, st, t0, t1);
   }
   if (a.flag("json")) {
     std::cout << "{\"output\":" << model::json_escape(out) << ",\"rows\":" << tau.time.size()
@@ -394,7 +394,7 @@ int cmd_trial_info(const Args& a) {
   if (foot != "r" && foot != "l") throw InputError("trial-info: --foot " + foot + ", expected r or l");
   const double threshold = text::parse_double(a.get("threshold", "20"), "--threshold", "vertical force [N]");
   const int frames = static_cast<int>(text::parse_double(a.get("search-frames", "50"), "--search-frames", "GRF frames"));
-  std::cout << tools::trial_info(a.need("loads"), a.get("kinematics"), foot, a.flag("json"), threshold, frames);
+  std::cout << preprocess::trial_info(a.need("loads"), a.get("kinematics"), foot, a.flag("json"), threshold, frames);
   return 0;
 }
 
@@ -403,7 +403,7 @@ int cmd_fit_polynomials(const Args& a) {
   check_output(out, {model_path});
   model::Multibody mb(model::read_osim(model_path));
   if (mb.spec().muscles.empty()) throw InputError(model_path + ": the model has no muscles to fit");
-  tools::PolynomialFitOptions o;
+  preprocess::PolynomialFitOptions o;
   if (a.options.count("samples")) o.samples = static_cast<int>(text::parse_double(a.get("samples"), "--samples", "count"));
   if (a.options.count("validation-samples"))
     o.validation_samples = static_cast<int>(text::parse_double(a.get("validation-samples"), "--validation-samples", "count"));
@@ -411,13 +411,13 @@ int cmd_fit_polynomials(const Args& a) {
   if (a.options.count("seed")) o.seed = static_cast<unsigned>(text::parse_double(a.get("seed"), "--seed", "seed"));
   std::cerr << "fit-polynomials: sampling " << o.samples + o.validation_samples << " poses of " << mb.spec().muscles.size()
             << " muscles...\n";
-  const auto r = tools::fit_muscle_polynomials(mb, o);
+  const auto r = preprocess::fit_muscle_polynomials(mb, o);
   muscle::write_polynomials(out, r.polynomials);
   const std::string rep = a.get("report");
   if (!rep.empty()) trial::write_file_atomic(rep, r.report);
   std::cout << r.report << "written: " << out << "\n";
   const double scale = text::parse_double(a.get("strength-scale", "2"), "--strength-scale", "factor");
-  const auto set = tools::make_muscle_set(mb.spec(), r.polynomials, scale);
+  const auto set = preprocess::make_muscle_set(mb.spec(), r.polynomials, scale);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(mb.nq());
   for (auto [it, end] = a.options.equal_range("pose"); it != end; ++it) {
     const auto eq = it->second.find('=');
@@ -443,10 +443,10 @@ int cmd_demo(const Args& a, const char* argv0) {
   const auto spec = model::read_osim(model_path);
   std::cout << model::model_summary_text(spec);
   model::Multibody mb(spec);
-  const auto files = tools::make_demo_trial(mb, dir);
+  const auto files = synth::make_demo_trial(mb, dir);
   std::cout << "demo trial written: " << files.markers << ", " << files.grf_mot << ", " << files.grf_xml << "\n";
   const auto data = trial::read_trc(files.markers);
-  const auto ik = tools::run_inverse_kinematics(mb, data, {});
+  const auto ik = preprocess::run_inverse_kinematics(mb, data, {});
   trial::write_storage(dir + "/demo_ik.mot", ik.motion);
   trial::write_storage(dir + "/demo_ik_marker_errors.sto", ik.marker_errors);
   const auto truth = trial::read_storage(files.truth_mot);
@@ -457,9 +457,9 @@ int cmd_demo(const Args& a, const char* argv0) {
               static_cast<int>(ik.motion.time.size()), 1000 * ik.marker_errors.data.col(1).mean(), worst);
   const auto loads = trial::read_external_loads(files.grf_xml);
   const auto grf = trial::read_storage(loads.datafile);
-  tools::IdToolOptions o;
+  preprocess::IdToolOptions o;
   o.cutoff_hz = 12;
-  const auto tau = tools::run_inverse_dynamics(mb, trial::read_storage(dir + "/demo_ik.mot"), &loads, &grf, o);
+  const auto tau = preprocess::run_inverse_dynamics(mb, trial::read_storage(dir + "/demo_ik.mot"), &loads, &grf, o);
   trial::write_storage(dir + "/demo_id.sto", tau);
   std::printf("id: %d rows x %zu generalized forces -> %s/demo_id.sto\n", static_cast<int>(tau.time.size()),
               tau.labels.size(), dir.c_str());
@@ -472,15 +472,15 @@ int cmd_check_derivatives(const Args& a) {
   if (a.positional.size() != 1) throw InputError("check-derivatives: expected one study file");
   std::vector<std::string> overrides;
   for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) overrides.push_back(it->second);
-  const auto study = tools::read_study(a.positional[0], overrides);
-  tools::RunOptions ro;
+  const auto study = study::read_study(a.positional[0], overrides);
+  study::RunOptions ro;
   ro.progress = &std::cerr;
   const std::string out = a.get("output", study.output + "_check");
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) throw InputError("check-derivatives: cannot create the folder " + out + ": " + ec.message());
-  const auto mode = study.trials.size() > 1 ? tools::StudyMode::Calibrate : tools::StudyMode::Track;
-  const auto ps = tools::prepare_study(study, mode, ro, out);
+  const auto mode = study.trials.size() > 1 ? study::StudyMode::Calibrate : study::StudyMode::Track;
+  const auto ps = study::prepare_study(study, mode, ro, out);
   const auto& P = *ps.problem;
   const auto S = nlp::ScaledNlp::from_bounds(P, P.row_scale());
   const Eigen::VectorXd y = S.initial_guess();
@@ -492,7 +492,7 @@ int cmd_check_derivatives(const Args& a) {
               P.num_constraints(), P.jacobian_pattern().size(), P.hessian_pattern().size());
   // Where the initial guess is infeasible: the largest scaled violation per constraint group.
   std::printf("initial guess, largest scaled constraint violation per group:\n");
-  for (const auto& v : tools::constraint_violations(P, S, y))
+  for (const auto& v : study::constraint_violations(P, S, y))
     std::printf("  %-24s %10.3e  at %s\n", v.group.c_str(), v.violation, v.at.c_str());
   double eg = 0, ej = 0, eh = 0;
   if (a.flag("entries")) {
@@ -580,23 +580,23 @@ extern "C" void on_interrupt(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
-int cmd_study(const Args& a, tools::StudyMode mode) {
+int cmd_study(const Args& a, study::StudyMode mode) {
   if (a.positional.size() != 1) throw InputError(a.command + ": expected one study file, got " + std::to_string(a.positional.size()));
   std::vector<std::string> overrides;
   for (auto [it, end] = a.options.equal_range("set"); it != end; ++it) overrides.push_back(it->second);
-  const auto study = tools::read_study(a.positional[0], overrides);
-  tools::RunOptions ro;
+  const auto study = study::read_study(a.positional[0], overrides);
+  study::RunOptions ro;
   ro.output = a.get("output");
   ro.force = a.flag("force");
   ro.parameters = a.get("parameters");
-  if (mode == tools::StudyMode::Validate && ro.parameters.empty())
+  if (mode == study::StudyMode::Validate && ro.parameters.empty())
     throw InputError("validate: option --parameters CALIBRATION_RUN/parameters.toml is required");
   ro.progress = &std::cerr;
   ro.live = isatty(fileno(stderr)) != 0;
   ro.interrupt = &g_interrupt;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
-  const auto r = tools::run_study(study, mode, ro);
+  const auto r = study::run_study(study, mode, ro);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   std::cout << r.summary_table;
@@ -651,13 +651,13 @@ int main(int argc, char** argv) {
     if (a.command == "fit-polynomials") return cmd_fit_polynomials(a);
     if (a.command == "demo") return cmd_demo(a, argv[0]);
     if (a.command == "synth") return cmd_synth(a, argv[0]);
-    if (a.command == "track") return cmd_study(a, tools::StudyMode::Track);
-    if (a.command == "calibrate") return cmd_study(a, tools::StudyMode::Calibrate);
-    if (a.command == "validate") return cmd_study(a, tools::StudyMode::Validate);
+    if (a.command == "track") return cmd_study(a, study::StudyMode::Track);
+    if (a.command == "calibrate") return cmd_study(a, study::StudyMode::Calibrate);
+    if (a.command == "validate") return cmd_study(a, study::StudyMode::Validate);
     if (a.command == "report") return cmd_report(a);
     if (a.command == "check-derivatives") return cmd_check_derivatives(a);
     if (a.command == "study-keys") {
-      std::cout << tools::study_keys_help(a.flag("markdown"));
+      std::cout << study::study_keys_help(a.flag("markdown"));
       return 0;
     }
   } catch (const InputError& e) {

@@ -12,11 +12,11 @@
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/model/muscle_paths.hpp"
-#include "sprintsim/tools/id_tool.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
-#include "sprintsim/tools/study.hpp"
-#include "sprintsim/tools/synth.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/id_tool.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
+#include "sprintsim/study/study.hpp"
+#include "sprintsim/synth/synth.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/filter.hpp"
@@ -155,17 +155,17 @@ PYBIND11_MODULE(_core, m) {
       "run_study",
       [](const std::string& study, const std::string& mode, const std::string& output, bool force,
          const std::string& parameters, const std::vector<std::string>& overrides) {
-        const auto st = sprintsim::tools::read_study(study, overrides);
-        sprintsim::tools::RunOptions ro;
+        const auto st = sprintsim::study::read_study(study, overrides);
+        sprintsim::study::RunOptions ro;
         ro.output = output;
         ro.force = force;
         ro.parameters = parameters;
-        const auto m = mode == "track" ? sprintsim::tools::StudyMode::Track
-                       : mode == "calibrate" ? sprintsim::tools::StudyMode::Calibrate
-                       : mode == "validate" ? sprintsim::tools::StudyMode::Validate
+        const auto m = mode == "track" ? sprintsim::study::StudyMode::Track
+                       : mode == "calibrate" ? sprintsim::study::StudyMode::Calibrate
+                       : mode == "validate" ? sprintsim::study::StudyMode::Validate
                                             : throw sprintsim::InputError("run_study: mode '" + mode +
                                                                           "', expected track, calibrate or validate");
-        const auto r = sprintsim::tools::run_study(st, m, ro);
+        const auto r = sprintsim::study::run_study(st, m, ro);
         py::dict d;
         d["converged"] = r.converged;
         d["status"] = r.status;
@@ -184,7 +184,7 @@ PYBIND11_MODULE(_core, m) {
       [](const std::string& phase, const std::string& output, std::uint64_t seed, const std::string& model,
          const std::string& polynomials, int intervals, int tracking_intervals, bool force,
          const std::vector<std::string>& overrides) {
-        sprintsim::tools::SynthOptions o;
+        sprintsim::synth::SynthOptions o;
         o.phase = phase;
         o.output = output;
         o.seed = seed;
@@ -194,7 +194,7 @@ PYBIND11_MODULE(_core, m) {
         o.tracking_intervals = tracking_intervals;
         o.force = force;
         o.overrides = overrides;
-        const auto r = sprintsim::tools::synth_trial(o);
+        const auto r = sprintsim::synth::synth_trial(o);
         py::dict d;
         d["folder"] = r.folder;
         d["converged"] = r.converged;
@@ -217,7 +217,7 @@ PYBIND11_MODULE(_core, m) {
       py::arg("intervals") = 30, py::arg("tracking_intervals") = 10, py::arg("force") = false,
       py::arg("overrides") = std::vector<std::string>{});
   m.def("trial_info", [](const std::string& loads, const std::string& kinematics, const std::string& foot) {
-    return tools::trial_info(loads, kinematics, foot, true);
+    return preprocess::trial_info(loads, kinematics, foot, true);
   }, py::arg("loads"), py::arg("kinematics") = "", py::arg("foot") = "r");
   m.def("read_emg_csv", [](const std::string& path) { return table_dict(trial::read_emg_csv(path)); });
   m.def("smooth_contact",
@@ -259,9 +259,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("read_storage", [](const std::string& path) { return table_dict(trial::read_storage(path)); });
   m.def("run_inverse_kinematics",
         [](const model::Multibody& mb, const std::string& trc, const std::map<std::string, double>& locks_deg) {
-          tools::IkToolOptions o;
+          preprocess::IkToolOptions o;
           for (const auto& [k, v] : locks_deg) o.locks[k] = v * M_PI / 180.0;
-          const auto r = tools::run_inverse_kinematics(mb, trial::read_trc(trc), o);
+          const auto r = preprocess::run_inverse_kinematics(mb, trial::read_trc(trc), o);
           py::dict d = table_dict(r.motion);
           d["marker_error_rms"] = Eigen::VectorXd(r.marker_errors.data.col(1));
           return d;
@@ -269,7 +269,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("model"), py::arg("trc"), py::arg("locks_deg") = std::map<std::string, double>{});
   m.def("run_inverse_dynamics",
         [](const model::Multibody& mb, const std::string& kinematics, const std::string& loads_xml, double cutoff) {
-          tools::IdToolOptions o;
+          preprocess::IdToolOptions o;
           o.cutoff_hz = cutoff;
           const auto k = trial::read_storage(kinematics);
           trial::ExternalLoadsSpec L;
@@ -278,7 +278,7 @@ PYBIND11_MODULE(_core, m) {
             L = trial::read_external_loads(loads_xml);
             grf = trial::read_storage(L.datafile);
           }
-          const auto t = tools::run_inverse_dynamics(mb, k, loads_xml.empty() ? nullptr : &L,
+          const auto t = preprocess::run_inverse_dynamics(mb, k, loads_xml.empty() ? nullptr : &L,
                                                      loads_xml.empty() ? nullptr : &grf, o);
           return table_dict(t);
         },

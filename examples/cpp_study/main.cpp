@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "sprintsim/core/error.hpp"
-#include "sprintsim/tools/study.hpp"
+#include "sprintsim/study/study.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 3) {
@@ -12,11 +12,11 @@ int main(int argc, char** argv) {
   }
   try {
     std::vector<std::string> overrides(argv + 3, argv + argc);
-    const auto study = sprintsim::tools::read_study(argv[1], overrides);
-    sprintsim::tools::RunOptions options;
+    const auto study = sprintsim::study::read_study(argv[1], overrides);
+    sprintsim::study::RunOptions options;
     options.output = argv[2];
     options.force = true;
-    const auto result = sprintsim::tools::run_study(study, sprintsim::tools::StudyMode::Track, options);
+    const auto result = sprintsim::study::run_study(study, sprintsim::study::StudyMode::Track, options);
     std::cout << result.summary_table;
     return result.converged ? 0 : 1;
   } catch (const sprintsim::InputError& e) {

@@ -4,7 +4,7 @@
 
 #include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/muscle/muscle_set.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "support/support.hpp"
 
 using namespace sprintsim;
@@ -17,16 +17,16 @@ model::ModelSpec two_muscle_model() { return test::two_muscle_demo_model(); }
 TEST_CASE("muscle set: moments, residuals and their derivatives agree with differences", "[derivative]") {
   const auto spec = two_muscle_model();
   model::Multibody mb(spec);
-  tools::PolynomialFitOptions o;
+  preprocess::PolynomialFitOptions o;
   o.samples = 600;
   o.validation_samples = 200;
-  const auto fit = tools::fit_muscle_polynomials(mb, o);
+  const auto fit = preprocess::fit_muscle_polynomials(mb, o);
   for (const auto& p : fit.polynomials) {
     INFO(p.muscle);
     CHECK(p.validation_length_rms < 1e-3);
     CHECK(p.validation_moment_arm_rms < 1e-3);
   }
-  const auto set = tools::make_muscle_set(spec, fit.polynomials, 1.0);
+  const auto set = preprocess::make_muscle_set(spec, fit.polynomials, 1.0);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(0.1, 0.9);
   for (int k = 0; k < 5; ++k) {

@@ -5,14 +5,14 @@
 
 #include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/muscle/muscle_set.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "support/support.hpp"
 
 using namespace sprintsim;
 
 TEST_CASE("JA1: polynomials reproduce the exact geometry on held-out poses", "[models]") {
   model::Multibody mb(model::read_osim(test::data_path("dorn2012_sprint/model/JA1_SCALED.osim")));
-  const auto fit = tools::fit_muscle_polynomials(mb);
+  const auto fit = preprocess::fit_muscle_polynomials(mb);
   REQUIRE(fit.polynomials.size() == 92);
   int within = 0, segments = 0;
   for (size_t m = 0; m < fit.polynomials.size(); ++m) {
@@ -37,7 +37,7 @@ TEST_CASE("JA1: polynomials reproduce the exact geometry on held-out poses", "[m
   WARN(within << " of 92 MTUs within 1 mm RMS (length and moment arm) on held-out poses");
   // The evaluation's kernels on shared monomial bases (eq. 77a) equal the term-by-term
   // polynomials, pieces and segments included, at random poses.
-  const auto set = tools::make_muscle_set(mb.spec(), fit.polynomials, 1.0);
+  const auto set = preprocess::make_muscle_set(mb.spec(), fit.polynomials, 1.0);
   CHECK(set.bases.size() < 92);  // MTUs spanning the same coordinates share one
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-0.8, 0.8);

@@ -4,7 +4,7 @@
 
 #include "effects/effects_helpers.hpp"
 #include "sprintsim/problem/skeletal_dynamics.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "support/support.hpp"
 
 using namespace sprintsim;
@@ -13,10 +13,10 @@ using Eigen::VectorXd;
 TEST_CASE("skeletal path constraint: residual partials agree with central differences", "[derivative]") {
   const auto spec = test::two_muscle_demo_model();
   model::Multibody mb(spec);
-  tools::PolynomialFitOptions fo;
+  preprocess::PolynomialFitOptions fo;
   fo.samples = 400;
   fo.validation_samples = 100;
-  const auto set = tools::make_muscle_set(spec, tools::fit_muscle_polynomials(mb, fo).polynomials, 1.0);
+  const auto set = preprocess::make_muscle_set(spec, preprocess::fit_muscle_polynomials(mb, fo).polynomials, 1.0);
   auto layout = contact::default_foot_layout("r");
   layout.spheres.erase(layout.spheres.begin(), layout.spheres.begin() + 2);  // no toes in this model
   effects::FootContact fc(spec, layout);

@@ -7,8 +7,8 @@
 
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/torque_tracking.hpp"
-#include "sprintsim/tools/demo.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/synth/demo_trial.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "support/support.hpp"
 
 using namespace sprintsim;
@@ -17,8 +17,8 @@ namespace {
 // Tracking data from the demo trial: every `stride`-th motion-capture sample of the window.
 problem::TrackingData demo_data(const model::Multibody& mb, int stride, int max_points) {
   mkdir("demo_tracking", 0755);
-  const auto files = tools::make_demo_trial(mb, "demo_tracking");
-  const auto T = tools::make_trial(mb, files.truth_mot, files.grf_xml);
+  const auto files = synth::make_demo_trial(mb, "demo_tracking");
+  const auto T = preprocess::make_trial(mb, files.truth_mot, files.grf_xml);
   problem::TrackingData d;
   std::vector<Eigen::Index> rows;
   for (Eigen::Index k = 0; k < T.time.size() && static_cast<int>(rows.size()) < max_points; k += stride) rows.push_back(k);

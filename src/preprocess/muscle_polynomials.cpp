@@ -1,4 +1,4 @@
-#include "sprintsim/tools/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -9,7 +9,7 @@
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/model/muscle_paths.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
@@ -301,9 +301,9 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
   return out;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
                                   double strength_scale, double vmax, double fiber_damping,
@@ -334,4 +334,4 @@ muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<musc
   return s;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

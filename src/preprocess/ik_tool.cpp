@@ -1,4 +1,4 @@
-#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
 
 #include <tinyxml2.h>
 
@@ -10,7 +10,7 @@
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/model/inverse_kinematics.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 std::map<std::string, double> read_marker_weights(const std::string& path, bool* exclusive) {
   std::map<std::string, double> w;
@@ -152,4 +152,4 @@ IkToolResult run_inverse_kinematics(const model::Multibody& model, const trial::
   return res;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -10,7 +10,7 @@
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/muscle/polynomial.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 struct PolynomialFitOptions {
   int samples = 1500;             ///< training poses
@@ -40,11 +40,11 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 /// a coordinate the model lacks).
 void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess
 
 #include "sprintsim/muscle/muscle_set.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 /// A MuscleSet from a model and its fitted polynomials: De Groote parameters
 /// from the model's muscles with Fᴹ₀ × strength_scale (the paper uses 2) and
@@ -53,4 +53,4 @@ muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<musc
                                   double strength_scale = 2.0, double max_contraction_velocity = 12.0,
                                   double fiber_damping = 0.01, double passive_zero_length = 1.0);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

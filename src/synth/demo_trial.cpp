@@ -1,4 +1,4 @@
-#include "sprintsim/tools/demo.hpp"
+#include "sprintsim/synth/demo_trial.hpp"
 
 #include <cmath>
 
@@ -6,7 +6,7 @@
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::synth {
 
 DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string& folder) {
   const auto& spec = model.spec();
@@ -104,4 +104,4 @@ DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string&
   return f;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::synth

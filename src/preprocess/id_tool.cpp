@@ -1,14 +1,14 @@
-#include "sprintsim/tools/id_tool.hpp"
+#include "sprintsim/preprocess/id_tool.hpp"
 
 #include <cmath>
 #include <string>
 
 #include "sprintsim/core/error.hpp"
-#include "sprintsim/tools/loads.hpp"
+#include "sprintsim/preprocess/loads.hpp"
 #include "sprintsim/trial/filter.hpp"
 #include "sprintsim/trial/quintic_spline.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 Eigen::MatrixXd coordinates_from_table(const model::ModelSpec& model, const trial::Table& k) {
   const Eigen::Index n = k.time.size();
@@ -139,4 +139,4 @@ GrfOffsetScan scan_grf_offset(const model::Multibody& model, const trial::Table&
   return out;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "sprintsim/model/multibody.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -20,7 +20,7 @@ TEST_CASE("sprint stances are found at the documented times (±1 ms)", "[trial]"
   const std::string d = test::data_path("dorn2012_sprint/sprint/");
   const auto loads = trial::read_external_loads(d + "sprint_grf.xml");
   const auto grf = trial::read_storage(loads.datafile);
-  const auto s = tools::find_all_stances(loads, grf, 20.0);
+  const auto s = preprocess::find_all_stances(loads, grf, 20.0);
   REQUIRE(s.size() == 4);
   const double expect[4][2] = {{0.359, 0.480}, {0.589, 0.708}, {0.821, 0.943}, {1.044, 1.168}};
   const char* feet[4] = {"r", "l", "r", "l"};
@@ -66,13 +66,13 @@ TEST_CASE("every right-leg EMG channel is active during the right stances", "[tr
 TEST_CASE("a processed sprint trial: window, splined kinematics, GRF, ID, EMG, record", "[trial]") {
   const std::string d = test::data_path("dorn2012_sprint/");
   model::Multibody mb(model::read_osim(d + "model/JA1_SCALED_Osim40.osim"));
-  tools::IkToolOptions o;
+  preprocess::IkToolOptions o;
   o.locks = test::reference_ik_locks();
-  const auto ik = tools::run_inverse_kinematics(mb, trial::read_trc(d + "sprint/sprint.trc"), o);
+  const auto ik = preprocess::run_inverse_kinematics(mb, trial::read_trc(d + "sprint/sprint.trc"), o);
   trial::write_storage("sprint_ik_full.mot", ik.motion);
-  tools::TrialOptions to;
+  preprocess::TrialOptions to;
   to.emg_files = {d + "derived/JA1Gait35_emg_raw.csv"};
-  const auto T = tools::make_trial(mb, "sprint_ik_full.mot", d + "sprint/sprint_grf.xml", to);
+  const auto T = preprocess::make_trial(mb, "sprint_ik_full.mot", d + "sprint/sprint_grf.xml", to);
   CHECK(T.stance.foot == "r");
   CHECK(T.stance.touchdown == Approx(0.359));
   CHECK(T.window.start == Approx(0.308));  // 0.309 snapped to 250 Hz

@@ -1,4 +1,4 @@
-#include "sprintsim/tools/synth.hpp"
+#include "sprintsim/synth/synth.hpp"
 
 #include <tinyxml2.h>
 
@@ -18,15 +18,25 @@
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/model/multibody.hpp"
-#include "sprintsim/tools/study.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/study/study.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/filter.hpp"
 #include "sprintsim/trial/storage.hpp"
 
 namespace fs = std::filesystem;
 
-namespace sprintsim::tools {
+namespace sprintsim::synth {
+using preprocess::make_trial;
+using preprocess::Trial;
+using preprocess::TrialOptions;
+using study::RunOptions;
+using study::RunResult;
+using study::SolutionSeries;
+using study::StudyMode;
+using study::read_study;
+using study::read_solution_csv;
+using study::run_study;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -1268,4 +1278,4 @@ SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   return res;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::synth

@@ -1,4 +1,4 @@
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 
 #include "sprintsim/core/interpolate.hpp"
 
@@ -9,12 +9,12 @@
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/model/model_info.hpp"
-#include "sprintsim/tools/id_tool.hpp"
-#include "sprintsim/tools/loads.hpp"
+#include "sprintsim/preprocess/id_tool.hpp"
+#include "sprintsim/preprocess/loads.hpp"
 #include "sprintsim/trial/filter.hpp"
 #include "sprintsim/trial/quintic_spline.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 namespace {
 std::string fmt(double v, int prec = 4) {
@@ -309,4 +309,4 @@ std::string trial_info(const std::string& loads_path, const std::string& kin_pat
   return o.str();
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -13,7 +13,7 @@
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 struct TrialOptions {
   std::string foot = "r";          ///< the stance foot of the window
@@ -72,4 +72,4 @@ Trial make_trial(const model::Multibody& model, const std::string& kinematics_mo
 std::string trial_info(const std::string& loads_xml, const std::string& kinematics_mot, const std::string& foot,
                        bool json, double threshold = 20.0, int search_frames = 50);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

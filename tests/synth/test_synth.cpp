@@ -8,7 +8,7 @@
 #include "sprintsim/contact/smooth_contact.hpp"
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/model/multibody.hpp"
-#include "sprintsim/tools/synth.hpp"
+#include "sprintsim/synth/synth.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "support/support.hpp"
@@ -24,8 +24,8 @@ std::string slurp(const std::string& p) {
   return s.str();
 }
 
-tools::SynthOptions small(const std::string& out, std::uint64_t seed) {
-  tools::SynthOptions o;
+synth::SynthOptions small(const std::string& out, std::uint64_t seed) {
+  synth::SynthOptions o;
   o.phase = "max-velocity";
   o.model = test::source_path("data/models/sprintsim_demo.osim");
   o.output = out;
@@ -196,8 +196,8 @@ void check_template_foot(const std::string& dir, double fraction, bool contact_c
 }
 // The bundled sprinter's template only: one iteration of each truth stage on six intervals, the
 // bundled polynomials.
-tools::SynthOptions sprinter_template_options(const std::string& phase, int seed, const std::string& output) {
-  tools::SynthOptions o;
+synth::SynthOptions sprinter_template_options(const std::string& phase, int seed, const std::string& output) {
+  synth::SynthOptions o;
   o.phase = phase;
   o.model = test::source_path("data/models/sprintsim_sprinter.osim");
   o.output = output;
@@ -213,48 +213,48 @@ tools::SynthOptions sprinter_template_options(const std::string& phase, int seed
 
 TEST_CASE("synth: contacts are runs of loaded samples; the metrics take the first", "[unit]") {
   Eigen::VectorXd fy = Eigen::VectorXd::Zero(12);
-  CHECK(tools::find_contacts(fy, 20.0).count == 0);
-  CHECK(tools::find_contacts(fy, 20.0).first == -1);
+  CHECK(synth::find_contacts(fy, 20.0).count == 0);
+  CHECK(synth::find_contacts(fy, 20.0).first == -1);
   fy.segment(2, 4).setConstant(500.0);
   fy[6] = 19.9;  // below the threshold: the first contact ends at sample 5
-  auto c = tools::find_contacts(fy, 20.0);
+  auto c = synth::find_contacts(fy, 20.0);
   CHECK(c.count == 1);
   CHECK(c.first == 2);
   CHECK(c.last == 5);
   fy.segment(8, 3).setConstant(20.0);  // a second contact, at the threshold
-  c = tools::find_contacts(fy, 20.0);
+  c = synth::find_contacts(fy, 20.0);
   CHECK(c.count == 2);
   CHECK(c.first == 2);
   CHECK(c.last == 5);
   fy[0] = 30.0;  // loaded from the first sample
-  c = tools::find_contacts(fy, 20.0);
+  c = synth::find_contacts(fy, 20.0);
   CHECK(c.count == 3);
   CHECK(c.first == 0);
   CHECK(c.last == 0);
 }
 
 TEST_CASE("synth: phases and bad options are named errors", "[unit]") {
-  CHECK(tools::sprint_phase("max-velocity").contact_time == Approx(0.1));
-  CHECK_THROWS_WITH(tools::sprint_phase("top-speed"),
+  CHECK(synth::sprint_phase("max-velocity").contact_time == Approx(0.1));
+  CHECK_THROWS_WITH(synth::sprint_phase("top-speed"),
                     Catch::Contains("unknown sprint phase 'top-speed'; expected early-acceleration, mid-acceleration or max-velocity"));
   auto o = small("synth_bad", 1);
   o.tracking_intervals = 3;
-  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("at least 3 times the tracking mesh"));
+  CHECK_THROWS_WITH(synth::synth_trial(o), Catch::Contains("at least 3 times the tracking mesh"));
   o = small("synth_bad", 1);
   o.model = "no_such.osim";
-  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("model file no_such.osim does not exist"));
+  CHECK_THROWS_WITH(synth::synth_trial(o), Catch::Contains("model file no_such.osim does not exist"));
   fs::create_directories("synth_full");
   std::ofstream("synth_full/keep.txt") << "user file\n";
   o = small("synth_full", 1);
   o.force = false;
-  CHECK_THROWS_WITH(tools::synth_trial(o), Catch::Contains("exists and is not empty; give --force"));
+  CHECK_THROWS_WITH(synth::synth_trial(o), Catch::Contains("exists and is not empty; give --force"));
   CHECK(slurp("synth_full/keep.txt") == "user file\n");
 }
 
 TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from its seed", "[unit][slow]") {
-  const auto a = tools::synth_trial(small("synth_a", 7));
-  const auto b = tools::synth_trial(small("synth_b", 7));
-  const auto c = tools::synth_trial(small("synth_c", 8));
+  const auto a = synth::synth_trial(small("synth_a", 7));
+  const auto b = synth::synth_trial(small("synth_b", 7));
+  const auto c = synth::synth_trial(small("synth_c", 8));
   for (const char* f : {"sprint_kinematics.mot", "sprint_grf.mot", "sprint_grf.xml", "truth.toml", "study.toml",
                         "study_truth.toml", "study_no_drag.toml"}) {
     INFO(f);
@@ -355,7 +355,7 @@ TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the
   };
   for (const Case& c : {Case{"mid-acceleration", 3, 0.85, 0.5, 200.0}, Case{"early-acceleration", 4, 0.9, 0.55, 300.0}}) {
     const auto o = sprinter_template_options(c.phase, c.seed, "synth_" + c.phase);
-    tools::synth_trial(o);
+    synth::synth_trial(o);
     check_template_foot(o.output, c.fraction, true, c.slip_limit, c.tilt_limit);
   }
 }
@@ -363,7 +363,7 @@ TEST_CASE("synth: the acceleration templates' stance leg reaches the ball of the
 TEST_CASE("synth: the bundled sprinter's template foot pivots on its ball, its contact force the template's, its joint moments a sprinter's", "[unit][slow]") {
   // The template only: one iteration of each truth stage, six intervals, the bundled polynomials.
   const auto o = sprinter_template_options("max-velocity", 1, "synth_sprinter");
-  tools::synth_trial(o);
+  synth::synth_trial(o);
   check_template_foot("synth_sprinter", 0.9, true);
   // Every coordinate moves over the stance: the tracking problem takes a coordinate the data hold
   // constant for one locked in IK and leaves it free (a constant trunk let the truth swing it by 1 rad).

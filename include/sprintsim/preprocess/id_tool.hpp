@@ -9,7 +9,7 @@
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 struct IdToolOptions {
   /// Low-pass cut-off for the coordinates [Hz]; ≤ 0 means no filtering.
@@ -63,4 +63,4 @@ GrfOffsetScan scan_grf_offset(const model::Multibody& model, const trial::Table&
                               const trial::ExternalLoadsSpec& loads, const trial::Table& grf, const IdToolOptions& options,
                               double max_offset, double step, double start = 0, double end = 0);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace sprintsim::tools {
+namespace sprintsim::synth {
 
 /// A sprint phase's template and the published ranges it must fall in.
 struct SprintPhase {
@@ -94,4 +94,4 @@ struct SynthResult {
 /// under truth/. Throws InputError for bad options or an existing folder without force.
 SynthResult synth_trial(const SynthOptions& options, std::ostream* progress = nullptr);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::synth

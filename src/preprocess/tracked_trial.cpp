@@ -1,8 +1,8 @@
-#include "sprintsim/tools/tracking.hpp"
+#include "sprintsim/preprocess/tracked_trial.hpp"
 
 #include "sprintsim/core/error.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 problem::TrackedTrial make_tracked_trial(const Trial& T, int intervals, const std::string& name) {
   problem::TrackedTrial t;
@@ -43,4 +43,4 @@ problem::TrackedTrial make_tracked_trial(const Trial& T, int intervals, const st
   return t;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -1,4 +1,4 @@
-#include "sprintsim/tools/study.hpp"
+#include "sprintsim/study/study.hpp"
 
 #include "sprintsim/core/interpolate.hpp"
 
@@ -25,15 +25,16 @@
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/muscle/polynomial.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
-#include "sprintsim/tools/muscle_polynomials.hpp"
-#include "sprintsim/tools/tracking.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
+#include "sprintsim/preprocess/tracked_trial.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::study {
+using namespace preprocess;
 
 namespace {
 
@@ -1324,4 +1325,4 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   return rr;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::study

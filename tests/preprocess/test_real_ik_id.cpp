@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "sprintsim/model/multibody.hpp"
-#include "sprintsim/tools/id_tool.hpp"
-#include "sprintsim/tools/ik_tool.hpp"
+#include "sprintsim/preprocess/id_tool.hpp"
+#include "sprintsim/preprocess/ik_tool.hpp"
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
@@ -16,11 +16,11 @@ using namespace sprintsim;
 TEST_CASE("IK of the sprint matches OpenSim's IK", "[ik_id]") {
   const std::string d = test::data_path("dorn2012_sprint/");
   model::Multibody mb(model::read_osim(d + "model/JA1_SCALED_Osim40.osim"));
-  tools::IkToolOptions o;
+  preprocess::IkToolOptions o;
   o.locks = test::reference_ik_locks();
   o.start_time = 0.36;
   o.end_time = 0.82;
-  const auto res = tools::run_inverse_kinematics(mb, trial::read_trc(d + "sprint/sprint.trc"), o);
+  const auto res = preprocess::run_inverse_kinematics(mb, trial::read_trc(d + "sprint/sprint.trc"), o);
   const auto ref = trial::read_storage(d + "sprint/sprint_ik.mot");
   REQUIRE(res.motion.time.size() == ref.time.size());
   for (const auto& c : mb.spec().coordinates) {
@@ -39,9 +39,9 @@ TEST_CASE("ID of the sprint at 12 Hz matches OpenSim's ID within 2 % of each pea
   model::Multibody mb(model::read_osim(d + "model/JA1_SCALED_Osim40.osim"));
   const auto loads = trial::read_external_loads(d + "sprint/sprint_grf.xml");
   const auto grf = trial::read_storage(loads.datafile);
-  tools::IdToolOptions o;
+  preprocess::IdToolOptions o;
   o.cutoff_hz = 12;
-  const auto tau = tools::run_inverse_dynamics(mb, trial::read_storage(d + "sprint/sprint_ik.mot"), &loads, &grf, o);
+  const auto tau = preprocess::run_inverse_dynamics(mb, trial::read_storage(d + "sprint/sprint_ik.mot"), &loads, &grf, o);
   const auto ref = trial::read_storage(d + "sprint/sprint_id.sto");
   REQUIRE(tau.time.size() == ref.time.size());
   for (const auto& label : ref.labels) {

@@ -15,9 +15,9 @@
 #include "sprintsim/contact/foot_layout.hpp"
 #include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
-#include "sprintsim/tools/trial_builder.hpp"
+#include "sprintsim/preprocess/trial_builder.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::study {
 
 struct StudyTrial {
   std::string name;
@@ -112,7 +112,7 @@ struct RunResult {
 struct PreparedStudy {
   std::unique_ptr<model::Multibody> model;
   std::unique_ptr<muscle::MuscleSet> muscles;
-  std::vector<Trial> trials;
+  std::vector<preprocess::Trial> trials;
   std::vector<problem::TrackedTrial> tracked;
   std::unique_ptr<problem::TrackingProblem> problem;
 };
@@ -172,4 +172,4 @@ struct ActiveBound {
 std::vector<ActiveBound> active_bounds(const problem::TrackingProblem& problem, const nlp::SparseNlp& nlp,
                                        const Eigen::VectorXd& y, double tolerance = 1e-4);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::study

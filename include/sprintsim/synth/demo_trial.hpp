@@ -7,7 +7,7 @@
 
 #include "sprintsim/model/multibody.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::synth {
 
 struct DemoTrialFiles {
   std::string markers, grf_mot, grf_xml, truth_mot;
@@ -16,4 +16,4 @@ struct DemoTrialFiles {
 /// Writes the four files into `folder` (which must exist).
 DemoTrialFiles make_demo_trial(const model::Multibody& model, const std::string& folder);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::synth

@@ -9,7 +9,7 @@
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 struct IkToolOptions {
   std::map<std::string, double> locks;    ///< coordinate → value [rad or m]
@@ -32,4 +32,4 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
 IkToolResult run_inverse_kinematics(const model::Multibody& model, const trial::MarkerData& markers,
                                     const IkToolOptions& options);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

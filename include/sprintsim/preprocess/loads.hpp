@@ -8,7 +8,7 @@
 #include "sprintsim/trial/external_loads.hpp"
 #include "sprintsim/trial/storage.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 using trial::ExternalLoadsSpec;
 using trial::Table;
@@ -26,4 +26,4 @@ std::vector<ResolvedForce> resolve_external_loads(const ExternalLoadsSpec& spec,
 /// Loads at time t, linearly interpolated between samples (exact at them).
 std::vector<model::ExternalLoad> loads_at(const std::vector<ResolvedForce>& forces, const Table& data, double t);
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess

@@ -1,4 +1,4 @@
-#include "sprintsim/tools/loads.hpp"
+#include "sprintsim/preprocess/loads.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/text.hpp"
 
-namespace sprintsim::tools {
+namespace sprintsim::preprocess {
 
 std::vector<ResolvedForce> resolve_external_loads(const ExternalLoadsSpec& spec, const model::ModelSpec& model,
                                                   const Table& data) {
@@ -58,4 +58,4 @@ std::vector<model::ExternalLoad> loads_at(const std::vector<ResolvedForce>& forc
   return out;
 }
 
-}  // namespace sprintsim::tools
+}  // namespace sprintsim::preprocess
