@@ -1,208 +1,107 @@
-"""The report of a run folder: Markdown with PNG figures like the seed paper's (experimental versus
-simulated coordinates, GRF and joint moments over the window with touchdown and take-off marked,
-activations, the contact sphere layout), plus the RMSD table.
+"""The report of a run folder: report.md with PNG figures and report.html (the same, self-contained:
+figures embedded), in the style of the seed paper's figures (Haralabidis et al. 2021, Figs. 3–6):
+the processed data at their own rate against the simulation at every collocation point — pelvis,
+lower-limb, trunk and arm coordinates, GRF and centre of pressure, lower-limb joint moments,
+reserves, activations and EMG envelopes — with the stance shaded, the contact sphere layout, and
+the RMSD tables.
 
     python -m sprintsim.report RUN_FOLDER [--output RUN_FOLDER/report]
+
+Exit status 0, or 2 with one line on stderr when RUN_FOLDER is not a run folder.
 """
 import argparse
 import os
 import sys
-import xml.etree.ElementTree as ET
 
 from . import read_run
+from . import report_figures as rf
+from .report_data import ReportInputError, TrialSeries, read_solution
+from .report_html import write_html
 
-_GROUPS = [
-    ("pelvis", ["pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz"]),
-    ("right_leg", ["hip_flexion_r", "hip_adduction_r", "hip_rotation_r", "knee_angle_r", "ankle_angle_r",
-                   "subtalar_angle_r", "mtp_angle_r"]),
-    ("left_leg", ["hip_flexion_l", "hip_adduction_l", "hip_rotation_l", "knee_angle_l", "ankle_angle_l",
-                  "subtalar_angle_l", "mtp_angle_l"]),
-    ("trunk_arms", ["lumbar_extension", "lumbar_bending", "lumbar_rotation", "arm_flex_r", "arm_add_r",
-                    "arm_rot_r", "elbow_flex_r", "arm_flex_l", "arm_add_l", "arm_rot_l", "elbow_flex_l"]),
-]
+LEG = ["hip_flexion", "hip_adduction", "hip_rotation", "knee_angle", "ankle_angle", "subtalar_angle", "mtp_angle"]
+ARM = ["arm_flex", "arm_add", "arm_rot", "elbow_flex", "pro_sup", "wrist_flex", "wrist_dev"]
+PELVIS = [["pelvis_tilt", "pelvis_list", "pelvis_rotation"], ["pelvis_tx", "pelvis_ty", "pelvis_tz"]]
+TRUNK = [["lumbar_extension", "lumbar_bending", "lumbar_rotation"]]
 
 
-def _grid(n):
-    cols = min(4, n)
-    rows = (n + cols - 1) // cols
-    return rows, cols
+def _arm_groups(t):
+    """The arm coordinates per side, and any coordinate no other figure draws, so none is left out."""
+    source = t.q_sim if t.q_sim is not None else t.q_data
+    names = list(source.columns) if source is not None else []
+    known = {c for g in PELVIS + TRUNK for c in g} | {f"{j}_{s}" for j in LEG for s in "rl"}
+    arms = [[f"{j}_{s}" for j in ARM] for s in "rl"]
+    rest = [c for c in names if c not in known and c not in arms[0] + arms[1]]
+    return arms + ([rest] if rest else [])
 
 
-def _mark_stance(ax, trial):
-    ax.axvspan(trial["touchdown_s"], trial["takeoff_s"], color="0.9", zorder=0)
+def trial_figures(t):
+    """Every figure of one trial (report_data.TrialSeries), written to t.output; the Figures."""
+    figs = [rf.coordinates(t, "pelvis", "pelvis coordinates", PELVIS, ncols=3),
+            rf.coordinates(t, "right_leg", "right leg joint angles", [[f"{j}_r" for j in LEG]]),
+            rf.coordinates(t, "left_leg", "left leg joint angles", [[f"{j}_l" for j in LEG]]),
+            rf.coordinates(t, "trunk", "trunk coordinates", TRUNK, ncols=3),
+            rf.coordinates(t, "arms", "arm joint angles", _arm_groups(t)),
+            rf.grf(t), rf.moments(t), rf.reserves(t), rf.emg(t), rf.activations(t)]
+    return [f for f in figs if f]
 
 
-def _panels(n, height):
-    """A grid of n panels (at most 4 per row), each 3.2 x `height` inches."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows, cols = _grid(n)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, height * rows), squeeze=False)
-    return fig, axes
-
-
-def _save(fig, axes, n, title, path, fontsize=10, xlabel=True):
-    """Blank the unused panels, title the figure, write it as PNG and close it; returns path."""
-    import matplotlib.pyplot as plt
-
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
-    fig.suptitle(title, fontsize=fontsize)
-    if xlabel:
-        fig.supxlabel("time [s]", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def _compare(run, trial, kind, columns, title, ylabel, path, scale=1.0):
-    sim = run.table(trial, kind)
-    exp = run.table(trial, kind + "_experimental")
-    columns = [c for c in columns if c in sim.columns]
-    if not columns:
-        return None
-    fig, axes = _panels(len(columns), 2.4)
-    info = run.summary["trials"][trial]
-    for ax, c in zip(axes.flat, columns):
-        _mark_stance(ax, info)
-        ax.plot(exp.index, exp[c] * scale, color="k", lw=1.5, label="experimental")
-        ax.plot(sim.index, sim[c] * scale, color="tab:red", lw=1.5, ls="--", label="simulated")
-        ax.set_title(c, fontsize=9)
-        ax.tick_params(labelsize=7)
-    axes.flat[0].legend(fontsize=7)
-    return _save(fig, axes, len(columns), f"{title} ({ylabel}); grey: stance", path)
+def _markdown(run, sections, layout):
+    s = run.summary
+    lines = [f"# sprintsim run: {os.path.basename(os.path.abspath(run.folder))}", "",
+             f"- {'converged' if s.get('converged') else '**NOT CONVERGED**'} ({s.get('status', '?')}), "
+             f"{s.get('iterations', '?')} iterations, {s.get('wall_seconds', float('nan')):.1f} s; "
+             f"objective {s.get('objective', float('nan')):.4g}",
+             f"- largest pelvis residual {s.get('max_pelvis_residual_bw', float('nan')):.2e} BW",
+             "- the same report with the figures embedded: report.html", ""]
+    number = 0
+    for trial, figs, emg, rmsd in sections:
+        info = s["trials"][trial]
+        w = info.get("window_s", [float("nan")] * 2)
+        lines += [f"## {trial}", "",
+                  f"Window {w[0]:.3f}–{w[1]:.3f} s, stance {info.get('touchdown_s', float('nan')):.3f}–"
+                  f"{info.get('takeoff_s', float('nan')):.3f} s (grey in the figures).", "",
+                  "| category | RMSD |", "|---|---|"]
+        lines += [f"| {k} | {_num(v)} |" for k, v in info.get("categories", {}).items()]
+        lines.append("")
+        for f in figs:
+            number += 1
+            lines += [f"![{f.title}]({os.path.basename(f.path)})", "", f"*Figure {number}.* {f.caption}", ""]
+        if not emg.empty:
+            lines += ["| EMG channel | MTUs (mean activation) | correlation r |", "|---|---|---|"]
+            lines += [f"| {r['channel']} | {', '.join(r['muscles'])} | {_num(r['correlation'], '{:.2f}')} |"
+                      for _, r in emg.iterrows()]
+            lines.append("")
+        lines += ["| variable | RMSD |", "|---|---|"]
+        lines += [f"| {row['variable']} | {_num(row['rmsd'])} |" for _, row in rmsd.iterrows()]
+        lines.append("")
+    if layout:
+        lines += ["## Contact model", "", f"![contact layout]({os.path.basename(layout.path)})", "",
+                  f"*Figure {number + 1}.* {layout.caption}", ""]
+        lines += [f"- {k} = {v:.6g}" for k, v in s.get("parameters", {}).items()]
+    return "\n".join(lines) + "\n"
 
 
-def _activations(run, trial, path):
-    try:
-        act = run.table(trial, "activations")
-    except (OSError, ValueError, RuntimeError):
-        return None
-    side = [c for c in act.columns if c.endswith("_r")] or list(act.columns)
-    top = sorted(side, key=lambda c: -act[c].max())[:12]
-    fig, axes = _panels(len(top), 2.2)
-    info = run.summary["trials"][trial]
-    for ax, c in zip(axes.flat, top):
-        _mark_stance(ax, info)
-        ax.plot(act.index, act[c], color="tab:blue")
-        ax.set_ylim(0, 1.05)
-        ax.set_title(c, fontsize=9)
-        ax.tick_params(labelsize=7)
-    return _save(fig, axes, len(top), "Simulated activations (the 12 most active stance-side MTUs); grey: stance", path,
-                 xlabel=False)
-
-
-def _emg(run, trial, path):
-    """EMG envelopes (normalised) against the mean activation of the MTUs each channel maps to."""
-    cmp = run.emg(trial)
-    if cmp.empty:
-        return None
-    env = run.table(trial, "emg")
-    act = run.table(trial, "activations")
-    fig, axes = _panels(len(cmp), 2.3)
-    info = run.summary["trials"][trial]
-    for ax, (_, r) in zip(axes.flat, cmp.iterrows()):
-        _mark_stance(ax, info)
-        a = act[r["muscles"]].mean(axis=1)
-        ax.plot(env.index, env[r["channel"]], color="k", lw=1.5, label="EMG envelope")
-        ax.plot(a.index, a, color="tab:blue", lw=1.5, ls="--", label="activation")
-        cor = r["correlation"]
-        title = f"{r['channel']} vs {', '.join(r['muscles'])}"
-        ax.set_title(title if len(title) < 40 else title[:37] + "...", fontsize=8)
-        ax.text(0.02, 0.9, f"r = {cor:.2f}" if cor is not None and cor == cor else "r = -", transform=ax.transAxes,
-                fontsize=7)
-        ax.set_ylim(0, 1.05)
-        ax.tick_params(labelsize=7)
-    axes.flat[0].legend(fontsize=7, loc="upper right")
-    return _save(fig, axes, len(cmp), "EMG envelopes (normalised to their maxima) vs simulated activations (mean of "
-                 "the mapped MTUs); grey: stance", path, fontsize=9)
-
-
-def _layout(run, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    f = os.path.join(run.folder, "contact_layout.xml")
-    if not os.path.exists(f):
-        return None
-    root = ET.parse(f).getroot()
-    fig, ax = plt.subplots(figsize=(5, 3))
-    for s in root.iter("Sphere"):
-        loc = [float(v) for v in (s.findtext("location") or "0 0 0").split()]
-        body = s.findtext("body") or s.get("body") or ""
-        ax.scatter(loc[0], loc[2], s=80, color="tab:orange" if "toe" in body else "tab:green")
-        ax.annotate(f"{s.get('name')} ({body})", (loc[0], loc[2]), fontsize=7, xytext=(4, 4), textcoords="offset points")
-    ax.set_xlabel("x in the segment frame [m] (anterior)")
-    ax.set_ylabel("z [m] (lateral)")
-    ax.set_title("Contact sphere centres (green: rearfoot, orange: forefoot)", fontsize=9)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+def _num(v, fmt="{:.3g}"):
+    return "–" if v is None or v != v else fmt.format(v)
 
 
 def make_report(folder, output=None):
-    """Writes report.md and PNG figures into `output` (default FOLDER/report); returns the .md path."""
+    """Writes report.md, report.html and the PNG figures into `output` (default FOLDER/report);
+    returns the path of report.md."""
     run = read_run(folder)
     out = output or os.path.join(run.folder, "report")
     os.makedirs(out, exist_ok=True)
-    s = run.summary
-    lines = [f"# sprintsim run: {os.path.basename(os.path.abspath(run.folder))}", "",
-             f"- {'converged' if s['converged'] else '**NOT CONVERGED**'} ({s['status']}), {s['iterations']} iterations, "
-             f"{s['wall_seconds']:.1f} s; objective {s['objective']:.4g}",
-             f"- largest pelvis residual {s['max_pelvis_residual_bw']:.2e} BW", ""]
+    solution = read_solution(run.folder)
+    sections = []
     for trial in run.trials:
-        info = s["trials"][trial]
-        lines += [f"## {trial}", "",
-                  f"Window {info['window_s'][0]:.3f}–{info['window_s'][1]:.3f} s, stance {info['touchdown_s']:.3f}–"
-                  f"{info['takeoff_s']:.3f} s (grey in the figures).", "", "| category | RMSD |", "|---|---|"]
-        for k, v in info["categories"].items():
-            lines.append(f"| {k} | {v:.3g} |")
-        lines.append("")
-        figs = []
-        for name, cols in _GROUPS:
-            figs.append(_compare(run, trial, "kinematics", cols, f"{trial}: {name.replace('_', ' ')} coordinates",
-                                 "degrees; pelvis translations cm", os.path.join(out, f"{trial}_{name}.png")))
-        grf_cols = [c for c in run.table(trial, "grf").columns if "_force_" in c and c[-2] == "v"]
-        figs.append(_compare(run, trial, "grf", grf_cols, f"{trial}: ground reaction force", "N",
-                             os.path.join(out, f"{trial}_grf.png")))
-        mom = [c for c in run.table(trial, "moments").columns
-               if not c.startswith("pelvis") and "mtp" not in c and c.endswith("_moment")][:12]
-        figs.append(_compare(run, trial, "moments", mom, f"{trial}: joint moments", "N m",
-                             os.path.join(out, f"{trial}_moments.png")))
-        figs.append(_activations(run, trial, os.path.join(out, f"{trial}_activations.png")))
-        figs.append(_emg(run, trial, os.path.join(out, f"{trial}_emg.png")))
-        for f in figs:
-            if f:
-                lines += [f"![{os.path.basename(f)}]({os.path.basename(f)})", ""]
-        cmp = run.emg(trial)
-        if not cmp.empty:
-            lines += ["| EMG channel | MTUs (mean activation) | correlation r |", "|---|---|---|"]
-            for _, r in cmp.iterrows():
-                c = r["correlation"]
-                lines.append(f"| {r['channel']} | {', '.join(r['muscles'])} | {'–' if c is None or c != c else f'{c:.2f}'} |")
-            lines.append("")
-        lines += ["| variable | RMSD |", "|---|---|"]
-        for _, row in run.rmsd(trial).iterrows():
-            v = row["rmsd"]
-            lines.append(f"| {row['variable']} | {'–' if v is None or v != v else f'{v:.3g}'} |")
-        lines.append("")
-    lay = _layout(run, os.path.join(out, "contact_layout.png"))
-    if lay:
-        lines += ["## Contact model", "", f"![contact layout]({os.path.basename(lay)})", ""]
-        for k, v in s.get("parameters", {}).items():
-            lines.append(f"- {k} = {v:.6g}")
+        t = TrialSeries(run.folder, run.summary, solution, trial, out)
+        sections.append((trial, trial_figures(t), run.emg(trial), run.rmsd(trial)))
+    layout = rf.contact_layout(run.folder, out)
+    write_html(os.path.join(out, "report.html"), run, sections, layout)
     md = os.path.join(out, "report.md")
     tmp = md + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("\n".join(lines) + "\n")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(_markdown(run, sections, layout))
     os.replace(tmp, md)
     return md
 
@@ -215,7 +114,13 @@ def main(argv=None):
     if not os.path.exists(os.path.join(a.run, "summary.json")):
         print(f"sprintsim.report: error: {a.run} is not a run folder (no summary.json)", file=sys.stderr)
         return 2
-    print(make_report(a.run, a.output))
+    try:
+        md = make_report(a.run, a.output)
+    except ReportInputError as e:
+        print(f"sprintsim.report: error: {e}", file=sys.stderr)
+        return 2
+    print(md)
+    print(os.path.join(os.path.dirname(md), "report.html"))
     return 0
 
 
