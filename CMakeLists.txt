@@ -77,6 +77,8 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/preprocess/muscle_polynomials.cpp
   src/preprocess/tracked_trial.cpp
   src/study/study.cpp
+  src/analysis/solution_file.cpp
+  src/analysis/solver_diagnostics.cpp
   src/effects/effect.cpp
   src/effects/builtin.cpp
   src/problem/skeletal_dynamics.cpp

@@ -27,6 +27,8 @@
 #include "sprintsim/preprocess/id_tool.hpp"
 #include "sprintsim/preprocess/ik_tool.hpp"
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
+#include "sprintsim/analysis/solution_file.hpp"
+#include "sprintsim/analysis/solver_diagnostics.hpp"
 #include "sprintsim/study/study.hpp"
 #include "sprintsim/synth/synth.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
@@ -492,7 +494,7 @@ int cmd_check_derivatives(const Args& a) {
               P.num_constraints(), P.jacobian_pattern().size(), P.hessian_pattern().size());
   // Where the initial guess is infeasible: the largest scaled violation per constraint group.
   std::printf("initial guess, largest scaled constraint violation per group:\n");
-  for (const auto& v : study::constraint_violations(P, S, y))
+  for (const auto& v : analysis::constraint_violations(P, S, y))
     std::printf("  %-24s %10.3e  at %s\n", v.group.c_str(), v.violation, v.at.c_str());
   double eg = 0, ej = 0, eh = 0;
   if (a.flag("entries")) {

@@ -18,6 +18,8 @@
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/model/multibody.hpp"
+#include "sprintsim/analysis/solution_file.hpp"
+#include "sprintsim/analysis/solver_diagnostics.hpp"
 #include "sprintsim/study/study.hpp"
 #include "sprintsim/preprocess/trial_builder.hpp"
 #include "sprintsim/trial/emg.hpp"
@@ -32,10 +34,10 @@ using preprocess::Trial;
 using preprocess::TrialOptions;
 using study::RunOptions;
 using study::RunResult;
-using study::SolutionSeries;
+using analysis::SolutionSeries;
 using study::StudyMode;
 using study::read_study;
-using study::read_solution_csv;
+using analysis::read_solution_csv;
 using study::run_study;
 namespace {
 

@@ -12,6 +12,8 @@
 #include "sprintsim/problem/tracking_problem.hpp"
 #include "sprintsim/synth/demo_trial.hpp"
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
+#include "sprintsim/analysis/solution_file.hpp"
+#include "sprintsim/analysis/solver_diagnostics.hpp"
 #include "sprintsim/study/study.hpp"
 #include "sprintsim/preprocess/tracked_trial.hpp"
 #include "support/support.hpp"
@@ -427,9 +429,9 @@ TEST_CASE("warm start: a solution written and read back, onto the same and onto 
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-1, 1);
   for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-2 * U(rng);
-  study::write_solution("tracking_fixture/solution.csv", p2, x);
+  analysis::write_solution("tracking_fixture/solution.csv", p2, x);
   int matched = 0;
-  const VectorXd same = study::warm_start_guess(p2, "tracking_fixture/solution.csv", &matched);
+  const VectorXd same = analysis::warm_start_guess(p2, "tracking_fixture/solution.csv", &matched);
   CHECK(matched == p2.num_variables());
   CHECK((same - x).cwiseAbs().maxCoeff() <= 1e-15 * std::max(1.0, x.cwiseAbs().maxCoeff()));
   p2.set_initial_guess(same);
@@ -441,7 +443,7 @@ TEST_CASE("warm start: a solution written and read back, onto the same and onto 
   problem::TrackedTrial t3 = f.trial;
   t3.intervals = 3;
   problem::TrackingProblem p3(f.mb, &f.muscles, f.contact(true), {}, {t3});
-  const VectorXd y = study::warm_start_guess(p3, "tracking_fixture/solution.csv", &matched);
+  const VectorXd y = analysis::warm_start_guess(p3, "tracking_fixture/solution.csv", &matched);
   CHECK(matched == p3.num_variables());
   const VectorXd t2 = p2.variable_times(), tt3 = p3.variable_times();
   const auto& L2 = p2.layout();
@@ -477,10 +479,10 @@ TEST_CASE("warm start from several runs: each trial from its own, parameters fro
   VectorXd xa = pa.initial_guess(), xb = pb.initial_guess();
   for (Eigen::Index k = 0; k < xa.size(); ++k) xa[k] += 1e-2 * U(rng);
   for (Eigen::Index k = 0; k < xb.size(); ++k) xb[k] += 1e-2 * U(rng);
-  study::write_solution("tracking_fixture/run_a.csv", pa, xa);
-  study::write_solution("tracking_fixture/run_b.csv", pb, xb);
+  analysis::write_solution("tracking_fixture/run_a.csv", pa, xa);
+  analysis::write_solution("tracking_fixture/run_b.csv", pb, xb);
   int matched = 0;
-  const VectorXd y = study::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_a.csv", "tracking_fixture/run_b.csv"}, &matched);
+  const VectorXd y = analysis::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_a.csv", "tracking_fixture/run_b.csv"}, &matched);
   CHECK(matched == both.num_variables());
   const auto& L = both.layout();
   for (const char* c : {"knee_angle_r", "pelvis_ty"})
@@ -490,11 +492,11 @@ TEST_CASE("warm start from several runs: each trial from its own, parameters fro
     }
   CHECK((both.parameter_values(y) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() == 0.0);
   // The other order: the parameters now come from run b.
-  const VectorXd z = study::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_b.csv", "tracking_fixture/run_a.csv"});
+  const VectorXd z = analysis::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_b.csv", "tracking_fixture/run_a.csv"});
   CHECK((both.parameter_values(z) - pb.parameter_values(xb)).cwiseAbs().maxCoeff() == 0.0);
   CHECK((both.parameter_values(z) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() > 0.0);
   // One run alone covers only its trial.
-  study::warm_start_guess(both, "tracking_fixture/run_a.csv", &matched);
+  analysis::warm_start_guess(both, "tracking_fixture/run_a.csv", &matched);
   CHECK(matched < both.num_variables());
 }
 
@@ -505,12 +507,12 @@ TEST_CASE("warm start: malformed or foreign solution files are named errors", "[
     std::ofstream(path) << text;
     return path;
   };
-  CHECK_THROWS_WITH(study::warm_start_guess(p, "tracking_fixture/none.csv"), Catch::Contains("cannot open the warm-start solution"));
-  CHECK_THROWS_WITH(study::warm_start_guess(p, write("tracking_fixture/h.csv", "name,value\n")),
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, "tracking_fixture/none.csv"), Catch::Contains("cannot open the warm-start solution"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/h.csv", "name,value\n")),
                     Catch::Contains("h.csv:1: expected the header 'variable,time,value'"));
-  CHECK_THROWS_WITH(study::warm_start_guess(p, write("tracking_fixture/v.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,abc\n")),
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/v.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,abc\n")),
                     Catch::Contains("v.csv:2: column 'value': expected a number, found 'abc'"));
-  CHECK_THROWS_WITH(study::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
                     Catch::Contains("no variable of this problem"));
 }
 
@@ -553,23 +555,23 @@ TEST_CASE("active bounds: the variables on a bound, by series and side with thei
   VectorXd y = 0.5 * (xl + xu);  // every variable inside its bounds
   for (Eigen::Index k = 0; k < y.size(); ++k)
     if (!(xu[k] > xl[k])) y[k] = xl[k];
-  CHECK(study::active_bounds(p, s, y).empty());
+  CHECK(analysis::active_bounds(p, s, y).empty());
   const auto& lay = p.layout();
   const int k1 = lay.variable("q", "demo", 1, "knee_angle_r"), k4 = lay.variable("q", "demo", 4, "knee_angle_r");
   const int kv = lay.variable("v", "demo", 2, "hip_flexion_l");
   y[k1] = xu[k1];
   y[k4] = xu[k4] - 0.4e-4 * (xu[k4] - xl[k4]);  // within 1e-4 of the half-range: on it
   y[kv] = xl[kv] + 0.3e-3 * (xu[kv] - xl[kv]);  // 6e-4 of the half-range: not on it
-  auto on = study::active_bounds(p, s, y);
+  auto on = analysis::active_bounds(p, s, y);
   REQUIRE(on.size() == 1);
   CHECK(on[0].series == "q[knee_angle_r]@demo");
   CHECK(on[0].upper);
   CHECK(on[0].nodes == std::vector<int>{1, 4});
   y[kv] = xl[kv];
-  on = study::active_bounds(p, s, y);
+  on = analysis::active_bounds(p, s, y);
   REQUIRE(on.size() == 2);
   CHECK(on[1].series == "v[hip_flexion_l]@demo");
   CHECK_FALSE(on[1].upper);
   CHECK(on[1].nodes == std::vector<int>{2});
-  CHECK(study::active_bounds(p, s, y, 1e-3).size() == 2);
+  CHECK(analysis::active_bounds(p, s, y, 1e-3).size() == 2);
 }

@@ -133,7 +133,7 @@ public:
   /// guess TrackingOptions::initial_guess names.
   Eigen::VectorXd initial_guess() const override;
   /// Replaces the start point (size num_variables(); e.g. a previous solution
-  /// interpolated onto this mesh by study::warm_start_guess). Empty: back to the default.
+  /// interpolated onto this mesh by analysis::warm_start_guess). Empty: back to the default.
   void set_initial_guess(Eigen::VectorXd x);
   /// The time of every variable [s]: its collocation point for states, its
   /// interval start for controls; NaN for the shared parameters.
