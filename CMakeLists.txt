@@ -24,6 +24,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(nlohmann_json 3 REQUIRED)
 
 set(SPRINTSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(SPRINTSIM_SANITIZE)
@@ -60,6 +61,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/contact/foot_layout.cpp
   src/model/inverse_kinematics.cpp
   src/model/model_info.cpp
+  src/model/coordinate_groups.cpp
   src/model/muscle_paths.cpp
   src/trial/storage.cpp
   src/trial/trc.cpp
@@ -76,7 +78,11 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/preprocess/trial_builder.cpp
   src/preprocess/muscle_polynomials.cpp
   src/preprocess/tracked_trial.cpp
-  src/study/study.cpp
+  src/study/study_file.cpp
+  src/study/prepare.cpp
+  src/study/run.cpp
+  src/analysis/rmsd.cpp
+  src/analysis/run_folder.cpp
   src/analysis/solution_file.cpp
   src/analysis/solver_diagnostics.cpp
   src/effects/effect.cpp
@@ -91,7 +97,7 @@ target_include_directories(sprintsim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sprintsim PUBLIC Eigen3::Eigen
-  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT PkgConfig::TOMLPP OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+  PRIVATE SimTKsimbody SimTKmath SimTKcommon tinyxml2::tinyxml2 PkgConfig::IPOPT PkgConfig::TOMLPP nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 target_compile_options(sprintsim PRIVATE ${SPRINTSIM_WARNINGS})
 # Eigen parallelises its dense products with OpenMP when the file is built with -fopenmp (ours
 # are, for the node loops): tiny products (the IK's JᵀJ, 138 × 29) then fork a team each, and on

@@ -15,6 +15,7 @@ add_executable(sprintsim_unit_tests
   model/test_function.cpp
   model/test_osim_errors.cpp
   model/test_multibody.cpp
+  model/test_coordinate_groups.cpp
   model/test_muscle_paths.cpp
   trial/test_storage.cpp
   trial/test_filter.cpp

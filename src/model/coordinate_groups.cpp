@@ -1,0 +1,65 @@
+#include "sprintsim/model/coordinate_groups.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace sprintsim::model {
+
+CoordinateGroups find_coordinate_groups(const Multibody& model) {
+  const ModelSpec& spec = model.spec();
+  const auto nb = static_cast<int>(spec.bodies.size());
+  CoordinateGroups out;
+  out.group.assign(spec.coordinates.size(), CoordinateGroup::LowerLimb);
+  out.mtp.assign(spec.coordinates.size(), false);
+  if (spec.joints.empty()) return out;
+  const int root = spec.joints.front().child;  // joints are parents before children
+  // Each body's branch (the root body's child it hangs from) and depth below the root body.
+  std::vector<int> branch(static_cast<size_t>(nb), -1), depth(static_cast<size_t>(nb), 0);
+  std::vector<bool> leaf(static_cast<size_t>(nb), true);
+  for (const auto& j : spec.joints) {
+    if (j.parent >= 0) leaf[static_cast<size_t>(j.parent)] = false;
+    if (j.child == root || j.parent < 0) continue;
+    const auto c = static_cast<size_t>(j.child);
+    if (j.parent == root) {
+      branch[c] = j.child, depth[c] = 1;
+    } else {
+      branch[c] = branch[static_cast<size_t>(j.parent)], depth[c] = depth[static_cast<size_t>(j.parent)] + 1;
+    }
+  }
+  Eigen::VectorXd q0(model.nq());
+  for (int c = 0; c < model.nq(); ++c) q0[c] = spec.coordinates[static_cast<size_t>(c)].default_value;
+  const auto poses = model.calc_body_poses(q0);
+  const double y_root = poses[static_cast<size_t>(root)].p.y();
+  double y_lowest = y_root;
+  std::vector<double> branch_lowest(static_cast<size_t>(nb), std::numeric_limits<double>::infinity());
+  for (int b = 0; b < nb; ++b) {
+    const double y = poses[static_cast<size_t>(b)].p.y();
+    y_lowest = std::min(y_lowest, y);
+    if (branch[static_cast<size_t>(b)] >= 0) {
+      auto& low = branch_lowest[static_cast<size_t>(branch[static_cast<size_t>(b)])];
+      low = std::min(low, y);
+    }
+  }
+  const double leg_level = y_root - 0.5 * (y_root - y_lowest);
+  for (const auto& j : spec.joints) {
+    const auto c = static_cast<size_t>(j.child);
+    for (const int k : j.coordinates) {
+      const auto ki = static_cast<size_t>(k);
+      if (j.child == root) {
+        out.group[ki] = spec.coordinates[ki].motion == MotionType::Translational ? CoordinateGroup::PelvisTranslation
+                                                                                  : CoordinateGroup::PelvisRotation;
+        continue;
+      }
+      const bool leg = branch_lowest[static_cast<size_t>(branch[c])] < leg_level;
+      if (leg) {
+        out.group[ki] = CoordinateGroup::LowerLimb;
+        out.mtp[ki] = depth[c] == 5 && leaf[c];
+      } else {
+        out.group[ki] = depth[c] == 1 ? CoordinateGroup::Trunk : CoordinateGroup::UpperLimb;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace sprintsim::model

@@ -1,0 +1,160 @@
+#include "sprintsim/study/study.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <iomanip>
+#include <sstream>
+
+#include "sprintsim/analysis/run_folder.hpp"
+#include "sprintsim/analysis/solution_file.hpp"
+#include "sprintsim/analysis/solver_diagnostics.hpp"
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
+#include "sprintsim/nlp/scaled_nlp.hpp"
+
+namespace sprintsim::study {
+
+namespace {
+
+bool exists(const std::string& p) {
+  struct stat s {};
+  return stat(p.c_str(), &s) == 0;
+}
+
+void make_output_folder(const std::string& dir, bool force) {
+  struct stat s {};
+  if (stat(dir.c_str(), &s) == 0) {
+    if (!S_ISDIR(s.st_mode)) throw InputError("output " + dir + " exists and is not a folder");
+    if (!force && exists(dir + "/summary.json"))
+      throw InputError("output folder " + dir + " already holds a run (summary.json); use --force to replace it");
+  } else {
+    std::string part;
+    for (const auto& p : text::split(dir, '/')) {
+      part += (part.empty() && dir[0] != '/' ? "" : "/") + p;
+      if (!p.empty()) mkdir(part.c_str(), 0755);
+    }
+    if (stat(dir.c_str(), &s) != 0) throw InputError("cannot create the output folder " + dir);
+  }
+  if (access(dir.c_str(), W_OK) != 0) throw InputError("output folder " + dir + " is not writable");
+}
+
+/// One progress line: iteration, objective, primal and dual infeasibility, elapsed time.
+std::string progress_line(const nlp::IterationInfo& it) {
+  std::ostringstream s;
+  s << std::setw(5) << it.iteration << "  " << std::scientific << std::setprecision(4) << std::setw(11)
+    << it.objective << "  " << std::setw(9) << std::setprecision(2) << it.infeasibility << "  " << std::setw(9)
+    << it.dual_infeasibility << "  " << std::fixed << std::setprecision(1) << std::setw(7) << it.elapsed_s << " s";
+  return s.str();
+}
+
+/// solver_log.txt after the iterations: the status, the largest scaled violation per
+/// constraint group (the units of Ipopt's inf_pr) and every series on a bound (eq. 108).
+void log_diagnostics(std::ostream& o, const std::string& status, const std::vector<analysis::GroupViolation>& violations,
+                     const std::vector<analysis::ActiveBound>& on_bounds) {
+  o << "status: " << status << "\n";
+  o << "largest scaled constraint violation per group:\n";
+  for (const auto& v : violations)
+    o << "  " << std::left << std::setw(24) << v.group << std::right << std::scientific << std::setprecision(3) << v.violation
+      << "  at " << v.at << "\n";
+  o << "variables on a bound (within 1e-4 of the half-range), by series:";
+  if (on_bounds.empty()) o << " none";
+  o << "\n";
+  for (const auto& b : on_bounds) {
+    o << "  " << std::left << std::setw(44) << b.series << std::right << (b.upper ? " upper" : " lower");
+    if (!b.nodes.empty()) {
+      o << " at " << b.nodes.size() << " node" << (b.nodes.size() > 1 ? "s:" : ":");
+      for (const int n : b.nodes) o << " " << n;
+    }
+    o << "\n";
+  }
+}
+
+const char* mode_name(StudyMode m) {
+  return m == StudyMode::Track ? "track" : m == StudyMode::Calibrate ? "calibrate" : "validate";
+}
+
+}  // namespace
+
+RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::ostream* log = ro.progress;
+  const std::string out = ro.output.empty() ? study.output : ro.output;
+  make_output_folder(out, ro.force);
+  text::write_file_atomic(out + "/study.toml", study.text);
+  PreparedStudy ps = prepare_study(study, mode, ro, out);
+  const auto& P = *ps.problem;
+  const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
+  nlp::SolverOptions so = study.solver;
+  so.ipopt["output_file"] = out + "/ipopt_log.txt";
+  so.ipopt["file_print_level"] = std::to_string(std::max(0, so.print_level));
+  so.print_level = 0;
+  std::ostringstream progress_log;
+  const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
+  progress_log << header << "\n";
+  bool stopped_early = false, interrupted = false;
+  if (log) *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n"
+                << header << "\n";
+  so.progress = [&](const nlp::IterationInfo& it) {
+    const std::string l = progress_line(it);
+    progress_log << l << "\n";
+    const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
+    if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
+    else if (log && keep) *log << l << std::endl;
+    if (ro.interrupt && ro.interrupt->load()) {
+      interrupted = true;
+      return false;
+    }
+    if (study.stop_at_infeasibility > 0 && !it.restoration && it.iteration > 0 &&
+        it.infeasibility <= study.stop_at_infeasibility) {
+      stopped_early = true;
+      return false;
+    }
+    return true;
+  };
+  auto res = nlp::solve(scaled, so);
+  if (interrupted) {
+    res.status = "interrupted: the last iterate is written";
+  } else if (stopped_early) {
+    std::ostringstream s;
+    s << "stopped at inf_pr <= " << study.stop_at_infeasibility << " (solver.stop_at_infeasibility)";
+    res.status = s.str();
+  }
+  if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
+  const Eigen::VectorXd x = scaled.to_inner(res.x);
+  analysis::write_solution(out + "/solution.csv", P, x);
+  const auto violations = analysis::constraint_violations(P, scaled, res.x);
+  log_diagnostics(progress_log, res.status, violations, analysis::active_bounds(P, scaled, res.x));
+  text::write_file_atomic(out + "/solver_log.txt", progress_log.str());
+
+  analysis::RunInputs in;
+  in.problem = &P;
+  in.model = ps.model.get();
+  in.muscles = ps.muscles.get();
+  in.mode = mode_name(mode);
+  in.height = study.height;
+  for (size_t t = 0; t < ps.trials.size(); ++t)
+    in.trials.push_back({&ps.trials[t], study.trials[t].foot, study.trials[t].emg_muscles});
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const auto results = analysis::write_run_folder(out, in, x, res, violations, wall);
+  RunResult rr;
+  rr.converged = res.converged;
+  rr.status = res.status;
+  rr.interrupted = interrupted;
+  rr.iterations = res.iterations;
+  rr.objective = res.objective;
+  rr.output = out;
+  rr.max_pelvis_residual_bw = results.max_pelvis_residual_bw;
+  rr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  std::ostringstream summary;
+  summary << (res.converged ? "converged" : "NOT CONVERGED") << " (" << res.status << ") in " << res.iterations
+          << " iterations, " << std::fixed << std::setprecision(1) << rr.wall_seconds << " s; objective "
+          << std::scientific << std::setprecision(4) << res.objective << "\n"
+          << results.table << "results: " << out << "\n";
+  rr.summary_table = summary.str();
+  return rr;
+}
+
+}  // namespace sprintsim::study
