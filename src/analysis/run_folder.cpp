@@ -154,7 +154,7 @@ std::vector<EmgComparison> compare_emg(const problem::TrialSolution& s, const tr
     const std::string& ch = E.labels[c];
     std::vector<std::string> mtus;
     if (auto it = map.find(ch); it != map.end()) mtus = it->second;
-    else if (std::find(muscle_names.begin(), muscle_names.end(), ch) != muscle_names.end()) mtus = {ch};
+    else if (std::find(muscle_names.begin(), muscle_names.end(), ch) != muscle_names.end()) mtus.push_back(ch);
     if (mtus.empty()) continue;
     Eigen::VectorXd a = Eigen::VectorXd::Zero(s.time.size());
     for (const auto& m : mtus) a += s.activation.col(std::find(muscle_names.begin(), muscle_names.end(), m) - muscle_names.begin());
@@ -162,7 +162,11 @@ std::vector<EmgComparison> compare_emg(const problem::TrialSolution& s, const tr
     const Eigen::VectorXd e = E.data.col(static_cast<Eigen::Index>(c));
     const Eigen::VectorXd da = a.array() - a.mean(), de = e.array() - e.mean();
     const double den = da.norm() * de.norm();
-    out.push_back({ch, mtus, den > 0 ? da.dot(de) / den : std::numeric_limits<double>::quiet_NaN()});
+    EmgComparison cmp;
+    cmp.channel = ch;
+    cmp.correlation = den > 0 ? da.dot(de) / den : std::numeric_limits<double>::quiet_NaN();
+    cmp.muscles = std::move(mtus);
+    out.push_back(std::move(cmp));
   }
   return out;
 }
@@ -175,11 +179,20 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
   const std::string mark = res.converged ? "" : " NOT CONVERGED";
   const double BW = P.body_weight();
   RunResults rr;
-  json summary = {{"converged", res.converged}, {"status", res.status},          {"mode", in.mode},
-                  {"iterations", res.iterations}, {"objective", number(res.objective)}, {"variables", P.num_variables()},
-                  {"constraints", P.num_constraints()}, {"body_weight_n", number(BW)}};
+  json summary = json::object();
+  summary["converged"] = res.converged;
+  summary["status"] = res.status;
+  summary["mode"] = in.mode;
+  summary["iterations"] = res.iterations;
+  summary["objective"] = number(res.objective);
+  summary["variables"] = P.num_variables();
+  summary["constraints"] = P.num_constraints();
+  summary["body_weight_n"] = number(BW);
   json& cv = summary["constraint_violation"] = json::object();
-  for (const auto& v : violations) cv[v.group] = {{"scaled", number(v.violation)}, {"at", v.at}};
+  for (const auto& v : violations) {
+    cv[v.group]["scaled"] = number(v.violation);
+    cv[v.group]["at"] = v.at;
+  }
   json& trials = summary["trials"] = json::object();
   double worst_force = 0, worst_moment = 0;
   std::map<std::string, std::vector<double>> categories;
@@ -202,11 +215,13 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
     worst_force = std::max(worst_force, R.max_pelvis_residual_force);
     worst_moment = std::max(worst_moment, R.max_pelvis_residual_moment);
     const Eigen::Index N = s.time.size() - 1;
-    json tj = {{"window_s", {number(s.time[0]), number(s.time[N])}},
-               {"touchdown_s", number(P.trials()[t].touchdown)},
-               {"takeoff_s", number(P.trials()[t].takeoff)},
-               {"max_pelvis_residual_force_n", number(R.max_pelvis_residual_force)},
-               {"max_pelvis_residual_moment_nm", number(R.max_pelvis_residual_moment)}};
+    json tj = json::object();
+    tj["window_s"].push_back(number(s.time[0]));
+    tj["window_s"].push_back(number(s.time[N]));
+    tj["touchdown_s"] = number(P.trials()[t].touchdown);
+    tj["takeoff_s"] = number(P.trials()[t].takeoff);
+    tj["max_pelvis_residual_force_n"] = number(R.max_pelvis_residual_force);
+    tj["max_pelvis_residual_moment_nm"] = number(R.max_pelvis_residual_moment);
     json& rm = tj["rmsd"] = json::object();
     for (const auto& [k, v] : R.entries) rm[k] = number(v);
     json& cat = tj["categories"] = json::object();
@@ -216,7 +231,10 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
     }
     if (emg.data.cols() > 0 && emg.time.size() > 1) {
       json& ej = tj["emg"] = json::object();
-      for (const auto& e : emg_cmp) ej[e.channel] = {{"muscles", e.muscles}, {"correlation", number(e.correlation)}};
+      for (const auto& e : emg_cmp) {
+        ej[e.channel]["muscles"] = e.muscles;
+        ej[e.channel]["correlation"] = number(e.correlation);
+      }
     }
     trials[s.name] = tj;
     rr.table += table_line(R, BW);

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/text.hpp"
 
@@ -19,4 +21,12 @@ TEST_CASE("parse_double names the context and the bad token", "[unit]") {
 TEST_CASE("nearest suggests close names only", "[unit]") {
   CHECK(text::nearest("knee_angle_rr", {"knee_angle_r", "hip_flexion_r"}) == "knee_angle_r");
   CHECK(text::nearest("zzzzzzzzzzzz", {"a", "b"}).empty());
+}
+
+TEST_CASE("format_number writes numbers as people do", "[unit]") {
+  CHECK(sprintsim::text::format_number(0.1) == "0.1");
+  CHECK(sprintsim::text::format_number(-1) == "-1");
+  CHECK(sprintsim::text::format_number(1e6) == "1000000");
+  CHECK(sprintsim::text::format_number(2.5e-7) == "2.5e-07");
+  CHECK(sprintsim::text::format_number(std::nan("")) == "nan");
 }

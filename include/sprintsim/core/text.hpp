@@ -24,6 +24,9 @@ std::string read_file(const std::string& path, const std::string& what = "file")
 void write_file_atomic(const std::string& path, const std::string& content);
 /// Levenshtein distance, for "did you mean" hints.
 int edit_distance(const std::string& a, const std::string& b);
+/// A number as a person writes it: %g with up to 10 significant digits ("0.1", "1e+06", "nan").
+std::string format_number(double v);
+
 /// The candidate nearest to `name`, or "" when none is close.
 std::string nearest(const std::string& name, const std::vector<std::string>& candidates);
 

@@ -22,7 +22,7 @@ namespace sprintsim::study {
 struct StudyTrial {
   std::string name;
   std::string kinematics;  ///< .mot of coordinates; or
-  std::string markers;     ///< .trc, inverse kinematics run first over the window ± 0.1 s
+  std::string markers;     ///< .trc: inverse kinematics runs first, over the whole file
   std::string loads;       ///< ExternalLoads .xml
   std::string foot = "r";
   int stance = 0;
@@ -67,21 +67,35 @@ struct Study {
   bool mtp_calibrate = false;
   std::vector<StudyTrial> trials;
   problem::TrackingOptions options;
-  nlp::SolverOptions solver;
+  nlp::SolverOptions solver = [] {
+    nlp::SolverOptions o;
+    o.print_level = 5;  ///< of the solver log in the run folder
+    return o;
+  }();
+  /// solver.hessian: "differenced", "gauss-newton" (the problem's own Hessian, TrackingOptions::hessian)
+  /// or "limited-memory" (Ipopt's quasi-Newton); read_study sets solver and options from it.
+  std::string hessian = "differenced";
   /// solver.warm_start: solution.csv files (given as run folders or files); the first that has a
   /// variable gives its start value (one run per trial for a calibration).
   std::vector<std::string> warm_start;
   /// solver.stop_at_infeasibility: stop (not converged) at the first regular iteration after the
   /// start whose inf_pr is at most this; ≤ 0: off. For the first stage of a continuation.
   double stop_at_infeasibility = 0;
-  std::string output;
+  std::string output = "run";  ///< output.folder, relative to the study file's folder
 };
 
 /// Reads and checks a study file. `overrides`: "key.path=value" (the value
 /// in TOML syntax, e.g. solver.max_iterations=50, trial.0.intervals=20).
 Study read_study(const std::string& path, const std::vector<std::string>& overrides = {});
 
-/// Every key of a study file with its default and meaning (for --help and docs).
+/// One key of a study file: its dotted name ("trial.intervals" for every [[trial]]), its
+/// default as a default-constructed Study holds it, and its meaning (study/schema.cpp).
+struct StudyKey {
+  std::string key, default_value, doc;
+};
+std::vector<StudyKey> study_keys();
+
+/// Every key with its default and meaning: aligned text, or the Markdown table of docs/study.md.
 std::string study_keys_help(bool markdown = false);
 
 enum class StudyMode { Track, Calibrate, Validate };

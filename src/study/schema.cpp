@@ -1,0 +1,365 @@
+// The study file's schema: one table of every key, which drives the reader (study_file.cpp),
+// `track_sprint study-keys` and docs/study.md. Each key's default is what a default-constructed
+// Study (or StudyTrial) holds; its checks are stated once, here.
+#include "schema.hpp"
+
+#include <iomanip>
+#include <sstream>
+
+namespace sprintsim::study {
+
+namespace {
+
+using text::format_number;
+
+std::string quote(const std::string& s) { return "\"" + s + "\""; }
+
+std::string list(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (size_t k = 0; k < v.size(); ++k) o += (k ? ", " : "") + quote(v[k]);
+  return o + "]";
+}
+
+/// A check on a number: in [lo, hi] (open ends where said), or a message of its own.
+struct Range {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+  const char* message = nullptr;  ///< replaces "must be in ..." when set
+
+  bool holds(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string expected() const {
+    if (message) return message;
+    if (std::isinf(hi)) return std::string("must be ") + (lo_open ? "> " : ">= ") + format_number(lo);
+    if (std::isinf(lo)) return std::string("must be ") + (hi_open ? "< " : "<= ") + format_number(hi);
+    return std::string("must be in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (hi_open ? ")" : "]");
+  }
+};
+const Range kAny{};
+const Range kNonNegative{0};
+const Range kPositive{0, INFINITY, true};
+
+template <class T>
+using Ref = std::function<T&(Study&, StudyTrial&)>;
+
+Field number(const char* key, Ref<double> ref, Range range, const char* doc, const char* note = nullptr) {
+  return {key, doc,
+          [ref, range](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            const double v = R.as_number(n, where);
+            if (!range.holds(v)) R.fail(&n, "'" + where + "' " + range.expected() + ", found " + format_number(v));
+            ref(s, t) = v;
+          },
+          [ref](Study& s, StudyTrial& t) { return format_number(ref(s, t)); }, note};
+}
+
+Field integer(const char* key, Ref<int> ref, Range range, const char* doc) {
+  return {key, doc,
+          [ref, range](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            const int v = R.as_integer(n, where);
+            if (!range.holds(v)) R.fail(&n, "'" + where + "' " + range.expected() + ", found " + std::to_string(v));
+            ref(s, t) = v;
+          },
+          [ref](Study& s, StudyTrial& t) { return std::to_string(ref(s, t)); }, nullptr};
+}
+
+Field boolean(const char* key, Ref<bool> ref, const char* doc) {
+  return {key, doc,
+          [ref](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            ref(s, t) = R.as_boolean(n, where);
+          },
+          [ref](Study& s, StudyTrial& t) { return std::string(ref(s, t) ? "true" : "false"); }, nullptr};
+}
+
+/// A string; `choices` (when given) are the only values allowed.
+Field string(const char* key, Ref<std::string> ref, std::vector<std::string> choices, const char* doc,
+             const char* note = nullptr) {
+  return {key, doc,
+          [ref, choices](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            const std::string v = R.as_string(n, where);
+            if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) {
+              std::string c;
+              for (size_t k = 0; k < choices.size(); ++k)
+                c += (k ? (k + 1 == choices.size() ? " or " : ", ") : "") + quote(choices[k]);
+              R.fail(&n, "'" + where + "' = " + quote(v) + ": expected " + c);
+            }
+            ref(s, t) = v;
+          },
+          [ref](Study& s, StudyTrial& t) { return quote(ref(s, t)); }, note};
+}
+
+/// A file path, relative to the study file's folder.
+Field path(const char* key, Ref<std::string> ref, const char* doc, const char* note = nullptr) {
+  return {key, doc,
+          [ref](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            ref(s, t) = resolve_path(s.directory, R.as_string(n, where));
+          },
+          [ref](Study& s, StudyTrial& t) { return quote(ref(s, t)); }, note};
+}
+
+Field strings(const char* key, Ref<std::vector<std::string>> ref, const char* doc, bool paths = false) {
+  return {key, doc,
+          [ref, paths](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            auto v = R.as_strings(n, where);
+            if (paths)
+              for (auto& f : v) f = resolve_path(s.directory, f);
+            ref(s, t) = v;
+          },
+          [ref](Study& s, StudyTrial& t) { return list(ref(s, t)); }, nullptr};
+}
+
+/// An inline table name = number (e.g. weights.coordinates, trial.ik_locks).
+Field number_table(const char* key, Ref<std::map<std::string, double>> ref, Range range, const char* doc) {
+  return {key, doc,
+          [ref, range](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
+            for (auto&& [k, v] : *n.as_table()) {
+              const std::string kk = where + "." + std::string(k.str());
+              const double x = R.as_number(v, kk);
+              if (!range.holds(x)) R.fail(&v, "'" + kk + "' " + range.expected() + ", found " + format_number(x));
+              ref(s, t)[std::string(k.str())] = x;
+            }
+          },
+          [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr};
+}
+
+/// { value, lower, upper } of a contact parameter: each >= 0, lower <= upper, value inside.
+Field bounded(const char* key, Ref<contact::BoundedValue> ref, const char* doc, const char* note) {
+  return {key, doc,
+          [ref](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
+            if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
+            const auto& b = *n.as_table();
+            R.check_keys(b, where, {"value", "lower", "upper"});
+            contact::BoundedValue& o = ref(s, t);
+            double* member[3] = {&o.value, &o.lower, &o.upper};
+            const char* names[3] = {"value", "lower", "upper"};
+            for (int k = 0; k < 3; ++k)
+              if (const toml::node* e = b.get(names[k])) {
+                const std::string kk = where + "." + names[k];
+                *member[k] = R.as_number(*e, kk);
+                if (!(*member[k] >= 0)) R.fail(e, "'" + kk + "' must be >= 0, found " + format_number(*member[k]));
+              }
+            const double lo = std::isnan(o.lower) ? -INFINITY : o.lower, hi = std::isnan(o.upper) ? INFINITY : o.upper;
+            if (lo > hi)
+              R.fail(b.get("lower"), "'" + where + ".lower' (" + std::to_string(lo) + ") is above its upper bound (" + std::to_string(hi) + ")");
+            if (!std::isnan(o.value) && (o.value < lo || o.value > hi))
+              R.fail(b.get("value"), "'" + where + ".value' (" + std::to_string(o.value) + ") is outside [" + std::to_string(lo) +
+                                         ", " + std::to_string(hi) + "]");
+          },
+          [](Study&, StudyTrial&) { return std::string("{}"); }, note};
+}
+
+}  // namespace
+
+std::string resolve_path(const std::string& dir, const std::string& p) {
+  if (p.empty() || p[0] == '/') return p;
+  return dir + "/" + p;
+}
+
+const std::vector<Field>& fields() {
+  using S = Study&;
+  using T = StudyTrial&;
+  static const std::vector<Field> table = {
+      path("model.file", [](S s, T) -> std::string& { return s.model; }, "OpenSim model (.osim, 3.x or 4.x)", "(required)"),
+      path("model.polynomials", [](S s, T) -> std::string& { return s.polynomials; },
+           "MTU polynomial file from `track_sprint fit-polynomials`", "(fit now)"),
+      boolean("model.muscles", [](S s, T) -> bool& { return s.muscles; }, "false: every non-pelvis coordinate torque-driven (no MTUs)"),
+      number("model.strength_scale", [](S s, T) -> double& { return s.strength_scale; }, kPositive,
+             "factor on every maximal isometric force (the paper's 2)"),
+      number("model.max_contraction_velocity", [](S s, T) -> double& { return s.max_contraction_velocity; }, kPositive,
+             "[optimal fibre lengths/s]"),
+      number("model.passive_zero_length", [](S s, T) -> double& { return s.passive_zero_length; }, Range{0, 1},
+             "normalised fibre length where the passive force-length curve is zero (eq. 61a), in [0, 1]: 1 is De Groote "
+             "2016's curve (slightly negative below 1, as the paper's), 0.2 keeps it >= 0 above 0.2"),
+      number("model.fiber_damping", [](S s, T) -> double& { return s.fiber_damping; }, kNonNegative,
+             "β of the Hill equilibrium (eq. 69; Falisse et al. 2019): the fibre's damping force β ṽ, >= 0"),
+      number("model.height", [](S s, T) -> double& { return s.height; }, kPositive,
+             "[m] athlete height: drag frontal area, moment-row scaling"),
+      path("contact.layout", [](S s, T) -> std::string& { return s.contact_layout; },
+           "contact sphere layout .xml (track_sprint writes one per run)", "(default)"),
+      number("contact.transition_velocity", [](S s, T) -> double& { return s.contact_transition_velocity; }, kNonNegative,
+             "[m/s] friction transition velocity of every sphere; larger is smoother (continuation), the paper's 0.001",
+             "(the layout's: 0.001)"),
+      number("contact.friction_smoothing", [](S s, T) -> double& { return s.contact_friction_smoothing; }, Range{0, 1},
+             "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0 (Simbody's exact "
+             "min, whose kink at v_slip = v_t can make Newton steps cycle) or the layout's <friction_smoothing>",
+             "(the layout's: 0)"),
+      strings("contact.calibrate", [](S s, T) -> std::vector<std::string>& { return s.contact_calibrate; },
+              "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"),
+      bounded("contact.stiffness", [](S s, T) -> contact::BoundedValue& { return s.contact_stiffness; },
+              "[N/m^2] { value = V, lower = L, upper = U } (any of the three) replaces the layout's initial value and "
+              "bounds of the shared stiffness",
+              "(the layout's: 1e6 in [1e5, 1e7])"),
+      bounded("contact.dissipation", [](S s, T) -> contact::BoundedValue& { return s.contact_dissipation; },
+              "[s/m] { value, lower, upper } as contact.stiffness, for the shared Hunt-Crossley dissipation",
+              "(the layout's: 0.5 in [0.01, 2])"),
+      boolean("effects.drag.enabled", [](S s, T) -> bool& { return s.drag; }, "aerodynamic drag (Samozino et al. 2016) at the pelvis"),
+      number("effects.drag.wind", [](S s, T) -> double& { return s.drag_wind; }, kAny, "[m/s] tail wind positive"),
+      number("effects.drag.drag_coefficient", [](S s, T) -> double& { return s.drag_coefficient; }, kNonNegative, "[-]"),
+      boolean("effects.drag.calibrate", [](S s, T) -> bool& { return s.drag_calibrate; }, "calibrate the drag coefficient"),
+      boolean("effects.mtp_spring.enabled", [](S s, T) -> bool& { return s.mtp_spring; },
+              "linear MTP springs (the paper's 65 N m/rad) on the MTP joints of the model's tree"),
+      number("effects.mtp_spring.stiffness", [](S s, T) -> double& { return s.mtp_stiffness; }, kNonNegative, "[N m/rad]"),
+      boolean("effects.mtp_spring.calibrate", [](S s, T) -> bool& { return s.mtp_calibrate; }, "calibrate the stiffness"),
+      string("trial.name", [](S, T t) -> std::string& { return t.name; }, {}, "name used in files and tables (array of [[trial]] tables)",
+             "(trial<k>)"),
+      path("trial.kinematics", [](S, T t) -> std::string& { return t.kinematics; }, "coordinates .mot (IK result); or"),
+      path("trial.markers", [](S, T t) -> std::string& { return t.markers; },
+           "markers .trc: inverse kinematics is run first (over the whole file)"),
+      path("trial.loads", [](S, T t) -> std::string& { return t.loads; }, "ExternalLoads .xml naming the GRF .mot", "(required)"),
+      string("trial.foot", [](S, T t) -> std::string& { return t.foot; }, {"r", "l"}, "stance foot (contact spheres go on it)"),
+      integer("trial.stance", [](S, T t) -> int& { return t.stance; }, kNonNegative,
+              "which complete stance of that foot inside the kinematics"),
+      integer("trial.intervals", [](S, T t) -> int& { return t.intervals; }, Range{1, 2000},
+              "mesh intervals over the window (the paper's 80)"),
+      number("trial.kinematics_cutoff", [](S, T t) -> double& { return t.kinematics_cutoff; }, kAny,
+             "[Hz] zero-lag Butterworth; <= 0: none"),
+      number("trial.grf_cutoff", [](S, T t) -> double& { return t.grf_cutoff; }, kAny, "[Hz]"),
+      number("trial.grf_time_offset", [](S, T t) -> double& { return t.grf_time_offset; },
+             Range{-0.1, 0.1, true, true, "must be a delay in seconds below 0.1 in magnitude"},
+             "[s] delay of the GRF record behind the kinematics; its times are moved back by it before processing"),
+      integer("trial.filter_order", [](S, T t) -> int& { return t.filter_order; }, Range{1, 20}, "Butterworth order"),
+      integer("trial.search_frames", [](S, T t) -> int& { return t.search_frames; }, kNonNegative,
+              "GRF frames before touchdown and after take-off in the window"),
+      number("trial.start", [](S, T t) -> double& { return t.window_start; }, kAny,
+             "[s] explicit window start (with trial.end; snapped to motion-capture samples; must hold the stance)",
+             "(from the events)"),
+      number("trial.end", [](S, T t) -> double& { return t.window_end; }, kAny, "[s] explicit window end", "(from the events)"),
+      number_table("trial.ik_locks", [](S, T t) -> std::map<std::string, double>& { return t.ik_locks; }, kAny,
+                   "inline table coordinate = value (degrees or m) held during IK"),
+      strings("trial.track_constant", [](S, T t) -> std::vector<std::string>& { return t.track_constant; },
+              "coordinates tracked although the data hold them constant (by default such a coordinate counts as locked "
+              "in IK: free and untracked)"),
+      strings("trial.emg", [](S, T t) -> std::vector<std::string>& { return t.emg; },
+              "EMG CSV files (envelopes compared with activations)", true),
+      Field{"trial.emg_muscles",
+            "inline table channel = [\"mtu\", ...]: MTUs whose mean activation an EMG channel is compared with (default: "
+            "the MTU named like the channel)",
+            [](const Reader& R, const toml::node& n, const std::string& where, Study&, StudyTrial& t) {
+              if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
+              for (auto&& [key, v] : *n.as_table()) {
+                const std::string kk = where + "." + std::string(key.str());
+                auto& dst = t.emg_muscles[std::string(key.str())];
+                if (auto one = v.value<std::string>()) {
+                  dst.push_back(*one);
+                } else if (const auto* arr = v.as_array()) {
+                  for (const auto& e : *arr) {
+                    auto name = e.value<std::string>();
+                    if (!name) R.fail(&e, "'" + kk + "' must list MTU names (strings)");
+                    dst.push_back(*name);
+                  }
+                } else {
+                  R.fail(&v, "'" + kk + "' must be an MTU name or an array of them");
+                }
+                if (dst.empty()) R.fail(&v, "'" + kk + "' lists no MTU");
+              }
+            },
+            [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr},
+      number("weights.kinematics_grf", [](S s, T) -> double& { return s.options.weights.w[0]; }, kNonNegative,
+             "w1: tracking of coordinates and GRF"),
+      number("weights.grf", [](S s, T) -> double& { return s.options.grf_weight; }, kNonNegative, "multiplier of w1 on the six GRF terms"),
+      number("weights.com", [](S s, T) -> double& { return s.options.com_weight; }, kNonNegative,
+             "multiplier of w1 on tracking the whole-body centre of mass (the COM of the data's q; 0: off)"),
+      number("weights.grf_floor", [](S s, T) -> double& { return s.options.grf_floor_weight; }, kNonNegative,
+             "multiplier of w1 on the one-sided penalty of a vertical GRF below grf_floor_fraction of the tracked one (0: off)"),
+      number("weights.grf_floor_fraction", [](S s, T) -> double& { return s.options.grf_floor_fraction; }, Range{0, 1},
+             "the stance floor's fraction of the tracked vertical GRF, in [0, 1]"),
+      number("weights.grf_step", [](S s, T) -> double& { return s.options.grf_step_weight; }, kNonNegative,
+             "multiplier of w1 on the squared step of each GRF component between neighbouring mesh points (0: off)"),
+      number_table("weights.coordinates", [](S s, T) -> std::map<std::string, double>& { return s.options.coordinate_weights; },
+                   kNonNegative, "inline table coordinate = multiplier of w1 on its kinematics term (1 where not named; 0: untracked)"),
+      number("weights.joint_moments", [](S s, T) -> double& { return s.options.weights.w[1]; }, kNonNegative,
+             "w2: tracking of joint moments"),
+      number("weights.effort", [](S s, T) -> double& { return s.options.weights.w[2]; }, kNonNegative,
+             "w3: squared activations weighted by maximal isometric force"),
+      number("weights.reserves", [](S s, T) -> double& { return s.options.weights.w[3]; }, kNonNegative, "w4: squared reserves / bound"),
+      number("weights.controls", [](S s, T) -> double& { return s.options.weights.w[4]; }, kNonNegative,
+             "w5: implicit-dynamics controls"),
+      number("bounds.reserve", [](S s, T) -> double& { return s.options.reserve_bound; }, kPositive, "[N m] lower-limb and trunk reserves"),
+      number("bounds.mtp_reserve", [](S s, T) -> double& { return s.options.mtp_reserve_bound; }, kPositive, "[N m] MTP reserves"),
+      number("bounds.margin", [](S s, T) -> double& { return s.options.bound_margin; }, kNonNegative,
+             "skeletal bounds: fraction of the experimental range beyond min and max"),
+      number("bounds.tendon_force_rate", [](S s, T) -> double& { return s.options.tendon_force_rate_bound; }, kPositive,
+             "[1/s] |dF/dt| of normalised tendon force"),
+      number("bounds.activation", [](S s, T) -> double& { return s.options.activation_lower; }, Range{0, 1, true, true},
+             "lower bound of every activation, in (0, 1) (Falisse et al. 2019: 0.05)"),
+      number("bounds.grf_bw", [](S s, T) -> double& { return s.options.grf_bound_bw; }, kPositive,
+             "[body weights] per sphere and component"),
+      string("solver.initial_guess", [](S s, T) -> std::string& { return s.options.initial_guess; }, {"paper", "consistent"},
+             "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"),
+      number("solver.tolerance", [](S s, T) -> double& { return s.solver.tolerance; }, kPositive, "Ipopt tol (the paper's)"),
+      integer("solver.max_iterations", [](S s, T) -> int& { return s.solver.max_iterations; }, kNonNegative, "Ipopt max_iter"),
+      string("solver.hessian", [](S s, T) -> std::string& { return s.hessian; }, {"differenced", "gauss-newton", "limited-memory"},
+             "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint "
+             "curvature) or \"limited-memory\""),
+      Field{"solver.warm_start",
+            "start from a previous run: its folder or solution.csv (values interpolated in time onto this mesh; parameters "
+            "by name); or an array of them (e.g. one run per trial for a calibration; the first that has a variable gives it)",
+            [](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial&) {
+              std::vector<std::string> starts = n.is_array() ? R.as_strings(n, where) : std::vector<std::string>{R.as_string(n, where)};
+              s.warm_start.clear();
+              for (auto& f : starts) {
+                if (f.empty()) continue;
+                f = resolve_path(s.directory, f);
+                if (file_exists(f + "/solution.csv")) f += "/solution.csv";
+                else if (!file_exists(f)) R.fail(&n, "'" + where + "': " + f + " does not exist (expected a run folder or its solution.csv)");
+                s.warm_start.push_back(f);
+              }
+            },
+            [](Study& s, StudyTrial&) { return list(s.warm_start); }, nullptr},
+      string("solver.mu_strategy", [](S s, T) -> std::string& { return s.solver.mu_strategy; }, {"adaptive", "monotone"},
+             "Ipopt mu_strategy"),
+      number("solver.stop_at_infeasibility", [](S s, T) -> double& { return s.stop_at_infeasibility; }, kAny,
+             "stop (not converged) at the first iteration after the start with inf_pr at most this; <= 0: off (a "
+             "continuation's first stage)"),
+      integer("solver.print_level", [](S s, T) -> int& { return s.solver.print_level; }, Range{0, 12},
+              "Ipopt print level of the solver log in the run folder"),
+      Field{"solver.ipopt", "any other Ipopt option: name = value",
+            [](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial&) {
+              if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
+              for (auto&& [key, v] : *n.as_table()) {
+                std::ostringstream val;
+                if (v.is_string()) val << *v.value<std::string>();
+                else if (v.is_integer()) val << *v.value<int64_t>();
+                else if (v.is_floating_point()) val << std::setprecision(17) << R.as_number(v, where + "." + std::string(key.str()));
+                else R.fail(&v, "'" + where + "." + std::string(key.str()) + "' must be a string or a number");
+                s.solver.ipopt[std::string(key.str())] = val.str();
+              }
+            },
+            [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr},
+      path("output.folder", [](S s, T) -> std::string& { return s.output; },
+           "run folder (relative to the study file); --output overrides"),
+  };
+  return table;
+}
+
+bool file_exists(const std::string& p) {
+  struct stat s {};
+  return stat(p.c_str(), &s) == 0;
+}
+
+std::vector<StudyKey> study_keys() {
+  std::vector<StudyKey> out;
+  for (const auto& f : fields()) {
+    Study s;
+    StudyTrial t;
+    std::string def = f.show(s, t);
+    if (f.note) def = def == "\"\"" || def == "nan" || def == "{}" ? f.note : def + " " + f.note;
+    out.push_back({f.key, def, f.doc});
+  }
+  return out;
+}
+
+std::string study_keys_help(bool markdown) {
+  std::ostringstream s;
+  if (markdown) s << "| key | default | meaning |\n|---|---|---|\n";
+  for (const auto& k : study_keys()) {
+    if (markdown)
+      s << "| `" << k.key << "` | `" << k.default_value << "` | " << k.doc << " |\n";
+    else
+      s << "  " << std::left << std::setw(34) << k.key << std::setw(24) << k.default_value << " " << k.doc << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace sprintsim::study
