@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 
 APT_PACKAGES=(build-essential cmake ninja-build pkg-config libsimbody-dev coinor-libipopt-dev
-  libsuitesparse-dev libeigen3-dev catch2 libopenblas0-pthread libtinyxml2-dev libtomlplusplus-dev python3 python3-venv python3-dev)
+  libsuitesparse-dev libeigen3-dev catch2 libopenblas0-pthread libtinyxml2-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev python3 python3-venv python3-dev)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

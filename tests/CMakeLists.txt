@@ -29,6 +29,8 @@ add_executable(sprintsim_unit_tests
   problem/test_skeletal_dynamics.cpp
   problem/test_torque_tracking.cpp
   problem/test_tracking_problem.cpp
+  analysis/test_solution_file.cpp
+  analysis/test_solver_diagnostics.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp

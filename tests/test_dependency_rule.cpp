@@ -1,11 +1,13 @@
 // The dependency rule of STYLE.md: only model/ includes Simbody (and only in
-// its simbody_*.cpp reference files); only nlp/ includes Ipopt; trial/ and
-// contact/ know no model.
+// its simbody_*.cpp reference files); only nlp/ includes Ipopt; every area
+// includes only the areas below it (the arrows of README.md's layout).
 #include <catch2/catch.hpp>
 
 #include <dirent.h>
 
 #include <fstream>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,4 +52,54 @@ TEST_CASE("include lines respect the dependency rule", "[unit]") {
       }
     }
   }
+}
+
+namespace {
+/// The area of a path under src/ or include/sprintsim/ ("" elsewhere).
+std::string area_of(const std::string& file) {
+  for (const std::string root : {"/src/", "/include/sprintsim/"}) {
+    const auto p = file.find(root);
+    if (p == std::string::npos) continue;
+    const auto b = p + root.size(), e = file.find('/', b);
+    if (e != std::string::npos) return file.substr(b, e - b);
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("every area includes only the areas its arrows allow", "[unit]") {
+  // area -> the areas it may include (besides itself)
+  const std::map<std::string, std::set<std::string>> allowed = {
+      {"core", {}},
+      {"model", {"core"}},
+      {"muscle", {"core"}},
+      {"contact", {"core"}},
+      {"trial", {"core"}},
+      {"transcription", {"core"}},
+      {"nlp", {"core"}},
+      {"effects", {"core", "contact", "model"}},
+      {"problem", {"core", "model", "muscle", "contact", "effects", "nlp", "transcription"}},
+      {"preprocess", {"core", "model", "muscle", "trial", "problem"}},
+      {"analysis", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess"}},
+      {"study", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess", "analysis"}},
+      {"synth", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess", "analysis", "study"}},
+  };
+  std::vector<std::string> files;
+  for (const char* d : {"src", "include"}) list(sprintsim::test::source_path(d), files);
+  int checked = 0;
+  for (const auto& f : files) {
+    const std::string area = area_of(f);
+    INFO(f);
+    REQUIRE(allowed.count(area) == 1);  // a new area is added to this table with its arrows
+    for (const auto& inc : includes(f)) {
+      const auto p = inc.find("\"sprintsim/");
+      if (p == std::string::npos) continue;
+      const auto b = p + 11, e = inc.find('/', b);
+      const std::string to = inc.substr(b, e - b);
+      INFO(inc);
+      CHECK((to == area || allowed.at(area).count(to) == 1));
+      ++checked;
+    }
+  }
+  CHECK(checked > 100);
 }

@@ -9,7 +9,7 @@
 
 namespace sprintsim::problem {
 
-TorqueTrackingProblem::TorqueTrackingProblem(const model::Multibody& model, TrackingData data, TrackingWeights weights)
+TorqueTrackingProblem::TorqueTrackingProblem(const model::Multibody& model, TrackingData data, TorqueTrackingWeights weights)
     : model_(model), data_(std::move(data)), w_(weights), rc_(transcription::make_flipped_radau(3)) {
   const auto& spec = model.spec();
   n_ = model.nq();

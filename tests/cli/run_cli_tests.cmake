@@ -129,7 +129,7 @@ file(WRITE ${WORK_DIR}/emg_short.toml "${t}")
 expect(2 "emg_short.csv: EMG envelope: zero-lag filtering needs more than" track emg_short.toml --output run_e5)
 expect(2 "'trial[0].emg_muscles.VL' must be an MTU name or an array of them" track emg_type.toml --output run_e4)
 # The friction transition velocity override reaches the contact model and the written layout.
-expect(2 "'contact.transition_velocity' must be > 0" track study.toml --output run_vt --set contact.transition_velocity=-1.0)
+expect(2 "'contact.transition_velocity' must be >= 0, found -1" track study.toml --output run_vt --set contact.transition_velocity=-1.0)
 expect(2 "'contact.friction_smoothing' must be in [0, 1]" track study.toml --output run_fs --set contact.friction_smoothing=-0.5)
 expect(2 "grf_time_offset' must be a delay in seconds below 0.1 in magnitude" track study.toml --output run_dt --set trial.0.grf_time_offset=0.5)
 execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_vt --no-report --set contact.transition_velocity=0.05

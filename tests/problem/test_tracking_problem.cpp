@@ -12,49 +12,17 @@
 #include "sprintsim/problem/tracking_problem.hpp"
 #include "sprintsim/synth/demo_trial.hpp"
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
-#include "sprintsim/analysis/solution_file.hpp"
-#include "sprintsim/analysis/solver_diagnostics.hpp"
-#include "sprintsim/study/study.hpp"
 #include "sprintsim/preprocess/tracked_trial.hpp"
 #include "support/support.hpp"
+#include "support/tracking_fixture.hpp"
 
 using namespace sprintsim;
 using Eigen::VectorXd;
 
 namespace {
 
-struct Fixture {
-  model::Multibody mb;
-  muscle::MuscleSet muscles;
-  problem::TrackedTrial trial;
-  explicit Fixture(int intervals) : mb(test::two_muscle_demo_model()) {
-    preprocess::PolynomialFitOptions fo;
-    fo.samples = 300;
-    fo.validation_samples = 50;
-    muscles = preprocess::make_muscle_set(mb.spec(), preprocess::fit_muscle_polynomials(mb, fo).polynomials, 1.0);
-    mkdir("tracking_fixture", 0755);
-    const auto files = synth::make_demo_trial(mb, "tracking_fixture");
-    trial = preprocess::make_tracked_trial(preprocess::make_trial(mb, files.truth_mot, files.grf_xml), intervals, "demo");
-  }
-  effects::FootContact contact(bool calibrate) const {
-    auto layout = contact::default_foot_layout("r");
-    layout.spheres.erase(layout.spheres.begin(), layout.spheres.begin() + 2);  // the demo foot has no toes
-    effects::FootContact fc(mb.spec(), layout);
-    if (calibrate)
-      for (const auto& p : fc.parameters()) fc.set_calibrate(p.name, true);
-    return fc;
-  }
-  /// Drag with its coefficient calibrated and an MTP-type spring on the left ankle with its
-  /// stiffness calibrated: the effects the derivative checks run with.
-  std::vector<std::shared_ptr<effects::Effect>> calibrated_effects() const {
-    effects::AerodynamicDrag::Options d;
-    auto drag = std::make_shared<effects::AerodynamicDrag>(mb, d);
-    drag->set_calibrate("drag_coefficient", true);
-    auto spring = std::make_shared<effects::MtpSpring>(mb.spec(), std::vector<std::string>{"ankle_angle_l"}, 30.0);
-    spring->set_calibrate("stiffness", true);
-    return {drag, spring};
-  }
-};
+using test::TrackingFixture;
+using Fixture = TrackingFixture;
 
 /// A point with real contact and activity: the initial guess perturbed by 1e-3 (relative, seeded)
 /// and the four spheres' vertical GRF controls set to 300 + 50 i N at the two interval starts.
@@ -422,100 +390,6 @@ TEST_CASE("differenced Hessian: grouped directions give the one-column-at-a-time
   CHECK(scale > 0);
 }
 
-TEST_CASE("warm start: a solution written and read back, onto the same and onto a finer mesh", "[unit]") {
-  Fixture f(2);
-  problem::TrackingProblem p2(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
-  VectorXd x = p2.initial_guess();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> U(-1, 1);
-  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] += 1e-2 * U(rng);
-  analysis::write_solution("tracking_fixture/solution.csv", p2, x);
-  int matched = 0;
-  const VectorXd same = analysis::warm_start_guess(p2, "tracking_fixture/solution.csv", &matched);
-  CHECK(matched == p2.num_variables());
-  CHECK((same - x).cwiseAbs().maxCoeff() <= 1e-15 * std::max(1.0, x.cwiseAbs().maxCoeff()));
-  p2.set_initial_guess(same);
-  CHECK(p2.initial_guess() == same);
-  p2.set_initial_guess(VectorXd());
-  CHECK(p2.initial_guess() != same);  // back to the default guess
-
-  // Three intervals over the same window: values interpolated in time, parameters by name.
-  problem::TrackedTrial t3 = f.trial;
-  t3.intervals = 3;
-  problem::TrackingProblem p3(f.mb, &f.muscles, f.contact(true), {}, {t3});
-  const VectorXd y = analysis::warm_start_guess(p3, "tracking_fixture/solution.csv", &matched);
-  CHECK(matched == p3.num_variables());
-  const VectorXd t2 = p2.variable_times(), tt3 = p3.variable_times();
-  const auto& L2 = p2.layout();
-  const auto& L3 = p3.layout();
-  for (const char* c : {"knee_angle_r", "pelvis_ty"}) {
-    // Window ends coincide: equal there; inside, between the neighbouring old values.
-    CHECK(y[L3.variable("q", "demo", 0, c)] == x[L2.variable("q", "demo", 0, c)]);
-    CHECK(y[L3.variable("q", "demo", 9, c)] == Approx(x[L2.variable("q", "demo", 6, c)]).epsilon(1e-12));
-    const int k = L3.variable("q", "demo", 4, c);
-    double lo = 1e9, hi = -1e9;
-    for (int p = 0; p <= 6; ++p) {
-      const int j = L2.variable("q", "demo", p, c);
-      if (std::abs(t2[j] - tt3[k]) <= 0.5 * (f.trial.tf - f.trial.t0)) lo = std::min(lo, x[j]), hi = std::max(hi, x[j]);
-    }
-    CHECK(y[k] >= lo);
-    CHECK(y[k] <= hi);
-  }
-  const auto pn = p3.parameter_names();
-  const VectorXd pv3 = p3.parameter_values(y), pv2 = p2.parameter_values(x);
-  CHECK((pv3 - pv2).cwiseAbs().maxCoeff() == 0.0);
-  CHECK(std::isnan(tt3[p3.num_variables() - 1]));
-}
-
-TEST_CASE("warm start from several runs: each trial from its own, parameters from the first", "[unit]") {
-  Fixture f(2);
-  problem::TrackedTrial tb = f.trial;
-  tb.name = "demo_b";
-  problem::TrackingProblem pa(f.mb, &f.muscles, f.contact(true), {}, {f.trial});
-  problem::TrackingProblem pb(f.mb, &f.muscles, f.contact(true), {}, {tb});
-  problem::TrackingProblem both(f.mb, &f.muscles, f.contact(true), {}, {f.trial, tb});
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> U(-1, 1);
-  VectorXd xa = pa.initial_guess(), xb = pb.initial_guess();
-  for (Eigen::Index k = 0; k < xa.size(); ++k) xa[k] += 1e-2 * U(rng);
-  for (Eigen::Index k = 0; k < xb.size(); ++k) xb[k] += 1e-2 * U(rng);
-  analysis::write_solution("tracking_fixture/run_a.csv", pa, xa);
-  analysis::write_solution("tracking_fixture/run_b.csv", pb, xb);
-  int matched = 0;
-  const VectorXd y = analysis::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_a.csv", "tracking_fixture/run_b.csv"}, &matched);
-  CHECK(matched == both.num_variables());
-  const auto& L = both.layout();
-  for (const char* c : {"knee_angle_r", "pelvis_ty"})
-    for (int p : {0, 3, 6}) {
-      CHECK(y[L.variable("q", "demo", p, c)] == xa[pa.layout().variable("q", "demo", p, c)]);
-      CHECK(y[L.variable("q", "demo_b", p, c)] == xb[pb.layout().variable("q", "demo_b", p, c)]);
-    }
-  CHECK((both.parameter_values(y) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() == 0.0);
-  // The other order: the parameters now come from run b.
-  const VectorXd z = analysis::warm_start_guess(both, std::vector<std::string>{"tracking_fixture/run_b.csv", "tracking_fixture/run_a.csv"});
-  CHECK((both.parameter_values(z) - pb.parameter_values(xb)).cwiseAbs().maxCoeff() == 0.0);
-  CHECK((both.parameter_values(z) - pa.parameter_values(xa)).cwiseAbs().maxCoeff() > 0.0);
-  // One run alone covers only its trial.
-  analysis::warm_start_guess(both, "tracking_fixture/run_a.csv", &matched);
-  CHECK(matched < both.num_variables());
-}
-
-TEST_CASE("warm start: malformed or foreign solution files are named errors", "[unit]") {
-  Fixture f(2);
-  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(false), {}, {f.trial});
-  auto write = [](const std::string& path, const std::string& text) {
-    std::ofstream(path) << text;
-    return path;
-  };
-  CHECK_THROWS_WITH(analysis::warm_start_guess(p, "tracking_fixture/none.csv"), Catch::Contains("cannot open the warm-start solution"));
-  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/h.csv", "name,value\n")),
-                    Catch::Contains("h.csv:1: expected the header 'variable,time,value'"));
-  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/v.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,abc\n")),
-                    Catch::Contains("v.csv:2: column 'value': expected a number, found 'abc'"));
-  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
-                    Catch::Contains("no variable of this problem"));
-}
-
 TEST_CASE("tracking bounds: within the model's ranges and the coordinate limits given, the data always inside", "[unit]") {
   Fixture f(2);
   problem::TrackingProblem free(f.mb, &f.muscles, f.contact(false), {}, {f.trial});
@@ -544,34 +418,4 @@ TEST_CASE("tracking bounds: within the model's ranges and the coordinate limits 
   CHECK(xl[k0] > xl0[k0]);
   const int h = lim.layout().variable("q", "demo", 0, "ankle_angle_r");
   CHECK(xl[h] == xl0[h]);  // coordinates without limits are unchanged
-}
-
-TEST_CASE("active bounds: the variables on a bound, by series and side with their nodes; interior and fixed ones left out", "[tracking]") {
-  Fixture f(2);
-  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial});
-  const auto s = nlp::ScaledNlp::from_bounds(p, p.row_scale());
-  Eigen::VectorXd xl, xu, gl, gu;
-  s.bounds(xl, xu, gl, gu);
-  VectorXd y = 0.5 * (xl + xu);  // every variable inside its bounds
-  for (Eigen::Index k = 0; k < y.size(); ++k)
-    if (!(xu[k] > xl[k])) y[k] = xl[k];
-  CHECK(analysis::active_bounds(p, s, y).empty());
-  const auto& lay = p.layout();
-  const int k1 = lay.variable("q", "demo", 1, "knee_angle_r"), k4 = lay.variable("q", "demo", 4, "knee_angle_r");
-  const int kv = lay.variable("v", "demo", 2, "hip_flexion_l");
-  y[k1] = xu[k1];
-  y[k4] = xu[k4] - 0.4e-4 * (xu[k4] - xl[k4]);  // within 1e-4 of the half-range: on it
-  y[kv] = xl[kv] + 0.3e-3 * (xu[kv] - xl[kv]);  // 6e-4 of the half-range: not on it
-  auto on = analysis::active_bounds(p, s, y);
-  REQUIRE(on.size() == 1);
-  CHECK(on[0].series == "q[knee_angle_r]@demo");
-  CHECK(on[0].upper);
-  CHECK(on[0].nodes == std::vector<int>{1, 4});
-  y[kv] = xl[kv];
-  on = analysis::active_bounds(p, s, y);
-  REQUIRE(on.size() == 2);
-  CHECK(on[1].series == "v[hip_flexion_l]@demo");
-  CHECK_FALSE(on[1].upper);
-  CHECK(on[1].nodes == std::vector<int>{2});
-  CHECK(analysis::active_bounds(p, s, y, 1e-3).size() == 2);
 }

@@ -28,7 +28,7 @@ struct TrackingData {
   std::vector<std::vector<model::ExternalLoad>> loads;
 };
 
-struct TrackingWeights {
+struct TorqueTrackingWeights {
   double tracking = 1.0;   ///< on Σ ((q − q̂)/s)², s = 10 % of the coordinate's range (pelvis_tx: 0.01 m)
   double torque = 1e-4;    ///< on Σ (τ/100 N m)²
   double acceleration = 1e-6;  ///< on Σ (a/100)²
@@ -36,7 +36,7 @@ struct TrackingWeights {
 
 class TorqueTrackingProblem : public nlp::SparseNlp {
 public:
-  TorqueTrackingProblem(const model::Multibody& model, TrackingData data, TrackingWeights weights = {});
+  TorqueTrackingProblem(const model::Multibody& model, TrackingData data, TorqueTrackingWeights weights = {});
 
   int num_variables() const override { return layout_.num_variables(); }
   int num_constraints() const override { return layout_.num_constraints(); }
@@ -72,7 +72,7 @@ private:
 
   const model::Multibody& model_;
   TrackingData data_;
-  TrackingWeights w_;
+  TorqueTrackingWeights w_;
   transcription::RadauCollocation rc_;
   transcription::Layout layout_;
   int N_ = 0, n_ = 0, na_ = 0;
