@@ -712,6 +712,12 @@ Eigen::VectorXd TrackingProblem::variable_times() const {
   return t;
 }
 
+void TrackingProblem::set_hessian_mode(const std::string& mode) {
+  if (mode != "differenced" && mode != "gauss-newton")
+    throw std::invalid_argument("TrackingProblem::set_hessian_mode: '" + mode + "', expected differenced or gauss-newton");
+  o_.hessian = mode;
+}
+
 Eigen::VectorXd TrackingProblem::initial_guess() const { return warm_start_.size() ? warm_start_ : default_guess(); }
 
 Eigen::VectorXd TrackingProblem::default_guess() const {

@@ -87,42 +87,70 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   PreparedStudy ps = prepare_study(study, mode, ro, out);
   const auto& P = *ps.problem;
   const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
-  nlp::SolverOptions so = study.solver;
-  so.ipopt["output_file"] = out + "/ipopt_log.txt";
-  so.ipopt["file_print_level"] = std::to_string(std::max(0, so.print_level));
-  so.print_level = 0;
   std::ostringstream progress_log;
   const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
-  progress_log << header << "\n";
-  bool stopped_early = false, interrupted = false;
-  if (log) *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n"
-                << header << "\n";
-  so.progress = [&](const nlp::IterationInfo& it) {
-    const std::string l = progress_line(it);
-    progress_log << l << "\n";
-    const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
-    if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
-    else if (log && keep) *log << l << std::endl;
-    if (ro.interrupt && ro.interrupt->load()) {
-      interrupted = true;
-      return false;
-    }
-    if (study.stop_at_infeasibility > 0 && !it.restoration && it.iteration > 0 &&
-        it.infeasibility <= study.stop_at_infeasibility) {
-      stopped_early = true;
-      return false;
-    }
-    return true;
-  };
-  auto res = nlp::solve(scaled, so);
-  if (interrupted) {
-    res.status = "interrupted: the last iterate is written";
-  } else if (stopped_early) {
-    std::ostringstream s;
-    s << "stopped at inf_pr <= " << study.stop_at_infeasibility << " (solver.stop_at_infeasibility)";
-    res.status = s.str();
+  // The stages of a continuation (solver.stage), or one solve with the solver's settings.
+  std::vector<SolverStage> stages = study.stages;
+  if (stages.empty()) {
+    SolverStage one;
+    one.stop_at_infeasibility = study.stop_at_infeasibility;
+    stages.push_back(one);
   }
-  if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
+  bool interrupted = false;
+  nlp::SolveResult res;
+  for (size_t k = 0; k < stages.size() && !interrupted; ++k) {
+    const SolverStage& stage = stages[k];
+    nlp::SolverOptions so = study.solver;
+    for (const auto& [key, v] : stage.ipopt) so.ipopt[key] = v;
+    if (stage.max_iterations >= 0) so.max_iterations = stage.max_iterations;
+    if (!stage.mu_strategy.empty()) so.mu_strategy = stage.mu_strategy;
+    if (!stage.hessian.empty()) {
+      so.hessian = "exact";
+      ps.problem->set_hessian_mode(stage.hessian);
+    }
+    const std::string tag = stages.size() > 1 ? "stage " + std::to_string(k + 1) + " of " + std::to_string(stages.size()) : "";
+    so.ipopt["output_file"] = out + (stages.size() > 1 ? "/ipopt_log_stage" + std::to_string(k + 1) + ".txt" : "/ipopt_log.txt");
+    so.ipopt["file_print_level"] = std::to_string(std::max(0, so.print_level));
+    so.print_level = 0;
+    if (!tag.empty()) progress_log << tag << " (hessian " << (stage.hessian.empty() ? study.hessian : stage.hessian) << ")\n";
+    progress_log << header << "\n";
+    bool stopped_early = false;
+    if (log) {
+      if (!tag.empty()) *log << tag << " (hessian " << (stage.hessian.empty() ? study.hessian : stage.hessian) << ")\n";
+      *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n" << header << "\n";
+    }
+    so.progress = [&](const nlp::IterationInfo& it) {
+      const std::string l = progress_line(it);
+      progress_log << l << "\n";
+      const bool keep = it.iteration % 10 == 0 || it.iteration < 5;
+      if (log && ro.live) *log << "\r" << l << "\033[K" << (keep ? "\n" : "") << std::flush;
+      else if (log && keep) *log << l << std::endl;
+      if (ro.interrupt && ro.interrupt->load()) {
+        interrupted = true;
+        return false;
+      }
+      if (stage.stop_at_infeasibility > 0 && !it.restoration && it.iteration > 0 && it.infeasibility <= stage.stop_at_infeasibility) {
+        stopped_early = true;
+        return false;
+      }
+      return true;
+    };
+    res = nlp::solve(scaled, so);
+    if (interrupted) {
+      res.status = "interrupted: the last iterate is written";
+    } else if (stopped_early) {
+      std::ostringstream st;
+      st << "stopped at inf_pr <= " << stage.stop_at_infeasibility
+         << (study.stages.empty() ? " (solver.stop_at_infeasibility)" : " (the stage's stop_at_infeasibility)");
+      res.status = st.str();
+    }
+    if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
+    if (!tag.empty()) {
+      progress_log << tag << ": " << res.status << " in " << res.iterations << " iterations\n";
+      if (log) *log << tag << ": " << res.status << " in " << res.iterations << " iterations\n";
+    }
+    if (k + 1 < stages.size()) ps.problem->set_initial_guess(scaled.to_inner(res.x));
+  }
   const Eigen::VectorXd x = scaled.to_inner(res.x);
   analysis::write_solution(out + "/solution.csv", P, x);
   const auto violations = analysis::constraint_violations(P, scaled, res.x);

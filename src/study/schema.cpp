@@ -327,6 +327,49 @@ const std::vector<Field>& fields() {
               }
             },
             [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr},
+      Field{"solver.stage",
+            "[[solver.stage]] tables: a continuation inside the study, each stage started from the previous one's result "
+            "with its own hessian, max_iterations, stop_at_infeasibility, mu_strategy and ipopt = { ... } (the others "
+            "as solver.*); [] : one solve",
+            [](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial&) {
+              if (!n.is_array_of_tables()) R.fail(&n, "'" + where + "' must be an array of tables ([[solver.stage]])");
+              s.stages.clear();
+              int k = 0;
+              for (const auto& e : *n.as_array()) {
+                const auto& t = *e.as_table();
+                const std::string w = where + "[" + std::to_string(k++) + "]";
+                R.check_keys(t, w, {"hessian", "max_iterations", "stop_at_infeasibility", "mu_strategy", "ipopt"});
+                SolverStage st;
+                if (const auto* h = t.get("hessian")) {
+                  st.hessian = R.as_string(*h, w + ".hessian");
+                  if (st.hessian != "differenced" && st.hessian != "gauss-newton")
+                    R.fail(h, "'" + w + ".hessian' = \"" + st.hessian + "\": expected \"differenced\" or \"gauss-newton\"");
+                }
+                if (const auto* m = t.get("max_iterations")) {
+                  st.max_iterations = R.as_integer(*m, w + ".max_iterations");
+                  if (st.max_iterations < 0) R.fail(m, "'" + w + ".max_iterations' must be >= 0, found " + std::to_string(st.max_iterations));
+                }
+                if (const auto* m = t.get("stop_at_infeasibility")) st.stop_at_infeasibility = R.as_number(*m, w + ".stop_at_infeasibility");
+                if (const auto* m = t.get("mu_strategy")) {
+                  st.mu_strategy = R.as_string(*m, w + ".mu_strategy");
+                  if (st.mu_strategy != "adaptive" && st.mu_strategy != "monotone")
+                    R.fail(m, "'" + w + ".mu_strategy' = \"" + st.mu_strategy + "\": expected \"adaptive\" or \"monotone\"");
+                }
+                if (const auto* ip = t.get("ipopt")) {
+                  if (!ip->is_table()) R.fail(ip, "'" + w + ".ipopt' must be a table, found " + Reader::type_name(*ip));
+                  for (auto&& [key, v] : *ip->as_table()) {
+                    std::ostringstream val;
+                    if (v.is_string()) val << *v.value<std::string>();
+                    else if (v.is_integer()) val << *v.value<int64_t>();
+                    else if (v.is_floating_point()) val << std::setprecision(17) << R.as_number(v, w + ".ipopt." + std::string(key.str()));
+                    else R.fail(&v, "'" + w + ".ipopt." + std::string(key.str()) + "' must be a string or a number");
+                    st.ipopt[std::string(key.str())] = val.str();
+                  }
+                }
+                s.stages.push_back(st);
+              }
+            },
+            [](Study&, StudyTrial&) { return std::string("[]"); }, nullptr},
       path("output.folder", [](S s, T) -> std::string& { return s.output; },
            "run folder (relative to the study file); --output overrides"),
   };

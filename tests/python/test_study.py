@@ -321,3 +321,35 @@ def test_contact_stiffness_and_dissipation_keys_set_the_start_and_bounds(tmp_pat
     bad.write_text(text.replace("[contact]\n", "[contact]\ndissipation = { lower = 1.0 }\n"))
     with pytest.raises(sprintsim.InputError, match=r"bad.toml: 'contact.dissipation': the value 0.50+ is outside \[1.0+, 2.0+\]"):
         sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)
+
+
+def test_solver_stages_run_in_order_from_each_others_result(tmp_path):
+    """[[solver.stage]]: a continuation inside the study; each stage is logged, has its own Ipopt
+    log and starts from the previous stage's result; a bad stage key names its place."""
+    study = ROOT / "data" / "trials" / "max_velocity_1" / "study.toml"
+    text = _bundled_study_text(study)
+    staged = tmp_path / "staged.toml"
+    staged.write_text(text.replace("intervals = 5", "intervals = 2") +
+                      '\n[[solver.stage]]\nhessian = "gauss-newton"\nmax_iterations = 2\n'
+                      '\n[[solver.stage]]\nhessian = "differenced"\nmax_iterations = 1\nipopt = { bound_push = 1e-10, bound_frac = 1e-10 }\n')
+    r = sprintsim.run_study(staged, "track", output=tmp_path / "run", report=False)
+    log = (tmp_path / "run" / "solver_log.txt").read_text()
+    assert "stage 1 of 2 (hessian gauss-newton)" in log and "stage 2 of 2 (hessian differenced)" in log
+    assert log.index("stage 1 of 2") < log.index("stage 2 of 2")
+    assert (tmp_path / "run" / "ipopt_log_stage1.txt").exists() and (tmp_path / "run" / "ipopt_log_stage2.txt").exists()
+    # Stage 2 starts where stage 1 ended (bounds pushed by 1e-10 only): its first objective is stage 1's last.
+    rows = {1: [], 2: []}
+    stage = 0
+    for line in log.splitlines():
+        if line.startswith("stage ") and "(hessian" in line:
+            stage = int(line.split()[1])
+        parts = line.split()
+        if stage and len(parts) >= 6 and parts[0].isdigit():
+            rows[stage].append(float(parts[1]))
+    assert len(rows[1]) == 3 and len(rows[2]) == 2
+    assert rows[2][0] == pytest.approx(rows[1][-1], rel=1e-3)
+    assert not r["converged"]  # one iteration of the last stage cannot converge: marked so
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text + '\n[[solver.stage]]\nhesian = "gauss-newton"\n')
+    with pytest.raises(sprintsim.InputError, match=r"unknown key 'solver.stage\[0\].hesian' \(did you mean 'solver.stage\[0\].hessian'\?\)"):
+        sprintsim.run_study(bad, "track", output=tmp_path / "bad", report=False)

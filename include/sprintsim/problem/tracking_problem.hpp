@@ -135,6 +135,9 @@ public:
   /// Replaces the start point (size num_variables(); e.g. a previous solution
   /// interpolated onto this mesh by analysis::warm_start_guess). Empty: back to the default.
   void set_initial_guess(Eigen::VectorXd x);
+  /// The problem's own Hessian, TrackingOptions::hessian: "differenced" or "gauss-newton"
+  /// (the same pattern; a continuation's stages switch between them).
+  void set_hessian_mode(const std::string& mode);
   /// The time of every variable [s]: its collocation point for states, its
   /// interval start for controls; NaN for the shared parameters.
   Eigen::VectorXd variable_times() const;

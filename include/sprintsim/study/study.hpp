@@ -41,6 +41,16 @@ struct StudyTrial {
   std::map<std::string, std::vector<std::string>> emg_muscles;
 };
 
+/// One stage of a continuation ([[solver.stage]]): a solve started from the previous stage's
+/// result, with these settings replacing the solver's. The last stage's result is the run's.
+struct SolverStage {
+  std::string hessian;              ///< "" : solver.hessian
+  int max_iterations = -1;          ///< < 0: solver.max_iterations
+  double stop_at_infeasibility = 0; ///< > 0: stop at the first iteration with inf_pr at most this
+  std::string mu_strategy;          ///< "" : solver.mu_strategy
+  std::map<std::string, std::string> ipopt;  ///< added to solver.ipopt
+};
+
 struct Study {
   std::string file, directory;  ///< the study file and the folder relative paths start from
   std::string text;             ///< the file as read, with overrides appended as comments
@@ -81,6 +91,8 @@ struct Study {
   /// solver.stop_at_infeasibility: stop (not converged) at the first regular iteration after the
   /// start whose inf_pr is at most this; ≤ 0: off. For the first stage of a continuation.
   double stop_at_infeasibility = 0;
+  /// solver.stage: the continuation's stages, in order; empty: one solve with the solver's settings.
+  std::vector<SolverStage> stages;
   std::string output = "run";  ///< output.folder, relative to the study file's folder
 };
 
