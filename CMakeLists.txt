@@ -25,6 +25,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
 
 set(SPRINTSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(SPRINTSIM_SANITIZE)
@@ -74,13 +75,26 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/preprocess/id_tool.cpp
   src/preprocess/ik_tool.cpp
   src/synth/demo_trial.cpp
+  src/synth/phase.cpp
+  src/synth/metrics.cpp
+  src/synth/template_pose.cpp
+  src/synth/template_grf.cpp
+  src/synth/stance_foot.cpp
+  src/synth/template.cpp
+  src/synth/truth.cpp
+  src/synth/lab.cpp
+  src/synth/files.cpp
   src/synth/synth.cpp
+  src/synth/demo_run.cpp
   src/preprocess/trial_builder.cpp
   src/preprocess/muscle_polynomials.cpp
   src/preprocess/tracked_trial.cpp
   src/study/study_file.cpp
+  src/study/schema.cpp
   src/study/prepare.cpp
   src/study/run.cpp
+  src/study/check_study.cpp
+  src/study/report_runner.cpp
   src/analysis/rmsd.cpp
   src/analysis/run_folder.cpp
   src/analysis/solution_file.cpp
@@ -115,21 +129,21 @@ set_source_files_properties(src/model/simbody_system.cpp src/model/simbody_conta
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/muscle/equilibrium_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 endif()
+# `track_sprint report` (study::run_report) runs the Python report (python/sprintsim/report.py) with
+# this interpreter and, from the build tree, this module path; SPRINTSIM_PYTHON overrides at run time.
+if(Python_EXECUTABLE)
+  set(_sprintsim_python "${Python_EXECUTABLE}")
+else()
+  set(_sprintsim_python "python3")
+endif()
+set_source_files_properties(src/study/report_runner.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SPRINTSIM_REPORT_PYTHON=\"${_sprintsim_python}\";SPRINTSIM_REPORT_PYTHONPATH=\"${CMAKE_SOURCE_DIR}/python:${CMAKE_BINARY_DIR}/python\"")
 set_target_properties(sprintsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 if(SPRINTSIM_BUILD_APPS)
-  add_executable(track_sprint apps/track_sprint/main.cpp)
-  target_link_libraries(track_sprint PRIVATE sprintsim::sprintsim)
+  add_executable(track_sprint apps/track_sprint/main.cpp apps/track_sprint/commands.cpp)
+  target_link_libraries(track_sprint PRIVATE sprintsim::sprintsim CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(track_sprint PRIVATE ${SPRINTSIM_WARNINGS})
-  # `track_sprint report` runs the Python report (python/sprintsim/report.py) with this
-  # interpreter and, from the build tree, this module path; SPRINTSIM_PYTHON overrides at run time.
-  if(Python_EXECUTABLE)
-    set(_sprintsim_python "${Python_EXECUTABLE}")
-  else()
-    set(_sprintsim_python "python3")
-  endif()
-  target_compile_definitions(track_sprint PRIVATE SPRINTSIM_REPORT_PYTHON="${_sprintsim_python}"
-    SPRINTSIM_REPORT_PYTHONPATH="${CMAKE_SOURCE_DIR}/python:${CMAKE_BINARY_DIR}/python")
   set_target_properties(track_sprint PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS track_sprint RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

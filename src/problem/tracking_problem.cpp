@@ -1,5 +1,7 @@
 #include "sprintsim/problem/tracking_problem.hpp"
 
+#include "sprintsim/model/coordinate_groups.hpp"
+
 #include "sprintsim/core/interpolate.hpp"
 
 #include <algorithm>
@@ -127,10 +129,13 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
     }
     max_force_.push_back(muscles_->parameters[static_cast<size_t>(k)].max_isometric_force);
   }
+  // The MTP joints from the model's tree (docs/theory.md, "Coordinate groups"): their moments
+  // are not tracked and their reserves have their own bound.
+  mtp_ = model::find_coordinate_groups(model).mtp;
   for (int c = 0; c < n_; ++c) {
     if (std::find(root_.begin(), root_.end(), c) != root_.end()) continue;
     (spanned[static_cast<size_t>(c)] ? reserve_ : torque_).push_back(c);
-    if (names[static_cast<size_t>(c)].find("mtp") == std::string::npos) tracked_moment_.push_back(c);
+    if (!mtp_[static_cast<size_t>(c)]) tracked_moment_.push_back(c);
   }
 
   // Shared parameters: the calibrated ones of the contact, then of each effect.
@@ -596,7 +601,6 @@ void TrackingProblem::bounds(VectorXd& xl, VectorXd& xu, VectorXd& gl, VectorXd&
   xl = VectorXd::Constant(num_variables(), -kInf);
   xu = VectorXd::Constant(num_variables(), kInf);
   const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
-  const auto& names = model_.spec().coordinates;
   for (const auto& b : blocks_) {
     const int P = 3 * b.N + 1;
     for (int p = 0; p < P; ++p) {
@@ -617,7 +621,7 @@ void TrackingProblem::bounds(VectorXd& xl, VectorXd& xu, VectorXd& gl, VectorXd&
       xl.segment(b.da0 + i * nm_, nm_).setConstant(-1.0 / o_.tau_deact);
       xu.segment(b.da0 + i * nm_, nm_).setConstant(1.0 / o_.tau_act);
       for (int k = 0; k < nr; ++k) {
-        const bool mtp = names[static_cast<size_t>(reserve_[static_cast<size_t>(k)])].name.find("mtp") != std::string::npos;
+        const bool mtp = mtp_[static_cast<size_t>(reserve_[static_cast<size_t>(k)])];
         const double bound = mtp ? o_.mtp_reserve_bound : o_.reserve_bound;
         xl[b.res0 + i * nr + k] = -bound;
         xu[b.res0 + i * nr + k] = bound;
@@ -776,7 +780,6 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
   const double* w = o_.weights.w;
   const int nr = static_cast<int>(reserve_.size());
   const double Fsum = std::accumulate(max_force_.begin(), max_force_.end(), 0.0);
-  const auto& coords = model_.spec().coordinates;
   double J = 0;
   const double k = 1.0 / b.T;  // every integral is a time average over the window
   for (int i = 0; i < b.N; ++i) {
@@ -804,7 +807,7 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
       if (grad) (*grad)[idx] += wc * weight * 2 * d / scale;
     };
     for (int r = 0; r < nr; ++r) {
-      const bool mtp = coords[static_cast<size_t>(reserve_[static_cast<size_t>(r)])].name.find("mtp") != std::string::npos;
+      const bool mtp = mtp_[static_cast<size_t>(reserve_[static_cast<size_t>(r)])];
       sq(b.res0 + i * nr + r, mtp ? o_.mtp_reserve_bound : o_.reserve_bound, w[3]);
     }
     for (int c = 0; c < n_; ++c) sq(b.vd0 + i * n_ + c, b.a_scale[c], w[4]);
@@ -1034,7 +1037,6 @@ void TrackingProblem::build_hessian_pattern() {
   // The separable quadratic terms of the objective (trial_objective): constant second derivatives.
   const double* w = o_.weights.w;
   const double Fsum = std::max(1e-300, std::accumulate(max_force_.begin(), max_force_.end(), 0.0));
-  const auto& coords = model_.spec().coordinates;
   for (const auto& b : blocks_) {
     const double k = 1.0 / b.T, wc = k * b.h;
     for (int i = 0; i < b.N; ++i) {
@@ -1048,7 +1050,7 @@ void TrackingProblem::build_hessian_pattern() {
           hes_diag_.emplace_back(at(b.act0 + p * nm_ + m, b.act0 + p * nm_ + m), 2 * wq * w[2] * max_force_[static_cast<size_t>(m)] / Fsum);
       }
       for (int r = 0; r < nr; ++r) {
-        const bool mtp = coords[static_cast<size_t>(reserve_[static_cast<size_t>(r)])].name.find("mtp") != std::string::npos;
+        const bool mtp = mtp_[static_cast<size_t>(reserve_[static_cast<size_t>(r)])];
         const double s = mtp ? o_.mtp_reserve_bound : o_.reserve_bound;
         hes_diag_.emplace_back(at(b.res0 + i * nr + r, b.res0 + i * nr + r), 2 * wc * w[3] / (s * s));
       }

@@ -216,6 +216,7 @@ private:
   transcription::Layout layout_;
   int n_ = 0, nm_ = 0, ns_ = 0, np_ = 0;
   std::vector<int> root_, reserve_, torque_, tracked_moment_;
+  std::vector<bool> mtp_;  ///< per coordinate: an MTP joint of the model's tree
   std::vector<std::vector<int>> spanned_;          ///< per MTU: coordinates
   std::vector<double> max_force_;                  ///< per MTU, for the effort weights
   double weight_ = 0;

@@ -10,33 +10,15 @@
 /// EMG-like signals from the activations. Written: what a lab writes (.mot
 /// kinematics, GRF .mot + ExternalLoads .xml, EMG CSV), a truth file with every
 /// effect and its value, and study files that track the trial.
-#include <Eigen/Core>
-
 #include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include "sprintsim/synth/metrics.hpp"
+#include "sprintsim/synth/phase.hpp"
+
 namespace sprintsim::synth {
-
-/// A sprint phase's template and the published ranges it must fall in.
-struct SprintPhase {
-  std::string name;                 ///< "early-acceleration", "mid-acceleration", "max-velocity"
-  double speed = 0;                 ///< [m/s] at touchdown
-  double contact_time = 0, flight_time = 0;  ///< [s]
-  double acceleration = 0;          ///< [m/s²] mean horizontal acceleration over the step
-  double braking_bw = 0;            ///< amplitude of the braking/propulsion swing of the horizontal GRF [BW]
-  double trunk_lean_deg = 0;        ///< forward lean of the trunk (pelvis tilt + lumbar extension)
-  /// Phase-specific posture: the offset of the stance hip flexion keyframes and of the swing's,
-  /// the knee angle at touchdown [deg].
-  double hip_offset_deg = 0, swing_hip_offset_deg = 0, knee_touchdown_deg = 0;
-  /// Published ranges (min, max): speed, contact, flight, peak vertical and peak
-  /// horizontal (propulsive) GRF [BW]; sources in docs/synthetic.md.
-  double range_speed[2]{}, range_contact[2]{}, range_flight[2]{}, range_vertical_bw[2]{}, range_propulsive_bw[2]{};
-};
-
-/// The three phases of the seed paper; InputError naming the phase and the choices otherwise.
-SprintPhase sprint_phase(const std::string& name);
 
 struct SynthOptions {
   std::string phase = "max-velocity";
@@ -65,14 +47,6 @@ struct SynthOptions {
   // Lab measurement noise (standard deviations).
   double noise_angle_deg = 0.2, noise_translation = 0.0005, noise_force = 2.0;
 };
-
-/// Contacts in a vertical force record: runs of samples at or above threshold. first and last
-/// are the samples of the first run (−1 when there is none).
-struct Contacts {
-  int count = 0;
-  Eigen::Index first = -1, last = -1;
-};
-Contacts find_contacts(const Eigen::Ref<const Eigen::VectorXd>& fy, double threshold);
 
 struct SynthResult {
   std::string folder;
