@@ -42,6 +42,7 @@ endif()
 add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/core/error.cpp
   src/core/interpolate.cpp
+  src/core/output_guard.cpp
   src/core/text.cpp
   src/model/function.cpp
   src/model/osim_reader.cpp

@@ -11,6 +11,7 @@ target_compile_definitions(sprintsim_test_support PUBLIC
 # Unit and derivative tests: no external data needed.
 add_executable(sprintsim_unit_tests
   core/test_text.cpp
+  core/test_output_guard.cpp
   core/test_interpolate.cpp
   model/test_function.cpp
   model/test_osim_errors.cpp
@@ -65,3 +66,8 @@ add_test(NAME cli COMMAND ${CMAKE_COMMAND} -DTRACK_SPRINT=$<TARGET_FILE:track_sp
   -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_work
   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.cmake)
 set_tests_properties(cli PROPERTIES LABELS unit)
+# Malformed variants of every input format and bad options: exit 2, one line, no crash or hang,
+# inputs unchanged.
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input/run_bad_input_tests.sh
+  $<TARGET_FILE:track_sprint> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bad_input_work)
+set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600)

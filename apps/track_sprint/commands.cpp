@@ -13,6 +13,7 @@
 #include <map>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/model/multibody.hpp"
@@ -32,10 +33,16 @@ using Json = nlohmann::ordered_json;  // keys in the order written
 
 namespace {
 
-void check_output(const std::string& out, const std::vector<std::string>& inputs) {
-  for (const auto& in : inputs)
-    if (!in.empty() && in == out)
-      throw InputError(out + ": output would overwrite an input file; choose another --output");
+/// A number given on the command line (or parsed from one): finite, else "OPTION: found nan,
+/// expected a finite number".
+double check_finite(double v, const std::string& option, const std::string& expected = "a finite number") {
+  if (!std::isfinite(v)) throw InputError(option + ": found " + text::format_number(v) + ", expected " + expected);
+  return v;
+}
+
+/// An optional time option (NaN: not given, as kUnset); when given, finite.
+void check_optional_time(double v, const std::string& option) {
+  if (!std::isnan(v)) check_finite(v, option, "a finite time [s]");
 }
 
 /// NAME=DEGREES options (metres for translations) as coordinate values [rad or m], by name.
@@ -46,7 +53,7 @@ std::map<std::string, double> coordinate_values(const model::ModelSpec& spec, co
     const auto eq = s.find('=');
     if (eq == std::string::npos) throw InputError(option + " " + s + ": expected NAME=DEGREES");
     const std::string name = s.substr(0, eq);
-    const double v = text::parse_double(s.substr(eq + 1), option + " " + s, "value");
+    const double v = text::parse_finite(s.substr(eq + 1), option + " " + s, "value");
     const int c = spec.find_coordinate(name);
     if (c < 0) {
       const auto hint = text::nearest(name, spec.coordinate_names());
@@ -151,7 +158,14 @@ int model_info(const ModelInfoArgs& a) {
 }
 
 int ik(const IkArgs& a) {
-  check_output(a.output, {a.model, a.markers});
+  OutputGuard guard;
+  guard.add_input(a.model, "--model");
+  guard.add_input(a.markers, "--markers");
+  guard.add_input(a.weights, "--weights");
+  guard.check_output(a.output, "--output");
+  guard.check_output(a.marker_errors, "--marker-errors");
+  check_finite(a.tool.start_time, "ik: --start", "a finite time [s]");
+  check_finite(a.tool.end_time, "ik: --end", "a finite time [s]");
   const model::Multibody mb(model::read_osim(a.model));
   const auto data = trial::read_trc(a.markers);
   auto o = a.tool;
@@ -185,18 +199,28 @@ int ik(const IkArgs& a) {
 }
 
 int id(const IdArgs& a) {
-  check_output(a.output, {a.model, a.kinematics, a.loads});
+  if (!(a.cutoff == -1 || (std::isfinite(a.cutoff) && a.cutoff > 0)))
+    throw InputError("id: --cutoff " + text::format_number(a.cutoff) +
+                     ", expected a finite cut-off > 0 [Hz] or -1 (no filter)");
+  check_optional_time(a.start, "id: --start");
+  check_optional_time(a.end, "id: --end");
+  OutputGuard guard;
+  guard.add_input(a.model, "--model");
+  guard.add_input(a.kinematics, "--kinematics");
+  guard.add_input(a.loads, "--loads");
+  trial::ExternalLoadsSpec loads;
+  if (!a.loads.empty()) {
+    loads = trial::read_external_loads(a.loads);
+    if (loads.datafile.empty()) throw InputError(a.loads + ": <datafile> is empty, expected the GRF .mot");
+    guard.add_input(loads.datafile, "the GRF data file of " + a.loads);
+  }
+  guard.check_output(a.output, "--output");
   preprocess::IdToolOptions o;
   o.cutoff_hz = a.cutoff;
   const model::Multibody mb(model::read_osim(a.model));
   const auto k = trial::read_storage(a.kinematics);
-  trial::ExternalLoadsSpec loads;
   trial::Table grf;
-  if (!a.loads.empty()) {
-    loads = trial::read_external_loads(a.loads);
-    if (loads.datafile.empty()) throw InputError(a.loads + ": <datafile> is empty, expected the GRF .mot");
-    grf = trial::read_storage(loads.datafile);
-  }
+  if (!a.loads.empty()) grf = trial::read_storage(loads.datafile);
   const bool have_loads = !a.loads.empty();
   const auto tau =
       preprocess::run_inverse_dynamics(mb, k, have_loads ? &loads : nullptr, have_loads ? &grf : nullptr, o);
@@ -207,10 +231,10 @@ int id(const IdArgs& a) {
     const std::string& v = a.scan_grf_offset;
     const auto colon = v.find(':');
     const double mx =
-        text::parse_double(v.substr(0, colon), "--scan-grf-offset", "largest offset [s] (MAX or MAX:STEP)");
+        text::parse_finite(v.substr(0, colon), "--scan-grf-offset", "largest offset [s] (MAX or MAX:STEP)");
     const double step = colon == std::string::npos
                             ? 0.001
-                            : text::parse_double(v.substr(colon + 1), "--scan-grf-offset", "step [s] (MAX:STEP)");
+                            : text::parse_finite(v.substr(colon + 1), "--scan-grf-offset", "step [s] (MAX:STEP)");
     if (std::isnan(a.start) != std::isnan(a.end) || (!std::isnan(a.end) && !(a.end > a.start)))
       throw InputError("id --scan-grf-offset: --start and --end go together, with end > start; found start " +
                        (std::isnan(a.start) ? "-" : text::format_number(a.start)) + ", end " +
@@ -252,12 +276,23 @@ int id(const IdArgs& a) {
 
 int trial_info(const TrialInfoArgs& a) {
   if (a.foot != "r" && a.foot != "l") throw InputError("trial-info: --foot " + a.foot + ", expected r or l");
+  check_finite(a.threshold, "trial-info: --threshold", "a finite force [N]");
+  if (a.search_frames < 0 || a.search_frames > 1000000)
+    throw InputError("trial-info: --search-frames " + std::to_string(a.search_frames) +
+                     ", expected an integer in [0, 1000000]");
   std::cout << preprocess::trial_info(a.loads, a.kinematics, a.foot, a.json, a.threshold, a.search_frames);
   return 0;
 }
 
 int fit_polynomials(const FitPolynomialsArgs& a) {
-  check_output(a.output, {a.model});
+  preprocess::check_polynomial_fit_options(a.fit, "fit-polynomials: --", true);
+  if (!(std::isfinite(a.strength_scale) && a.strength_scale > 0))
+    throw InputError("fit-polynomials: --strength-scale " + text::format_number(a.strength_scale) +
+                     ", expected a finite multiplier > 0");
+  OutputGuard guard;
+  guard.add_input(a.model, "--model");
+  guard.check_output(a.output, "--output");
+  guard.check_output(a.report, "--report");
   const model::Multibody mb(model::read_osim(a.model));
   if (mb.spec().muscles.empty()) throw InputError(a.model + ": the model has no muscles to fit");
   const auto pose = coordinate_values(mb.spec(), a.model, a.poses, "fit-polynomials: --pose");
@@ -278,8 +313,80 @@ int fit_polynomials(const FitPolynomialsArgs& a) {
   return 0;
 }
 
+namespace {
+
+/// The study's own checks done at the edge: each trial's name becomes part of the run folder's
+/// file names (one plain name, never a path), and every file it names is a regular file (a FIFO
+/// or device named as a data file never blocks or floods a reader).
+void check_study_inputs(const study::Study& s, const std::string& file) {
+  check_input_file(s.model, "model file (model.file of " + file + ")");
+  check_input_file(s.polynomials, "polynomial file (model.polynomials of " + file + ")");
+  check_input_file(s.contact_layout, "contact layout file (contact.layout of " + file + ")");
+  for (const auto& w : s.warm_start) check_input_file(w, "solution file (solver.warm_start of " + file + ")");
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    const auto& t = s.trials[i];
+    const std::string key = "trial." + std::to_string(i);
+    check_path_component(t.name, file + ": " + key + ".name");
+    check_input_file(t.kinematics, "kinematics file (" + key + ".kinematics of " + file + ")");
+    check_input_file(t.markers, "marker file (" + key + ".markers of " + file + ")");
+    check_input_file(t.loads, "external loads file (" + key + ".loads of " + file + ")");
+    for (const auto& e : t.emg) check_input_file(e, "EMG file (" + key + ".emg of " + file + ")");
+  }
+}
+
+/// The folder part of `path` ("." when it has none).
+std::string folder_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+/// A run writes its own files into the run folder (with --force over earlier ones): none of
+/// them may be a file the study reads. Checked by identity of the folder and the file name the
+/// run would write (study.toml, solution.csv, parameters.toml, ..., and each trial's NAME_*).
+void check_run_folder_inputs(const study::Study& s, const std::string& run_folder, const std::string& parameters) {
+  FileId folder;
+  if (!find_file_id(run_folder, &folder)) return;  // a new folder holds no inputs
+  std::vector<std::pair<std::string, std::string>> inputs{
+      {s.file, "the study file"},           {s.model, "model.file"},         {s.polynomials, "model.polynomials"},
+      {s.contact_layout, "contact.layout"}, {parameters, "--parameters"}};
+  for (const auto& w : s.warm_start) inputs.push_back({w, "solver.warm_start"});
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    const auto& t = s.trials[i];
+    const std::string key = "trial." + std::to_string(i);
+    inputs.push_back({t.kinematics, key + ".kinematics"});
+    inputs.push_back({t.markers, key + ".markers"});
+    inputs.push_back({t.loads, key + ".loads"});
+    for (const auto& e : t.emg) inputs.push_back({e, key + ".emg"});
+    FileId loads_id;
+    if (find_file_id(t.loads, &loads_id)) {
+      const auto loads = trial::read_external_loads(t.loads);
+      inputs.push_back({loads.datafile, "the GRF data file of " + key + ".loads"});
+    }
+  }
+  static const char* kRunFiles[] = {"study.toml",       "summary.json",       "solution.csv",
+                                    "solver_log.txt",   "parameters.toml",    "contact_layout.xml",
+                                    "polynomials.txt",  "polynomials_report.txt"};
+  for (const auto& [path, what] : inputs) {
+    FileId dir;
+    if (path.empty() || !find_file_id(folder_of(path), &dir) || !(dir == folder)) continue;
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    bool written = false;
+    for (const char* f : kRunFiles) written = written || name == f;
+    for (const auto& t : s.trials) written = written || text::starts_with(name, t.name + "_");
+    if (written)
+      throw InputError(path + ": " + what + " is in the run folder " + run_folder +
+                       ", where the run writes a file of that name; expected inputs outside the run folder (or "
+                       "choose another --output)");
+  }
+}
+
+}  // namespace
+
 int run_study(const StudyArgs& a, study::StudyMode mode) {
+  check_input_file(a.run.parameters, "calibration's parameters file (--parameters)");
   const auto s = study::read_study(a.study, a.overrides);
+  check_study_inputs(s, a.study);
+  check_run_folder_inputs(s, a.run.output.empty() ? s.output : a.run.output, a.run.parameters);
   auto o = a.run;
   o.progress = &std::cerr;
   o.live = isatty(fileno(stderr)) != 0;
@@ -311,7 +418,9 @@ int report(const ReportArgs& a) {
 int check_derivatives(const CheckArgs& a) {
   auto o = a.check;
   o.progress = &std::cerr;
-  const auto r = study::check_study_derivatives(study::read_study(a.study, a.overrides), o);
+  const auto s = study::read_study(a.study, a.overrides);
+  check_study_inputs(s, a.study);
+  const auto r = study::check_study_derivatives(s, o);
   std::printf("NLP: %d variables, %d constraints, %zu Jacobian and %zu Hessian entries\n", r.variables, r.constraints,
               r.jacobian_entries, r.hessian_entries);
   std::printf("initial guess, largest scaled constraint violation per group:\n");

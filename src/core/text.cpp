@@ -6,10 +6,15 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
 
 namespace sprintsim::text {
 
@@ -52,6 +57,14 @@ std::string lower(std::string s) {
   return s;
 }
 
+std::string quote_token(const std::string& token) {
+  constexpr size_t kMax = 40;
+  std::string t;
+  for (char c : token.size() > kMax ? token.substr(0, kMax) : token)
+    t += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  return "'" + t + (token.size() > kMax ? "...'" : "'");
+}
+
 double parse_double(const std::string& token, const std::string& context,
                     const std::string& what) {
   const std::string t = trim(token);
@@ -62,8 +75,16 @@ double parse_double(const std::string& token, const std::string& context,
   if (end != t.c_str() + t.size()) {
     const std::string low = lower(t);
     if (low == "nan") return std::nan("");
-    throw InputError(context + ": " + what + ": found '" + t + "', expected a number");
+    throw InputError(context + ": " + what + ": found " + quote_token(t) + ", expected a number");
   }
+  return v;
+}
+
+double parse_finite(const std::string& token, const std::string& context, const std::string& what) {
+  const double v = parse_double(token, context, what);
+  if (!std::isfinite(v))
+    throw InputError(context + ": " + what + ": found " + quote_token(trim(token)) +
+                     ", expected a finite number");
   return v;
 }
 
@@ -72,29 +93,76 @@ std::vector<double> parse_doubles(const std::string& s, const std::string& conte
   std::vector<double> out;
   for (const auto& tok : split_ws(s)) out.push_back(parse_double(tok, context, what));
   if (expected >= 0 && static_cast<int>(out.size()) != expected) {
-    throw InputError(context + ": " + what + ": found " + std::to_string(out.size()) +
-                     " numbers ('" + trim(s) + "'), expected " + std::to_string(expected));
+    throw InputError(context + ": " + what + ": found " + std::to_string(out.size()) + " numbers, expected " +
+                     std::to_string(expected));
   }
   return out;
 }
 
+std::vector<double> parse_finite_doubles(const std::string& s, const std::string& context,
+                                         const std::string& what, int expected) {
+  auto out = parse_doubles(s, context, what, expected);
+  for (const auto& tok : split_ws(s)) parse_finite(tok, context, what);
+  return out;
+}
+
 std::string read_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the " + what);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // O_NONBLOCK: opening a FIFO does not wait for a writer; only regular files are read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+      throw InputError(path + ": is a directory, expected the " + what);
+    throw InputError(path + ": cannot open the " + what);
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(path + ": cannot open the " + what);
+  if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory, expected the " + what);
+  if (!S_ISREG(st.st_mode))
+    throw InputError(path + ": is not a regular file (a FIFO, socket or device), expected the " + what);
+  const auto size = static_cast<std::uint64_t>(st.st_size);
+  if (size > kMaxInputFileBytes)
+    throw InputError(path + ": the " + what + " has " + std::to_string(size) + " bytes, expected at most " +
+                     std::to_string(kMaxInputFileBytes) + " (2 GiB)");
+  std::string out;
+  out.reserve(static_cast<size_t>(size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(path + ": reading the " + what + " failed");
+    }
+    if (n == 0) break;
+    out.append(buf, static_cast<size_t>(n));
+    if (out.size() > kMaxInputFileBytes)
+      throw InputError(path + ": the " + what + " grew past " + std::to_string(kMaxInputFileBytes) +
+                       " bytes while read, expected at most that");
+  }
+  if (starts_with(out, "\xEF\xBB\xBF")) out.erase(0, 3);  // a UTF-8 byte-order mark
+  return out;
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
+  check_replaceable(path);
+  struct stat old {};
+  const bool existed = ::stat(path.c_str(), &old) == 0;
   const std::string tmp = path + ".tmp-sprintsim";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(path + ": cannot write (is the folder there and writable?)");
     out << content;
     out.flush();
-    if (!out) throw InputError(path + ": writing failed (disk full?)");
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw InputError(path + ": writing failed (disk full?)");
+    }
   }
+  if (existed) (void)::chmod(tmp.c_str(), old.st_mode & 07777);  // the replaced file keeps its mode
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
     throw InputError(path + ": cannot replace the file");
@@ -130,8 +198,11 @@ std::string nearest(const std::string& name, const std::vector<std::string>& can
 }
 
 std::string format_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  char buf[40];
+  for (int digits = 10; digits <= 17; ++digits) {  // the shortest of these that reads back as v
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (!std::isfinite(v) || std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 

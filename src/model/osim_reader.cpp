@@ -3,6 +3,8 @@
 // versions 20000–30000: joints nested in their child body, location_in_parent).
 #include <tinyxml2.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -86,7 +88,7 @@ struct Reader {
   }
 
   double number(El* e, const std::string& what) const {
-    return text::parse_double(text(e), at(e), what);
+    return text::parse_finite(text(e), at(e), what);
   }
   double number_or(El* parent, const char* tag, double fallback) const {
     El* c = child(parent, tag);
@@ -94,7 +96,7 @@ struct Reader {
     return number(c, std::string("<") + tag + ">");
   }
   Eigen::Vector3d vec3(El* e, const std::string& what) const {
-    const auto v = text::parse_doubles(text(e), at(e), what, 3);
+    const auto v = text::parse_finite_doubles(text(e), at(e), what, 3);
     return {v[0], v[1], v[2]};
   }
   Eigen::Vector3d vec3_or(El* parent, const char* tag, const Eigen::Vector3d& fallback) const {
@@ -138,14 +140,14 @@ struct Reader {
     }
     if (tag == "Constant") return Function::constant(number(need(e, "value", tag), "<value>"));
     if (tag == "LinearFunction") {
-      const auto c = text::parse_doubles(text(need(e, "coefficients", tag)), at(e),
+      const auto c = text::parse_finite_doubles(text(need(e, "coefficients", tag)), at(e),
                                          "LinearFunction <coefficients>", 2);
       return Function::linear(c[0], c[1]);
     }
     if (tag == "SimmSpline" || tag == "NaturalCubicSpline") {
       // OpenSim 4 reads a 2.x/3.x NaturalCubicSpline as a SimmSpline; so do we.
-      auto x = text::parse_doubles(text(need(e, "x", tag)), at(child(e, "x")), tag + " <x>");
-      auto y = text::parse_doubles(text(need(e, "y", tag)), at(child(e, "y")), tag + " <y>");
+      auto x = text::parse_finite_doubles(text(need(e, "x", tag)), at(child(e, "x")), tag + " <x>");
+      auto y = text::parse_finite_doubles(text(need(e, "y", tag)), at(child(e, "y")), tag + " <y>");
       try {
         return Function::simm_spline(std::move(x), std::move(y));
       } catch (const InputError& err) {
@@ -153,7 +155,7 @@ struct Reader {
       }
     }
     if (tag == "PolynomialFunction") {
-      auto c = text::parse_doubles(text(need(e, "coefficients", tag)), at(e),
+      auto c = text::parse_finite_doubles(text(need(e, "coefficients", tag)), at(e),
                                    "PolynomialFunction <coefficients>");
       if (c.empty()) fail(e, "PolynomialFunction has no coefficients, expected at least one");
       return Function::polynomial(std::move(c));
@@ -200,7 +202,7 @@ struct Reader {
     return r;
   }
 
-  Body read_body(El* e, bool v4) const {
+  Body read_body(El* e, bool v4, std::vector<std::string>& warnings) const {
     Body b;
     b.name = name_of(e);
     b.mass = number_or(e, "mass", 0.0);
@@ -209,7 +211,7 @@ struct Reader {
     if (v4 || child(e, "inertia")) {
       El* in = child(e, "inertia");
       if (in) {
-        const auto v = text::parse_doubles(text(in), at(in), "<inertia> (Ixx Iyy Izz Ixy Ixz Iyz)", 6);
+        const auto v = text::parse_finite_doubles(text(in), at(in), "<inertia> (Ixx Iyy Izz Ixy Ixz Iyz)", 6);
         I << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
       }
     } else {
@@ -219,8 +221,38 @@ struct Reader {
       I << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     }
     b.inertia = I;
-    if (b.mass < 0) fail(child(e, "mass"), "body '" + b.name + "' has mass " + std::to_string(b.mass) + ", expected >= 0");
+    check_mass_properties(e, b, warnings);
     return b;
+  }
+
+  // A body's mass in (0, 1e6] kg and its inertia about the centre of mass a physical one:
+  // symmetric positive definite. Principal moments that break the triangle inequality
+  // (I1 + I2 >= I3, within a relative 1e-9) cannot belong to a rigid body; models as labs have
+  // them do (rounded toe inertias), so that is a warning, not an error.
+  void check_mass_properties(El* e, const Body& b, std::vector<std::string>& warnings) const {
+    constexpr double kMaxMass = 1e6;  // [kg]
+    El* m = child(e, "mass");
+    if (!(b.mass > 0 && b.mass <= kMaxMass))
+      fail(m ? m : e, "body '" + b.name + "' has mass " + (m ? text::format_number(b.mass) : "(none given)") +
+                          ", expected a mass > 0 and <= 1e6 kg");
+    El* in = child(e, "inertia");
+    El* at_el = in ? in : e;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(b.inertia, Eigen::EigenvaluesOnly);
+    const Eigen::Vector3d p = eig.eigenvalues();  // ascending
+    const std::string found = "body '" + b.name + "' has inertia (Ixx Iyy Izz Ixy Ixz Iyz) " +
+                              text::format_number(b.inertia(0, 0)) + " " + text::format_number(b.inertia(1, 1)) +
+                              " " + text::format_number(b.inertia(2, 2)) + " " +
+                              text::format_number(b.inertia(0, 1)) + " " + text::format_number(b.inertia(0, 2)) +
+                              " " + text::format_number(b.inertia(1, 2));
+    if (!(p.allFinite() && p.maxCoeff() <= 1e6))
+      fail(at_el, found + ", expected finite moments of at most 1e6 kg m^2");
+    if (!(p[0] > 0))
+      fail(at_el, found + " with principal moments " + text::format_number(p[0]) + " " + text::format_number(p[1]) +
+                      " " + text::format_number(p[2]) + ", expected a positive definite inertia [kg m^2]");
+    if (p[0] + p[1] < p[2] * (1 - 1e-9))
+      warnings.push_back(at(at_el) + ": " + found + " with principal moments " + text::format_number(p[0]) + " " +
+                         text::format_number(p[1]) + " " + text::format_number(p[2]) +
+                         ", which break the triangle inequality I1 + I2 >= I3 of a rigid body");
   }
 
   // ---- coordinates and joints ---------------------------------------------
@@ -230,7 +262,7 @@ struct Reader {
     if (c.name.empty()) fail(e, "<Coordinate> without a name attribute");
     c.default_value = number_or(e, "default_value", 0.0);
     if (El* r = child(e, "range")) {
-      const auto v = text::parse_doubles(text(r), at(r), "coordinate '" + c.name + "' <range>", 2);
+      const auto v = text::parse_finite_doubles(text(r), at(r), "coordinate '" + c.name + "' <range>", 2);
       c.range_min = v[0];
       c.range_max = v[1];
     }
@@ -465,7 +497,7 @@ struct Reader {
       pp.type = PathPoint::Type::Conditional;
       pp.coordinate = coordinate_ref(p, "coordinate", "socket_coordinate", true);
       El* r = need(p, "range", t);
-      const auto v = text::parse_doubles(text(r), at(r), "ConditionalPathPoint <range>", 2);
+      const auto v = text::parse_finite_doubles(text(r), at(r), "ConditionalPathPoint <range>", 2);
       pp.range_min = v[0];
       pp.range_max = v[1];
     } else if (t == "MovingPathPoint") {
@@ -643,7 +675,7 @@ ModelSpec read_osim_string(const std::string& content, const std::string& file) 
       continue;
     }
     if (Reader::name_of(b) == "ground") continue;  // 3.x ground body
-    r.spec.bodies.push_back(r.read_body(b, v4));
+    r.spec.bodies.push_back(r.read_body(b, v4, r.spec.warnings));
     body_elems.push_back(b);
   }
   if (r.spec.bodies.empty()) throw InputError(where(file, bodyset->GetLineNum()) + ": the model has no bodies");

@@ -535,7 +535,16 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
   };
   auto expect = [&](const char* key, size_t min_size) {
     if (tok.empty() || tok[0] != key || tok.size() < min_size)
-      throw InputError(where(path, ln) + ": found '" + text::trim(line) + "', expected '" + key + " ...'");
+      throw InputError(where(path, ln) + ": found " + (tok.empty() ? std::string("an empty line") : text::quote_token(tok[0])) +
+                       (tok.empty() || tok[0] != key ? "" : " with too few fields") + ", expected '" + key + " ...'");
+  };
+  // An integer field in [lo, hi] (a count or an exponent), so a bad file cannot size an array.
+  auto integer = [&](const std::string& t, const char* what, int lo, int hi) {
+    const double v = text::parse_finite(t, where(path, ln), what);
+    if (!(v == std::floor(v) && v >= lo && v <= hi))
+      throw InputError(where(path, ln) + ": " + what + ": found " + text::quote_token(t) + ", expected an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<int>(v);
   };
   auto need = [&](const std::string& muscle) {
     if (!next()) throw InputError(path + ": ends inside the block of " + muscle + ", expected 'end'");
@@ -543,10 +552,10 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
   auto read_piece = [&](MtuPolynomial& p, const std::string& muscle, Eigen::Index n) {
     expect("order", 2);
     p.muscle = muscle;
-    p.order = static_cast<int>(text::parse_double(tok[1], where(path, ln), "order"));
+    p.order = integer(tok[1], "order", 0, 50);
     need(muscle);
     expect("samples", 2);
-    p.samples = static_cast<int>(text::parse_double(tok[1], where(path, ln), "samples"));
+    p.samples = integer(tok[1], "samples", 0, 1000000000);
     need(muscle);
     expect("errors", 7);
     const auto e = text::parse_doubles(line.substr(line.find("errors") + 6), where(path, ln), "errors", 6);
@@ -558,7 +567,7 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
     p.validation_moment_arm_rms = e[5];
     need(muscle);
     expect("terms", 2);
-    const int T = static_cast<int>(text::parse_double(tok[1], where(path, ln), "terms"));
+    const int T = integer(tok[1], "terms", 1, 1000000);
     p.exponents.resize(T, n);
     p.coefficients.resize(T);
     for (int t = 0; t < T; ++t) {
@@ -566,8 +575,8 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
       if (static_cast<Eigen::Index>(tok.size()) != n + 1)
         throw InputError(where(path, ln) + ": term of " + muscle + " has " + std::to_string(tok.size()) +
                          " fields, expected " + std::to_string(n + 1) + " (exponents then coefficient)");
-      for (Eigen::Index j = 0; j < n; ++j) p.exponents(t, j) = static_cast<int>(text::parse_double(tok[j], where(path, ln), "exponent"));
-      p.coefficients[t] = text::parse_double(tok[n], where(path, ln), "coefficient");
+      for (Eigen::Index j = 0; j < n; ++j) p.exponents(t, j) = integer(tok[j], "exponent", 0, 50);
+      p.coefficients[t] = text::parse_finite(tok[n], where(path, ln), "coefficient");
     }
   };
   while (next()) {
@@ -585,7 +594,7 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
       if (it == cur.coordinates.end())
         throw InputError(where(path, ln) + ": switch on '" + tok[1] + "', which is not among the coordinates of " + cur.muscle);
       cur.switch_variable = static_cast<int>(it - cur.coordinates.begin());
-      cur.switch_value = text::parse_double(tok[2], where(path, ln), "switch value");
+      cur.switch_value = text::parse_finite(tok[2], where(path, ln), "switch value");
       for (int k = 0; k < 2; ++k) {
         need(cur.muscle);
         MtuPolynomial piece;
@@ -602,9 +611,9 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
       expect("segment", 4);
       cur.segment_from = tok[1];
       cur.segment_to = tok[2];
-      cur.segment_smoothing = text::parse_double(tok[3], where(path, ln), "segment smoothing");
+      cur.segment_smoothing = text::parse_finite(tok[3], where(path, ln), "segment smoothing");
       if (!(cur.segment_smoothing > 0))
-        throw InputError(where(path, ln) + ": segment smoothing of " + cur.muscle + " must be > 0, found " + tok[3]);
+        throw InputError(where(path, ln) + ": segment smoothing of " + cur.muscle + " must be > 0, found " + text::format_number(cur.segment_smoothing));
       need(cur.muscle);
       MtuPolynomial seg;
       seg.coordinates = cur.coordinates;

@@ -6,6 +6,7 @@
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/preprocess/loads.hpp"
 #include "sprintsim/trial/filter.hpp"
+#include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/quintic_spline.hpp"
 
 namespace sprintsim::preprocess {
@@ -62,6 +63,19 @@ trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Ta
                                   const trial::ExternalLoadsSpec* loads, const trial::Table* grf,
                                   const IdToolOptions& options) {
   const auto& spec = model.spec();
+  {  // every coordinate at every time, and the GRF over the kinematics' span (one sample beyond)
+    std::vector<int> cols;
+    for (const auto& c : spec.coordinates) cols.push_back(kinematics.require(c.name));
+    const Eigen::Index n = kinematics.time.size();
+    if (n > 0) check_no_missing(kinematics, cols, kinematics.time[0], kinematics.time[n - 1], "inverse dynamics needs every coordinate");
+    if (grf && n > 0 && grf->data.cols() > 0) {
+      std::vector<int> all(static_cast<size_t>(grf->data.cols()));
+      for (size_t c = 0; c < all.size(); ++c) all[c] = static_cast<int>(c);
+      const double dt = grf->time.size() > 1 ? grf->time[1] - grf->time[0] : 0.0;
+      check_no_missing(*grf, all, kinematics.time[0] - dt, kinematics.time[n - 1] + dt,
+                       "inverse dynamics applies the GRF over the kinematics' time span");
+    }
+  }
   const ProcessedKinematics pk = process_kinematics(spec, kinematics, options);
   std::vector<ResolvedForce> forces;
   if (loads && grf) {

@@ -3,7 +3,6 @@
 #include <tinyxml2.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
@@ -17,7 +16,8 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
   if (exclusive) *exclusive = false;
   if (path.size() > 4 && path.substr(path.size() - 4) == ".xml") {
     tinyxml2::XMLDocument doc;
-    if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS)
+    const std::string content = text::read_file(path, "marker weights file");
+    if (doc.Parse(content.c_str(), content.size()) != tinyxml2::XML_SUCCESS)
       throw InputError(where(path, doc.ErrorLineNum()) + ": cannot read marker weights (" + doc.ErrorName() + ")");
     std::vector<const tinyxml2::XMLElement*> stack{doc.RootElement()};
     while (!stack.empty()) {
@@ -29,7 +29,8 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
         const auto* ap = e->FirstChildElement("apply");
         const auto* we = e->FirstChildElement("weight");
         const bool apply = !ap || !ap->GetText() || text::lower(text::trim(ap->GetText())) != "false";
-        const double wt = we && we->GetText() ? text::parse_double(we->GetText(), where(path, we->GetLineNum()), "weight") : 1.0;
+        const double wt = we && we->GetText() ? text::parse_finite(we->GetText(), where(path, we->GetLineNum()), "weight") : 1.0;
+        if (wt < 0) throw InputError(where(path, we->GetLineNum()) + ": weight " + text::format_number(wt) + ", expected >= 0");
         if (n && apply) w[n] = wt;
         if (exclusive) *exclusive = true;
       }
@@ -37,8 +38,7 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
     }
     return w;
   }
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the marker weights file");
+  std::istringstream in(text::read_file(path, "marker weights file"));
   std::string line;
   int ln = 0;
   while (std::getline(in, line)) {
@@ -49,8 +49,10 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
     if (tok.empty()) continue;
     if (tok.size() != 2)
       throw InputError(where(path, ln) + ": found " + std::to_string(tok.size()) + " fields, expected 'MARKER WEIGHT'");
-    const double v = text::parse_double(tok[1], where(path, ln), "weight of marker '" + tok[0] + "'");
-    if (v < 0) throw InputError(where(path, ln) + ": weight " + tok[1] + " of marker '" + tok[0] + "', expected >= 0");
+    const double v = text::parse_finite(tok[1], where(path, ln), "weight of marker " + text::quote_token(tok[0]));
+    if (v < 0)
+      throw InputError(where(path, ln) + ": weight " + text::quote_token(tok[1]) + " of marker " +
+                       text::quote_token(tok[0]) + ", expected >= 0");
     w[tok[0]] = v;
   }
   return w;

@@ -1,5 +1,6 @@
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <optional>
@@ -7,6 +8,7 @@
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
 #include "sprintsim/model/muscle_paths.hpp"
 
 namespace sprintsim::preprocess {
@@ -137,7 +139,31 @@ std::optional<muscle::MtuPolynomial> fit_with_short_segment(const model::Multibo
 }
 }  // namespace
 
+void check_polynomial_fit_options(const PolynomialFitOptions& o, const std::string& prefix, bool dash) {
+  auto name = [&](std::string n) {
+    if (dash) std::replace(n.begin(), n.end(), '_', '-');
+    return prefix + n;
+  };
+  auto count = [&](const char* n, int v, int lo, int hi) {
+    if (v < lo || v > hi)
+      throw InputError(name(n) + " " + std::to_string(v) + ", expected an integer in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "]");
+  };
+  count("samples", o.samples, 1, 1000000);
+  count("validation_samples", o.validation_samples, 1, 1000000);
+  count("max_order", o.max_order, 1, 16);
+  for (const auto& [n, v] : {std::pair{"length_tolerance", o.length_tolerance},
+                             {"moment_arm_tolerance", o.moment_arm_tolerance}, {"span_threshold", o.span_threshold}})
+    if (!(std::isfinite(v) && v > 0))
+      throw InputError(name(n) + " " + text::format_number(v) + ", expected a finite number > 0 [m]");
+  for (const auto& [coord, r] : o.ranges)
+    if (!(std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second))
+      throw InputError(name("ranges") + " of '" + coord + "': " + text::format_number(r.first) + ".." +
+                       text::format_number(r.second) + ", expected finite bounds, lower <= upper");
+}
+
 PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& o) {
+  check_polynomial_fit_options(o);
   const auto& spec = model.spec();
   model::check_muscle_parameters(spec);
   auto ranges = default_sampling_ranges(spec);

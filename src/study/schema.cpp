@@ -3,6 +3,7 @@
 // Study (or StudyTrial) holds; its checks are stated once, here.
 #include "schema.hpp"
 
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -12,7 +13,22 @@ namespace {
 
 using text::format_number;
 
-std::string quote(const std::string& s) { return "\"" + s + "\""; }
+/// A TOML basic string.
+std::string quote(const std::string& s) {
+  std::string o = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+/// name = "value" pairs as an inline table (Ipopt options keep their text).
+std::string string_table(const std::map<std::string, std::string>& m) {
+  std::string o;
+  for (const auto& [k, v] : m) o += (o.empty() ? "{ " : ", ") + k + " = " + quote(v);
+  return o.empty() ? std::string("{}") : o + " }";
+}
 
 std::string list(const std::vector<std::string>& v) {
   std::string o = "[";
@@ -120,7 +136,12 @@ Field number_table(const char* key, Ref<std::map<std::string, double>> ref, Rang
               ref(s, t)[std::string(k.str())] = x;
             }
           },
-          [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr};
+          [ref](Study& s, StudyTrial& t) {
+            std::string o;
+            for (const auto& [k, v] : ref(s, t)) o += (o.empty() ? "{ " : ", ") + k + " = " + format_number(v);
+            return o.empty() ? std::string("{}") : o + " }";
+          },
+          nullptr};
 }
 
 /// { value, lower, upper } of a contact parameter: each >= 0, lower <= upper, value inside.
@@ -146,14 +167,21 @@ Field bounded(const char* key, Ref<contact::BoundedValue> ref, const char* doc, 
               R.fail(b.get("value"), "'" + where + ".value' (" + std::to_string(o.value) + ") is outside [" + std::to_string(lo) +
                                          ", " + std::to_string(hi) + "]");
           },
-          [](Study&, StudyTrial&) { return std::string("{}"); }, note};
+          [ref](Study& s, StudyTrial& t) {
+            const contact::BoundedValue& b = ref(s, t);
+            std::string o;
+            for (const auto& [name, v] : {std::pair{"value", b.value}, std::pair{"lower", b.lower}, std::pair{"upper", b.upper}})
+              if (!std::isnan(v)) o += (o.empty() ? "{ " : ", ") + std::string(name) + " = " + format_number(v);
+            return o.empty() ? std::string("{}") : o + " }";
+          },
+          note};
 }
 
 }  // namespace
 
 std::string resolve_path(const std::string& dir, const std::string& p) {
   if (p.empty() || p[0] == '/') return p;
-  return dir + "/" + p;
+  return std::filesystem::path(dir + "/" + p).lexically_normal().string();
 }
 
 /// [model]: the OpenSim model and the muscle model
@@ -279,7 +307,12 @@ static std::vector<Field> trial_fields() {
               if (dst.empty()) R.fail(&v, "'" + kk + "' lists no MTU");
             }
           },
-          [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr},
+          [](Study&, StudyTrial& t) {
+            std::string o;
+            for (const auto& [ch, mtus] : t.emg_muscles) o += (o.empty() ? "{ " : ", ") + ch + " = " + list(mtus);
+            return o.empty() ? std::string("{}") : o + " }";
+          },
+          nullptr},
   };
 }
 
@@ -375,7 +408,7 @@ static std::vector<Field> solver_fields() {
               s.solver.ipopt[std::string(key.str())] = val.str();
             }
           },
-          [](Study&, StudyTrial&) { return std::string("{}"); }, nullptr},
+          [](Study& s, StudyTrial&) { return string_table(s.solver.ipopt); }, nullptr},
     Field{"solver.stage",
           "[[solver.stage]] tables: a continuation inside the study, each stage started from the previous one's result "
           "with its own hessian, max_iterations, stop_at_infeasibility, mu_strategy and ipopt = { ... } (the others "
@@ -418,7 +451,21 @@ static std::vector<Field> solver_fields() {
               s.stages.push_back(st);
             }
           },
-          [](Study&, StudyTrial&) { return std::string("[]"); }, nullptr},
+          [](Study& s, StudyTrial&) {
+            std::string o;
+            for (const auto& st : s.stages) {
+              std::string e;
+              auto add = [&](const std::string& k, const std::string& v) { e += (e.empty() ? "{ " : ", ") + k + " = " + v; };
+              if (!st.hessian.empty()) add("hessian", quote(st.hessian));
+              if (st.max_iterations >= 0) add("max_iterations", std::to_string(st.max_iterations));
+              if (st.stop_at_infeasibility > 0) add("stop_at_infeasibility", format_number(st.stop_at_infeasibility));
+              if (!st.mu_strategy.empty()) add("mu_strategy", quote(st.mu_strategy));
+              if (!st.ipopt.empty()) add("ipopt", string_table(st.ipopt));
+              o += (o.empty() ? "[" : ", ") + (e.empty() ? std::string("{}") : e + " }");
+            }
+            return o.empty() ? std::string("[]") : o + "]";
+          },
+          nullptr},
     path("output.folder", [](S s, T) -> std::string& { return s.output; },
          "run folder (relative to the study file); --output overrides"),
   };

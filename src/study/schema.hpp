@@ -25,7 +25,7 @@ struct Field {
 
 const std::vector<Field>& fields();
 
-/// p relative to dir unless absolute or empty.
+/// p relative to dir unless absolute or empty, without "." and "x/.." steps.
 std::string resolve_path(const std::string& dir, const std::string& p);
 bool file_exists(const std::string& p);
 

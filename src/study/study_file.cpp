@@ -101,7 +101,88 @@ StudyTrial read_trial(const Reader& R, const toml::node& node, int k, Study& st)
   return s;
 }
 
+/// After every key is read: the solver and the problem from solver.hessian, the moment-row
+/// scaling from model.height.
+void finish(Study& st) {
+  st.options.height = st.height;
+  st.solver.hessian = st.hessian == "limited-memory" ? "limited-memory" : "exact";
+  st.options.hessian = st.hessian == "limited-memory" ? "differenced" : st.hessian;
+}
+
+/// The sections of a study file, in the order format_study writes them.
+const std::vector<std::string> kSections = {"model", "contact", "effects.drag", "effects.mtp_spring", "weights", "bounds",
+                                            "solver", "output"};
+
+/// Every schema section present in root read into st (and root's trial tables into st.trials).
+void read_sections(const Reader& R, const toml::table& root, Study& st) {
+  StudyTrial none;
+  for (const auto& section : kSections) {
+    const auto dot = section.find('.');
+    const toml::table* t = dot == std::string::npos ? root.get_as<toml::table>(section) : nullptr;
+    if (dot != std::string::npos)
+      if (const auto* e = root.get_as<toml::table>(section.substr(0, dot))) t = e->get_as<toml::table>(section.substr(dot + 1));
+    if (t) read_section(R, *t, section, section, st, none);
+  }
+}
+
 }  // namespace
+
+void apply_overrides(Study& st, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    toml::table root;
+    toml::array trials;
+    for (size_t k = 0; k < st.trials.size(); ++k) trials.push_back(toml::table{});
+    root.insert("trial", trials);
+    apply_override(root, o, st.file.empty() ? "the study" : st.file);
+    const Reader R("override '" + o + "'");
+    R.check_keys(root, "", {"model", "contact", "effects", "trial", "weights", "bounds", "solver", "output"});
+    if (const auto* e = root.get_as<toml::table>("effects")) R.check_keys(*e, "effects", {"drag", "mtp_spring"});
+    for (const std::string section : {"model", "contact", "weights", "bounds", "solver", "output"})
+      if (const auto* n = root.get(section); n && !n->is_table()) R.fail(n, "'" + section + "' must be a table");
+    read_sections(R, root, st);
+    int k = 0;
+    for (const auto& node : *root.get_as<toml::array>("trial")) {
+      const auto& t = *node.as_table();
+      if (!t.empty()) read_section(R, t, "trial", "trial[" + std::to_string(k) + "]", st, st.trials[static_cast<size_t>(k)]);
+      ++k;
+    }
+    st.text += "\n# override: " + o;
+  }
+  finish(st);
+}
+
+std::string format_study(const Study& study) {
+  Study s = study, defaults;
+  StudyTrial none, default_trial;
+  auto value = [](const Field& f, Study& in, StudyTrial& t) -> std::string {
+    const std::string v = f.show(in, t);
+    return v == "\"\"" || v == "nan" || v == "{}" ? std::string() : v;
+  };
+  std::ostringstream o;
+  for (const auto& section : kSections) {
+    std::ostringstream body;
+    for (const auto& f : fields()) {
+      const std::string key = f.key;
+      if (key.rfind(section + ".", 0) != 0 || key.find('.', section.size() + 1) != std::string::npos) continue;
+      const std::string v = value(f, s, none);
+      if (v.empty() || (v == "[]" && f.show(defaults, default_trial) == "[]")) continue;
+      body << key.substr(section.size() + 1) << " = " << v << "\n";
+    }
+    if (!body.str().empty()) o << "[" << section << "]\n" << body.str() << "\n";
+  }
+  for (auto& t : s.trials) {
+    o << "[[trial]]\n";
+    for (const auto& f : fields()) {
+      const std::string key = f.key;
+      if (key.rfind("trial.", 0) != 0) continue;
+      const std::string v = value(f, s, t);
+      if (v.empty() || (v == "[]" && f.show(defaults, default_trial) == "[]")) continue;
+      o << key.substr(6) << " = " << v << "\n";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
 
 Study read_study(const std::string& path, const std::vector<std::string>& overrides) {
   Study st;
@@ -138,9 +219,7 @@ Study read_study(const std::string& path, const std::vector<std::string>& overri
       if (const auto* t = table_of(R, *e, name, section)) read_section(R, *t, section, section, st, none);
     }
   }
-  st.options.height = st.height;
-  st.solver.hessian = st.hessian == "limited-memory" ? "limited-memory" : "exact";
-  st.options.hessian = st.hessian == "limited-memory" ? "differenced" : st.hessian;
+  finish(st);
   const toml::node* tn = root.get("trial");
   if (!tn) R.fail(nullptr, "no trials: add at least one [[trial]] table with kinematics (or markers) and loads");
   if (!tn->is_array_of_tables()) R.fail(tn, "'trial' must be an array of tables ([[trial]])");

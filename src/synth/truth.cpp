@@ -82,27 +82,51 @@ std::pair<double, double> truth_window(const model::Multibody& mb, const TruthIn
   return {std::ceil(tw.window.start * kMocapRate - 1e-6) / kMocapRate, std::floor(tw.window.end * kMocapRate + 1e-6) / kMocapRate};
 }
 
-/// truth/study.toml: the template tracked by the truth model, every effect at its truth value.
-std::string truth_study_text(const SynthOptions& o, const TruthInputs& in, int truth_frames, std::pair<double, double> window) {
-  std::ostringstream st;
-  st << "# The truth solve of a synthetic trial (written by track_sprint synth).\n[model]\nfile = "
-     << toml_string(in.model) << "\nmuscles = " << (o.muscles ? "true" : "false") << "\n";
-  if (!o.polynomials.empty()) st << "polynomials = " << toml_string(fs::absolute(o.polynomials).string()) << "\n";
-  st << "strength_scale = " << num(o.strength_scale) << "\nheight = 1.79\n\n[contact]\nlayout = " << toml_string(in.layout)
-     << "\ntransition_velocity = " << num(o.transition_velocity) << "\ncalibrate = []\n\n[effects.drag]\nenabled = "
-     << (o.drag ? "true" : "false") << "\nwind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient)
-     << "\n\n[effects.mtp_spring]\nenabled = true\nstiffness = " << num(o.mtp_stiffness) << "\n\n[[trial]]\nname = \"truth\"\n"
-     << "kinematics = " << toml_string(in.kinematics) << "\nloads = " << toml_string(in.loads) << "\nintervals = " << o.intervals
-     << "\nsearch_frames = " << truth_frames << "\nstart = " << num(window.first) << "\nend = " << num(window.second)
-     << "\nkinematics_cutoff = 0\ngrf_cutoff = 0\n\n"
-     // The template's joint moments are the inverse dynamics of a motion and GRF that do not
-     // agree with each other; the truth tracks the motion and the GRF only. The whole-body COM
-     // tracked (docs/theory.md eq. 107b) and the GRF harder: tracking the limbs and the pelvis
-     // alone, a truth moves its COM far flatter than the template's (docs/synthetic.md §2, §6).
-     << "[weights]\njoint_moments = 0\ncom = " << num(o.truth_com_weight) << "\ngrf = " << num(o.truth_grf_weight)
-     << "\n\n[solver]\nmax_iterations = 300\n"
-     << "hessian = \"gauss-newton\"\nprint_level = 5\n";
-  return st.str();
+/// The truth study: the template tracked by the truth model, every effect at its truth value,
+/// each number as truth.toml records it (10 significant digits, files.cpp num()).
+study::Study truth_study(const SynthOptions& o, const TruthInputs& in, int truth_frames, std::pair<double, double> window) {
+  auto recorded = [](double v) { return std::stod(num(v)); };
+  study::Study st;
+  st.file = (fs::path(in.folder) / "truth" / "study.toml").string();
+  st.directory = (fs::path(in.folder) / "truth").string();
+  st.output = st.directory + "/run";
+  st.model = in.model;
+  st.muscles = o.muscles;
+  if (!o.polynomials.empty()) st.polynomials = fs::absolute(o.polynomials).string();
+  st.strength_scale = recorded(o.strength_scale);
+  st.height = 1.79;
+  st.contact_layout = in.layout;
+  st.contact_transition_velocity = recorded(o.transition_velocity);
+  st.contact_calibrate = {};
+  st.drag = o.drag;
+  st.drag_wind = recorded(o.wind);
+  st.drag_coefficient = recorded(o.drag_coefficient);
+  st.mtp_spring = true;
+  st.mtp_stiffness = recorded(o.mtp_stiffness);
+  study::StudyTrial t;
+  t.name = "truth";
+  t.kinematics = in.kinematics;
+  t.loads = in.loads;
+  t.intervals = o.intervals;
+  t.search_frames = truth_frames;
+  t.window_start = recorded(window.first);
+  t.window_end = recorded(window.second);
+  t.kinematics_cutoff = 0;
+  t.grf_cutoff = 0;
+  st.trials = {t};
+  // The template's joint moments are the inverse dynamics of a motion and GRF that do not
+  // agree with each other; the truth tracks the motion and the GRF only. The whole-body COM
+  // tracked (docs/theory.md eq. 107b) and the GRF harder: tracking the limbs and the pelvis
+  // alone, a truth moves its COM far flatter than the template's (docs/synthetic.md §2, §6).
+  st.options.weights.w[1] = 0;
+  st.options.com_weight = recorded(o.truth_com_weight);
+  st.options.grf_weight = recorded(o.truth_grf_weight);
+  st.solver.max_iterations = 300;
+  st.hessian = "gauss-newton";
+  st.solver.print_level = 5;
+  study::apply_overrides(st, {});  // the solver and problem settings that follow from the keys
+  st.text = "# The truth solve of a synthetic trial (written by track_sprint synth).\n" + study::format_study(st);
+  return st;
 }
 
 }  // namespace
@@ -110,8 +134,10 @@ std::string truth_study_text(const SynthOptions& o, const TruthInputs& in, int t
 TruthSolve solve_truth(const model::Multibody& mb, const SynthOptions& o, const TruthInputs& in, std::ostream* log) {
   const fs::path out = in.folder;
   const int truth_frames = static_cast<int>(std::lround(in.margin * kGrfRate));
-  const std::string truth_study = (out / "truth" / "study.toml").string();
-  trial::write_file_atomic(truth_study, truth_study_text(o, in, truth_frames, truth_window(mb, in, truth_frames)));
+  study::Study stage1 = truth_study(o, in, truth_frames, truth_window(mb, in, truth_frames));
+  trial::write_file_atomic(stage1.file, stage1.text);  // for the record; the solve uses the value
+  study::Study stage2 = stage1;
+  study::apply_overrides(stage1, o.overrides);
   // Stage 1: Gauss–Newton Hessian; stage 2 warm-started from it, differenced Hessian, monotone
   // barrier (docs/synthetic.md §2).
   TruthSolve r;
@@ -120,7 +146,7 @@ TruthSolve solve_truth(const model::Multibody& mb, const SynthOptions& o, const 
   ro.progress = log;
   ro.output = (out / "truth" / "stage1").string();
   if (log) *log << "truth solve, stage 1 (Gauss-Newton Hessian, " << o.intervals << " intervals)\n";
-  r.stage1 = study::run_study(study::read_study(truth_study, o.overrides), study::StudyMode::Track, ro);
+  r.stage1 = study::run_study(stage1, study::StudyMode::Track, ro);
   std::vector<std::string> ov;
   r.polynomials = o.polynomials.empty() ? ro.output + "/polynomials.txt" : fs::absolute(o.polynomials).string();
   ov.push_back("solver.hessian=\"differenced\"");
@@ -132,7 +158,8 @@ TruthSolve solve_truth(const model::Multibody& mb, const SynthOptions& o, const 
   ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());  // the user's --set win
   ro.output = (out / "truth" / "stage2").string();
   if (log) *log << "truth solve, stage 2 (warm start, differenced Hessian)\n";
-  r.stage2 = study::run_study(study::read_study(truth_study, ov), study::StudyMode::Track, ro);
+  study::apply_overrides(stage2, ov);
+  r.stage2 = study::run_study(stage2, study::StudyMode::Track, ro);
   if (log) *log << "truth solve: stage 1 " << r.stage1.status << " (" << r.stage1.iterations << " iterations), stage 2 "
                 << r.stage2.status << " (" << r.stage2.iterations << " iterations, " << std::setprecision(1)
                 << r.stage2.wall_seconds << " s)\n";

@@ -28,7 +28,7 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
     if (ncol == 0) {
       for (auto& s : tok) s = text::trim(s);
       if (text::lower(tok[0]) != "time")
-        throw InputError(where(file, ln) + ": first column is '" + tok[0] + "', expected 'time'");
+        throw InputError(where(file, ln) + ": first column is " + text::quote_token(tok[0]) + ", expected 'time'");
       t.labels.assign(tok.begin() + 1, tok.end());
       ncol = tok.size();
       continue;
@@ -37,7 +37,8 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
     if (tok.size() != ncol)
       throw InputError(ctx + ": row has " + std::to_string(tok.size()) + " values, expected " + std::to_string(ncol));
     std::vector<double> r(ncol);
-    for (size_t c = 0; c < ncol; ++c) r[c] = text::parse_double(tok[c], ctx, c ? "channel '" + t.labels[c - 1] + "'" : "time");
+    for (size_t c = 0; c < ncol; ++c)
+      r[c] = c ? text::parse_double(tok[c], ctx, "channel '" + t.labels[c - 1] + "'") : text::parse_finite(tok[c], ctx, "time");
     if (!rows.empty() && !(r[0] > rows.back()[0]))
       throw InputError(ctx + ": time does not increase, expected strictly increasing time");
     if (rows.empty()) t.first_data_line = ln;

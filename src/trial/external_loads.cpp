@@ -21,9 +21,8 @@ std::string folder_of(const std::string& path) {
 
 ExternalLoadsSpec read_external_loads(const std::string& path) {
   tinyxml2::XMLDocument doc;
-  const auto rc = doc.LoadFile(path.c_str());
-  if (rc == tinyxml2::XML_ERROR_FILE_NOT_FOUND || rc == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED)
-    throw InputError(path + ": cannot open the file");
+  const std::string content = text::read_file(path);  // a regular file only, "cannot open the file"
+  const auto rc = doc.Parse(content.c_str(), content.size());
   if (rc != tinyxml2::XML_SUCCESS)
     throw InputError(where(path, doc.ErrorLineNum()) + ": malformed XML (" + doc.ErrorName() +
                      "), expected an OpenSim ExternalLoads document");
@@ -36,7 +35,7 @@ ExternalLoadsSpec read_external_loads(const std::string& path) {
   const std::string df = text_of(el, "datafile");
   if (!df.empty()) s.datafile = df[0] == '/' ? df : folder_of(path) + df;
   const std::string cut = text_of(el, "lowpass_cutoff_frequency_for_load_kinematics");
-  if (!cut.empty()) s.load_kinematics_cutoff = text::parse_double(cut, path, "lowpass_cutoff_frequency_for_load_kinematics");
+  if (!cut.empty()) s.load_kinematics_cutoff = text::parse_finite(cut, path, "lowpass_cutoff_frequency_for_load_kinematics");
   const auto* objs = el->FirstChildElement("objects");
   for (const auto* f = objs ? objs->FirstChildElement("ExternalForce") : nullptr; f;
        f = f->NextSiblingElement("ExternalForce")) {

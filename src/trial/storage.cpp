@@ -1,5 +1,6 @@
 #include "sprintsim/trial/storage.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -55,7 +56,11 @@ Table read_storage_string(const std::string& content, const std::string& file) {
     }
     const auto eq = tl.find('=');
     if (eq != std::string::npos && text::lower(text::trim(tl.substr(0, eq))) == "indegrees") {
-      t.in_degrees = text::lower(text::trim(tl.substr(eq + 1))) == "yes";
+      const std::string v = text::lower(text::trim(tl.substr(eq + 1)));
+      if (v != "yes" && v != "no")
+        throw InputError(where(file, ln) + ": inDegrees=" + text::quote_token(text::trim(tl.substr(eq + 1))) +
+                         ", expected yes or no");
+      t.in_degrees = v == "yes";
     }
   }
   if (!ended) throw InputError(file + ": no 'endheader' line found, expected an OpenSim .mot/.sto header ending with one");
@@ -74,8 +79,8 @@ Table read_storage_string(const std::string& content, const std::string& file) {
   for (auto& l : labels) l = text::trim(l);
   while (!labels.empty() && labels.back().empty()) labels.pop_back();
   if (labels.empty() || text::lower(labels[0]) != "time")
-    throw InputError(where(file, label_line) + ": first column label is '" + (labels.empty() ? "" : labels[0]) +
-                     "', expected 'time'");
+    throw InputError(where(file, label_line) + ": first column label is " + text::quote_token(labels.empty() ? "" : labels[0]) +
+                     ", expected 'time'");
   t.labels.assign(labels.begin() + 1, labels.end());
   const size_t ncol = labels.size();
   std::vector<std::vector<double>> rows;
@@ -89,7 +94,14 @@ Table read_storage_string(const std::string& content, const std::string& file) {
       throw InputError(ctx + ": row has " + std::to_string(tok.size()) + " values, expected " + std::to_string(ncol) +
                        " (one per column label)");
     std::vector<double> r(ncol);
-    for (size_t c = 0; c < ncol; ++c) r[c] = text::parse_double(tok[c], ctx, "column '" + labels[c] + "'");
+    for (size_t c = 0; c < ncol; ++c) {
+      // NaN is a missing value (its user refuses it where it needs one); inf and overflow are refused here.
+      const std::string cc = ctx + ":" + std::to_string(c + 1), what = "column '" + labels[c] + "'";
+      r[c] = c == 0 ? text::parse_finite(tok[c], cc, what) : text::parse_double(tok[c], cc, what);
+      if (std::isinf(r[c]))
+        throw InputError(cc + ": " + what + ": found " + text::quote_token(tok[c]) +
+                         ", expected a finite number (or NaN for a missing value)");
+    }
     if (!rows.empty() && !(r[0] > rows.back()[0])) {
       std::ostringstream m;
       m << std::setprecision(10) << ctx << ": time " << r[0] << " does not increase (previous row " << rows.back()[0]
@@ -102,6 +114,21 @@ Table read_storage_string(const std::string& content, const std::string& file) {
   if (rows.empty()) throw InputError(file + ": no data rows, expected at least one");
   fill_from_rows(t, rows);
   return t;
+}
+
+void check_no_missing(const Table& t, const std::vector<int>& columns, double t0, double t1,
+                      const std::string& purpose) {
+  for (Eigen::Index i = 0; i < t.time.size(); ++i) {
+    if (t.time[i] < t0 || t.time[i] > t1) continue;
+    for (int c : columns)
+      if (std::isnan(t.data(i, c))) {
+        std::ostringstream m;
+        m << std::setprecision(10) << where(t.file, t.first_data_line > 0 ? t.first_data_line + static_cast<int>(i) : 0)
+          << ":" << c + 2 << ": column '" << t.labels[static_cast<size_t>(c)] << "' is NaN at time " << t.time[i]
+          << ", expected a number (" << purpose << ")";
+        throw InputError(m.str());
+      }
+  }
 }
 
 Table read_storage(const std::string& path) {

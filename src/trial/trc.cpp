@@ -27,6 +27,7 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
     if (!line.empty() && line.back() == '\r') line.pop_back();
     lines.push_back(line);
   }
+  if (!lines.empty() && text::starts_with(lines[0], "\xEF\xBB\xBF")) lines[0].erase(0, 3);  // UTF-8 BOM
   if (lines.size() < 5 || !text::starts_with(lines[0], "PathFileType"))
     throw InputError(where(file, 1) + ": not a .trc file (expected 'PathFileType' on line 1 and 5 header lines)");
   const auto keys = text::split(lines[1], '\t');
@@ -34,13 +35,18 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
   double scale = 1.0;
   for (size_t i = 0; i < keys.size() && i < vals.size(); ++i) {
     const std::string k = text::trim(keys[i]);
-    if (k == "DataRate") d.rate = text::parse_double(vals[i], where(file, 3), "DataRate");
+    if (k == "DataRate") {
+      d.rate = text::parse_finite(vals[i], where(file, 3), "DataRate");
+      if (!(d.rate > 0))
+        throw InputError(where(file, 3) + ": DataRate " + text::quote_token(text::trim(vals[i])) +
+                         ", expected a rate > 0 [Hz]");
+    }
     if (k == "Units") d.units = text::trim(vals[i]);
   }
   if (d.units == "mm") scale = 1e-3;
   else if (d.units == "cm") scale = 1e-2;
   else if (d.units == "m") scale = 1.0;
-  else throw InputError(where(file, 3) + ": Units '" + d.units + "', expected mm, cm or m");
+  else throw InputError(where(file, 3) + ": Units " + text::quote_token(d.units) + ", expected mm, cm or m");
   const auto name_tok = text::split(lines[3], '\t');
   if (name_tok.size() < 3 || text::trim(name_tok[0]) != "Frame#")
     throw InputError(where(file, 4) + ": expected 'Frame#<TAB>Time<TAB>marker names'");
@@ -54,17 +60,28 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
     if (text::trim(lines[li]).empty()) continue;
     auto tok = text::split(lines[li], '\t');
     const std::string ctx = where(file, static_cast<int>(li + 1));
-    if (tok.size() < 2) throw InputError(ctx + ": expected frame number and time");
-    const double t = text::parse_double(tok[1], ctx, "Time");
+    const size_t ncell = 2 + 3 * nm;  // Frame#, Time, X Y Z per marker; trailing empty cells ignored
+    while (tok.size() > ncell && text::trim(tok.back()).empty()) tok.pop_back();
+    if (tok.size() != ncell)
+      throw InputError(ctx + ": row has " + std::to_string(tok.size()) + " tab-separated cells, expected " +
+                       std::to_string(ncell) + " (Frame#, Time and X Y Z of each of the " + std::to_string(nm) +
+                       " markers; an empty cell is a gap)");
+    const double t = text::parse_finite(tok[1], ctx + ":2", "Time");
     if (!times.empty() && !(t > times.back()))
-      throw InputError(ctx + ": time " + text::trim(tok[1]) + " does not increase, expected strictly increasing time");
+      throw InputError(ctx + ": time " + text::quote_token(text::trim(tok[1])) +
+                       " does not increase, expected strictly increasing time");
     Eigen::Matrix3Xd X(3, nm);
     for (size_t m = 0; m < nm; ++m) {
       for (int k = 0; k < 3; ++k) {
         const size_t c = 2 + 3 * m + static_cast<size_t>(k);
         const std::string v = c < tok.size() ? text::trim(tok[c]) : "";
-        X(k, static_cast<Eigen::Index>(m)) =
-            v.empty() ? std::nan("") : scale * text::parse_double(v, ctx, "marker '" + d.names[m] + "'");
+        // An empty cell or NaN is a gap (as OpenSim writes one); inf is refused.
+        const double x =
+            v.empty() ? std::nan("") : text::parse_double(v, ctx + ":" + std::to_string(c + 1), "marker '" + d.names[m] + "'");
+        if (std::isinf(x))
+          throw InputError(ctx + ":" + std::to_string(c + 1) + ": marker '" + d.names[m] + "': found " +
+                           text::quote_token(v) + ", expected a finite coordinate (or an empty cell or NaN for a gap)");
+        X(k, static_cast<Eigen::Index>(m)) = scale * x;
       }
     }
     times.push_back(t);

@@ -29,4 +29,6 @@ TEST_CASE("format_number writes numbers as people do", "[unit]") {
   CHECK(sprintsim::text::format_number(1e6) == "1000000");
   CHECK(sprintsim::text::format_number(2.5e-7) == "2.5e-07");
   CHECK(sprintsim::text::format_number(std::nan("")) == "nan");
+  for (const double v : {1.0 / 3, 2.0 / 250 + 0.4, -9.80665, 1e-300})  // read back exactly
+    CHECK(std::strtod(sprintsim::text::format_number(v).c_str(), nullptr) == v);
 }

@@ -71,3 +71,33 @@ TEST_CASE("unsupported joint types and functions are refused by name", "[unit]")
   bad.replace(q, 11, "</EllipsoidJoint>");
   CHECK_THROWS_WITH(model::read_osim_string(bad, "e.osim"), Catch::Contains("is a EllipsoidJoint"));
 }
+
+TEST_CASE("masses, inertias and default values must be finite and physical", "[unit]") {
+  const std::string xml = bundled();
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = xml;
+    const auto at = s.find(from);
+    REQUIRE(at != std::string::npos);
+    return s.replace(at, from.size(), to);
+  };
+  for (const char* m : {"nan", "inf", "1e308", "-3", "0"})
+    CHECK_THROWS_WITH(model::read_osim_string(with("<mass>11.0</mass>", std::string("<mass>") + m + "</mass>"), "m.osim"),
+                      Catch::Contains("m.osim:") && (Catch::Contains("expected a mass > 0") ||
+                                                     Catch::Contains("expected a finite number")));
+  const std::string inertia = "<inertia>0.1 0.09 0.06 0 0 0</inertia>";
+  CHECK_THROWS_WITH(model::read_osim_string(with(inertia, "<inertia>-0.1 0.09 0.06 0 0 0</inertia>"), "m.osim"),
+                    Catch::Contains("body 'pelvis' has inertia") && Catch::Contains("expected a positive definite"));
+  {  // a lab model's rounded inertia that no rigid body has: read, with a warning naming it
+    const auto spec = model::read_osim_string(with(inertia, "<inertia>0.01 0.01 1 0 0 0</inertia>"), "m.osim");
+    bool warned = false;
+    for (const auto& w : spec.warnings) warned |= w.find("m.osim:") != std::string::npos && w.find("triangle inequality") != std::string::npos;
+    CHECK(warned);
+  }
+  CHECK_THROWS_WITH(model::read_osim_string(with(inertia, "<inertia>0.1 0.09 0.06 0.5 0 0</inertia>"), "m.osim"),
+                    Catch::Contains("expected a positive definite"));
+  CHECK_THROWS_WITH(model::read_osim_string(with(inertia, "<inertia>0.1 nan 0.06 0 0 0</inertia>"), "m.osim"),
+                    Catch::Contains("found 'nan', expected a finite number"));
+  CHECK_THROWS_WITH(model::read_osim_string(with("<default_value>0</default_value>", "<default_value>nan</default_value>"),
+                                            "m.osim"),
+                    Catch::Contains("m.osim:17: <default_value>: found 'nan', expected a finite number"));
+}

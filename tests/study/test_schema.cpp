@@ -3,6 +3,7 @@
 // the file, line, column and key.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -77,4 +78,34 @@ TEST_CASE("bad study values are refused naming the place and what was expected",
                     Contains("unknown key 'solver.max_iteration' (did you mean 'solver.max_iterations'?)"));
   CHECK_THROWS_WITH(study::read_study(write_study("lock", "[solver]\nipopt = { tol = inf }\n")),
                     Contains("'solver.ipopt.tol' must be a finite number, found inf"));
+}
+
+TEST_CASE("a study value written as a study file reads back the same; overrides on a value are checked as keys", "[unit]") {
+  const std::string path = write_study("round", "[contact]\ncalibrate = []\ndissipation = { value = 0.1, upper = 0.5 }\n"
+                                                "[weights]\ncoordinates = { knee_angle_r = 2.5 }\n"
+                                                "[solver]\nipopt = { mu_init = 1e-4 }\n"
+                                                "[[solver.stage]]\nhessian = \"gauss-newton\"\nstop_at_infeasibility = 0.05\n");
+  study::Study a = study::read_study(path);
+  study::apply_overrides(a, {"trial.0.intervals=7", "model.strength_scale=0.3333333333333333", "effects.drag.enabled=true"});
+  CHECK(a.trials[0].intervals == 7);
+  CHECK(a.drag);
+  CHECK(a.strength_scale == 1.0 / 3);
+  const std::string text = study::format_study(a);
+  std::ofstream("schema_fixture_written.toml") << text;
+  const study::Study b = study::read_study("schema_fixture_written.toml");
+  CHECK(study::format_study(b) == text);
+  CHECK(b.trials.at(0).intervals == 7);
+  CHECK(b.strength_scale == 1.0 / 3);  // numbers read back exactly
+  CHECK(b.contact_calibrate.empty());
+  CHECK(b.contact_dissipation.value == 0.1);
+  CHECK(std::isnan(b.contact_stiffness.value));
+  CHECK(b.options.coordinate_weights.at("knee_angle_r") == 2.5);
+  CHECK(b.solver.ipopt.at("mu_init") == a.solver.ipopt.at("mu_init"));
+  REQUIRE(b.stages.size() == 1);
+  CHECK(b.stages[0].hessian == "gauss-newton");
+  CHECK(b.options.hessian == a.options.hessian);
+  using Catch::Contains;
+  CHECK_THROWS_WITH(study::apply_overrides(a, {"weights.effort=-1"}), Contains("'weights.effort' must be >= 0, found -1"));
+  CHECK_THROWS_WITH(study::apply_overrides(a, {"solver.max_iteration=3"}), Contains("did you mean 'solver.max_iterations'"));
+  CHECK_THROWS_WITH(study::apply_overrides(a, {"trial.3.intervals=3"}), Contains("'3' is not an index of the 1 entries"));
 }

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -83,4 +84,68 @@ TEST_CASE(".trc round trip keeps metres and NaN gaps", "[unit]") {
   CHECK(std::isnan(r.frames[1](1, 1)));
   std::remove("rt.trc");
   CHECK_THROWS_WITH(trial::read_trc_string("hello\n", "bad.trc"), Catch::Contains("bad.trc:1: not a .trc file"));
+}
+
+TEST_CASE("a non-finite cell or an unknown inDegrees is refused with file, line and column", "[unit]") {
+  const std::string mot(kMot);
+  for (const char* bad : {"inf", "-inf", "1e999"}) {
+    std::string m = mot;
+    m.replace(m.find("-11"), 3, bad);
+    CHECK_THROWS_WITH(trial::read_storage_string(m, "k.mot"),
+                      Catch::Contains("k.mot:9:2: column 'knee_angle_r'") && Catch::Contains("expected a finite number"));
+  }
+  std::string m = mot;
+  m.replace(m.find("0.01\t"), 4, "nan");
+  CHECK_THROWS_WITH(trial::read_storage_string(m, "k.mot"), Catch::Contains("k.mot:9:1: column 'time': found 'nan'"));
+  m = mot;
+  m.replace(m.find("-11"), 3, "nan");  // a missing value: refused where one is needed
+  const auto gap = trial::read_storage_string(m, "k.mot");
+  CHECK(std::isnan(gap.data(1, 0)));
+  CHECK_NOTHROW(trial::check_no_missing(gap, {0, 1}, 0.015, 1.0, "x"));
+  CHECK_THROWS_WITH(trial::check_no_missing(gap, {0, 1}, 0.0, 1.0, "inverse dynamics needs it"),
+                    Catch::Contains("k.mot:9:2: column 'knee_angle_r' is NaN at time 0.01, expected a number "
+                                    "(inverse dynamics needs it)"));
+  m = mot;
+  m.replace(m.find("inDegrees=yes"), 13, "inDegrees=maybe");
+  CHECK_THROWS_WITH(trial::read_storage_string(m, "k.mot"), Catch::Contains("k.mot:5: inDegrees='maybe', expected yes or no"));
+  m = mot;
+  m.replace(m.find("inDegrees=yes"), 13, "inDegrees=no");
+  CHECK_FALSE(trial::read_storage_string(m, "k.mot").in_degrees);
+}
+
+namespace {
+const char* kTrc =
+    "PathFileType\t4\t(X/Y/Z)\tm.trc\n"
+    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+    "100\t100\t2\t2\tmm\t100\t1\t2\n"
+    "Frame#\tTime\tA\t\t\tB\t\t\n"
+    "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+    "\n"
+    "1\t0\t1\t2\t3\t4\t5\t6\n"
+    "2\t0.01\t1\t2\t3\t\t\t\t\n";
+}  // namespace
+
+TEST_CASE(".trc rows must have a cell per coordinate; inf and a bad rate are refused", "[unit]") {
+  const std::string trc(kTrc);
+  const auto ok = trial::read_trc_string(trc, "m.trc");
+  CHECK(std::isnan(ok.frames[1](0, 1)));  // empty cells are gaps; a trailing empty cell is ignored
+  CHECK(trial::read_trc_string("\xEF\xBB\xBF" + trc, "bom.trc").names.size() == 2);
+  std::string s = trc;
+  s.replace(s.find("\t5\t6\n"), 5, "\t5\n");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:7: row has 7 tab-separated cells, expected 8"));
+  s = trc;
+  s.replace(s.find("\t5\t6\n"), 5, "\t5\t6\t7\n");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:7: row has 9 tab-separated cells, expected 8"));
+  s = trc;
+  s.replace(s.find("\t5\t6\n"), 5, "\t5\tinf\n");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:7:8: marker 'B': found 'inf'"));
+  s = trc;
+  s.replace(s.find("\t5\t6\n"), 5, "\t5\tnan\n");
+  CHECK(std::isnan(trial::read_trc_string(s, "m.trc").frames[0](2, 1)));  // NaN is a gap, as OpenSim writes one
+  s = trc;
+  s.replace(s.find("100\t100"), 3, "nan");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:3: DataRate: found 'nan'"));
+  s = trc;
+  s.replace(s.find("100\t100"), 3, "-1");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("expected a rate > 0"));
 }

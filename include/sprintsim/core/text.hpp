@@ -1,6 +1,7 @@
 #pragma once
 /// Small text helpers shared by the readers: number parsing with clear errors,
 /// splitting, trimming.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,17 +15,33 @@ std::string lower(std::string s);
 /// Parse a double or throw InputError naming `context` (e.g. "file:line").
 double parse_double(const std::string& token, const std::string& context,
                     const std::string& what);
+/// parse_double that also refuses nan and inf (and overflow to inf): "found 'nan', expected a
+/// finite number".
+double parse_finite(const std::string& token, const std::string& context, const std::string& what);
 /// Parse whitespace-separated doubles; `expected` < 0 means any count.
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,
                                   const std::string& what, int expected = -1);
-/// The whole file, or InputError "<path>: cannot open the <what>".
+/// parse_doubles, every number finite.
+std::vector<double> parse_finite_doubles(const std::string& s, const std::string& context,
+                                         const std::string& what, int expected = -1);
+/// A token of a file as an error message quotes it: at most 40 characters, unprintable ones as
+/// '?', in single quotes ("'1.2.3'"), so an error never echoes a file's contents.
+std::string quote_token(const std::string& token);
+
+/// The largest file read_file accepts [bytes]: 2 GiB.
+constexpr std::uint64_t kMaxInputFileBytes = std::uint64_t{2} << 30;
+/// The whole file, or InputError "<path>: cannot open the <what>". Only a regular file of at
+/// most kMaxInputFileBytes is read: a directory, FIFO or device is an error naming it (a FIFO
+/// is never waited on). A UTF-8 byte-order mark at the start is dropped.
 std::string read_file(const std::string& path, const std::string& what = "file");
 /// Writes `content` to `path` through a temporary file and a rename, so a
-/// crash never leaves a half-written file.
+/// crash never leaves a half-written file. An existing `path` must be a writable regular file
+/// (check_replaceable: a read-only file is never replaced); it keeps its permission bits.
 void write_file_atomic(const std::string& path, const std::string& content);
 /// Levenshtein distance, for "did you mean" hints.
 int edit_distance(const std::string& a, const std::string& b);
-/// A number as a person writes it: %g with up to 10 significant digits ("0.1", "1e+06", "nan").
+/// A number as a person writes it and a program reads it back exactly: %g with the fewest digits
+/// from 10 to 17 that give v again ("0.1", "1000000", "2.5e-07", "nan").
 std::string format_number(double v);
 
 /// The candidate nearest to `name`, or "" when none is close.

@@ -34,6 +34,13 @@ struct PolynomialFitResult {
   std::string report;  ///< one line per MTU: spanned coordinates, order, errors
 };
 
+/// Throws InputError unless samples and validation_samples are in [1, 1e6], max_order in [1, 16]
+/// and the tolerances finite and > 0. `prefix` and `dash` spell the option names as the caller's
+/// user knows them: ("fit-polynomials: --", true) gives "fit-polynomials: --max-order".
+void check_polynomial_fit_options(const PolynomialFitOptions& options, const std::string& prefix = "",
+                                  bool dash = false);
+
+/// Fits every muscle's MTU polynomial (options checked by check_polynomial_fit_options).
 PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& options = {});
 
 /// Sets coordinate_index of each polynomial from the model (InputError naming

@@ -100,6 +100,14 @@ struct Study {
 /// in TOML syntax, e.g. solver.max_iterations=50, trial.0.intervals=20).
 Study read_study(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// Applies "key.path=value" overrides (as read_study's) to a study value: each is checked as
+/// the same key in a file would be (the value in TOML syntax; trial.K.key for the K-th trial).
+void apply_overrides(Study& study, const std::vector<std::string>& overrides);
+
+/// The study as a study file: every key that holds a value, paths as the study holds them,
+/// numbers so that they read back exactly (read_study(format_study(s)) reads s again).
+std::string format_study(const Study& study);
+
 /// One key of a study file: its dotted name ("trial.intervals" for every [[trial]]), its
 /// default as a default-constructed Study holds it, and its meaning (study/schema.cpp).
 struct StudyKey {

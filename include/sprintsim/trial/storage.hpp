@@ -25,10 +25,16 @@ struct Table {
 };
 
 /// Reads a .mot/.sto. Checks: a header ended by "endheader", a label row
-/// starting with "time", the same number of values in every row, numbers
-/// only, time strictly increasing.
+/// starting with "time", inDegrees yes or no, the same number of values in every row,
+/// numbers only, finite time strictly increasing, no inf (a NaN cell is a missing value:
+/// check_no_missing where one is needed). Errors name file:line:column.
 Table read_storage(const std::string& path);
 Table read_storage_string(const std::string& content, const std::string& file);
+
+/// Throws InputError "file:line:column: column 'x' is NaN at time t, expected a number
+/// (<purpose>)" for the first NaN of `columns` (data column indices) in rows with time in [t0, t1].
+void check_no_missing(const Table& table, const std::vector<int>& columns, double t0, double t1,
+                      const std::string& purpose);
 
 /// Fills t.time and t.data from rows of [time, values...] (all the same width).
 void fill_from_rows(Table& t, const std::vector<std::vector<double>>& rows);

@@ -1,0 +1,271 @@
+#!/usr/bin/env bash
+# Bad input never costs the user data: malformed variants of every format track_sprint reads,
+# made from the bundled demo model and a demo trial, and bad command-line options. Each case must
+# exit 2 with one stderr line naming the file (and line or key) or the option, must not crash
+# (exit < 128, != 3) or hang (timeout), and must leave every input file's sha256 unchanged.
+# usage: run_bad_input_tests.sh TRACK_SPRINT SOURCE_DIR WORK_DIR
+set -u
+TS=$1
+SRC=$2
+W=$3
+TIMEOUT=${BAD_INPUT_TIMEOUT:-30}
+rm -rf "$W"
+mkdir -p "$W/in" "$W/out"
+cd "$W" || exit 1
+
+M0=$SRC/data/models/sprintsim_demo.osim
+cp "$M0" in/model.osim
+M=in/model.osim
+if ! "$TS" demo --output "$W/demo" --model "$M0" >demo.log 2>&1; then
+  echo "bad_input: track_sprint demo failed:"
+  cat demo.log
+  exit 1
+fi
+cp demo/demo_markers.trc in/markers.trc
+cp demo/demo_truth.mot in/kin.mot
+cp demo/demo_grf.mot in/grf.mot
+sed 's|<datafile>[^<]*</datafile>|<datafile>grf.mot</datafile>|' demo/demo_grf.xml >in/loads.xml
+mkfifo in/fifo
+mkdir in/folder
+
+cases=0
+passed=0
+failures=()
+
+hashes() { find "$W/in" -type f -exec sha256sum {} + | sort; }
+
+# expect NAME NEEDLE ARGS...: exit 2, one stderr line containing NEEDLE, inputs unchanged.
+expect() {
+  local name=$1 needle=$2
+  shift 2
+  cases=$((cases + 1))
+  local before after rc err lines why=""
+  before=$(hashes)
+  timeout -k 5 "$TIMEOUT" "$TS" "$@" >"out/$name.stdout" 2>"out/$name.stderr" </dev/null
+  rc=$?
+  after=$(hashes)
+  err=$(cat "out/$name.stderr")
+  lines=$(grep -c '' "out/$name.stderr")
+  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then why="hung (timeout ${TIMEOUT}s)"
+  elif [ "$rc" -ge 128 ]; then why="crashed (exit $rc)"
+  elif [ "$rc" -ne 2 ]; then why="exit $rc, expected 2"
+  elif [ "$lines" -ne 1 ]; then why="$lines stderr lines, expected 1"
+  elif [[ "$err" != *"$needle"* ]]; then why="stderr lacks '$needle'"
+  elif [ "$before" != "$after" ]; then why="an input file changed"
+  fi
+  if [ -z "$why" ]; then
+    passed=$((passed + 1))
+  else
+    failures+=("$name: $why: track_sprint $* :: $(head -c 400 "out/$name.stderr")")
+  fi
+}
+
+# variant NAME SOURCE SED-SCRIPT: in/NAME from SOURCE through sed.
+variant() { sed -e "$3" "$2" >"in/$1"; }
+# cell FILE LINE COLUMN VALUE: in/FILE's tab-separated cell replaced.
+cell() {
+  local out=$1 src=$2 line=$3 col=$4 val=$5
+  awk -v L="$line" -v C="$col" -v V="$val" 'BEGIN{FS=OFS="\t"} NR==L{$C=V} {print}' "$src" >"in/$out"
+}
+
+# ---- .osim ------------------------------------------------------------------------------------
+variant nan_mass.osim "$M" '0,/<mass>[^<]*</s//<mass>nan</'
+variant inf_mass.osim "$M" '0,/<mass>[^<]*</s//<mass>inf</'
+variant huge_mass.osim "$M" '0,/<mass>[^<]*</s//<mass>1e308</'
+variant neg_mass.osim "$M" '0,/<mass>[^<]*</s//<mass>-3</'
+variant neg_inertia.osim "$M" '0,/<inertia>[^<]*</s//<inertia>-0.1 0.09 0.06 0 0 0</'
+variant triangle.osim "$M" '0,/<inertia>[^<]*</s//<inertia>0.01 0.01 1 0 0 0</'
+variant nan_inertia.osim "$M" '0,/<inertia>[^<]*</s//<inertia>0.1 nan 0.06 0 0 0</'
+variant short_inertia.osim "$M" '0,/<inertia>[^<]*</s//<inertia>0.1 0.06</'
+variant nan_default.osim "$M" '0,/<default_value>[^<]*</s//<default_value>nan</'
+variant inf_range.osim "$M" '0,/<range>[^<]*</s//<range>-inf 1</'
+head -c 700 "$M" >in/truncated.osim
+printf '' >in/empty.osim
+head -c 3000 /dev/urandom >in/garbage.osim
+for f in nan_mass inf_mass huge_mass neg_mass; do expect "osim_$f" "$f.osim:" model-info "in/$f.osim"; done
+for f in neg_inertia nan_inertia short_inertia; do expect "osim_$f" "$f.osim:" model-info "in/$f.osim"; done
+cases=$((cases + 1))  # inertia breaking the triangle inequality (as lab models have them): read, with a warning
+if timeout -k 5 "$TIMEOUT" "$TS" model-info in/triangle.osim >out/triangle.stdout 2>&1 && grep -q "triangle inequality" out/triangle.stdout; then
+  passed=$((passed + 1))
+else
+  failures+=("osim_triangle: not read with a triangle-inequality warning: $(head -c 400 out/triangle.stdout)")
+fi
+for f in nan_default inf_range truncated empty garbage; do expect "osim_$f" "$f.osim:" model-info "in/$f.osim"; done
+expect osim_nan_mass_ik "nan_mass.osim:" ik --model in/nan_mass.osim --markers in/markers.trc --output out/x.mot
+expect osim_fifo "in/fifo: is not a regular file" model-info in/fifo
+expect osim_dev_zero "/dev/zero: is not a regular file" model-info /dev/zero
+expect osim_directory "in/folder: is a directory" model-info in/folder
+expect osim_missing "in/none.osim: cannot open the model file" model-info in/none.osim
+
+# ---- .trc -------------------------------------------------------------------------------------
+T=in/markers.trc
+awk 'NR==8{sub(/\t[^\t]*$/, "")} {print}' "$T" >in/short_row.trc
+awk 'NR==8{$0=$0"\t1.0\t2.0"} {print}' "$T" >in/long_row.trc
+cell inf_cell.trc "$T" 9 5 inf
+cell word_cell.trc "$T" 9 5 abc
+cell nan_time.trc "$T" 9 2 nan
+cell back_time.trc "$T" 9 2 0
+cell nan_rate.trc "$T" 3 1 nan
+cell zero_rate.trc "$T" 3 1 0
+cell units.trc "$T" 3 5 furlong
+variant not_trc.trc "$T" '1s/.*/PathFileTipe 4/'
+printf '\xEF\xBB\xBF' | cat - "$T" | LC_ALL=C sed '1s/PathFileType/PathFileTipe/' >in/bom_bad.trc
+printf '\xEF\xBB\xBF' | cat - "$T" | head -12 >in/bom_ok.trc
+for f in short_row long_row inf_cell word_cell nan_time back_time nan_rate zero_rate units not_trc; do
+  expect "trc_$f" "$f.trc:" ik --model "$M" --markers "in/$f.trc" --output "out/$f.mot"
+done
+cases=$((cases + 1))  # a BOM is skipped: this file reads (and IK runs on its 5 frames)
+if timeout -k 5 "$TIMEOUT" "$TS" ik --model "$M" --markers in/bom_ok.trc --output out/bom_ok.mot >out/bom_ok.stdout 2>&1; then
+  passed=$((passed + 1))
+else
+  failures+=("trc_bom_ok: a .trc with a byte-order mark did not read: $(head -c 400 out/bom_ok.stdout)")
+fi
+expect trc_bom_bad "bom_bad.trc:1: not a .trc file" ik --model "$M" --markers in/bom_bad.trc --output out/b.mot
+expect trc_fifo "in/fifo: is not a regular file" ik --model "$M" --markers in/fifo --output out/f.mot
+expect trc_dev_zero "/dev/zero: is not a regular file" ik --model "$M" --markers /dev/zero --output out/f.mot
+expect trc_directory "in/folder: is a directory" ik --model "$M" --markers in/folder --output out/f.mot
+
+# ---- .mot / .sto (kinematics and, through the loads .xml, GRF) --------------------------------
+K=in/kin.mot
+cell nan_cell.mot "$K" 10 3 nan
+cell inf_cell.mot "$K" 10 3 -inf
+cell overflow_cell.mot "$K" 10 3 1e999
+cell word_cell.mot "$K" 10 3 x1
+cell back_time.mot "$K" 10 1 0
+awk 'NR==10{sub(/\t[^\t]*$/, "")} {print}' "$K" >in/short_row.mot
+variant in_degrees.mot "$K" 's/^inDegrees=yes/inDegrees=maybe/'
+variant no_endheader.mot "$K" '/^endheader/d'
+variant first_label.mot "$K" 's/^time\t/tiem\t/'
+for f in nan_cell inf_cell overflow_cell word_cell back_time short_row in_degrees no_endheader first_label; do
+  expect "mot_$f" "$f.mot:" id --model "$M" --kinematics "in/$f.mot" --cutoff -1 --output "out/$f.sto"
+done
+expect mot_fifo "in/fifo: is not a regular file" id --model "$M" --kinematics in/fifo --cutoff -1 --output out/f.sto
+cell nan_grf.mot in/grf.mot 20 3 nan
+variant nan_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>nan_grf.mot<|'
+variant fifo_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>fifo<|'
+variant dir_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>folder<|'
+variant missing_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>none.mot<|'
+variant malformed.xml in/loads.xml 's|</ExternalForce>|</ExternalFarce>|'
+variant nan_cutoff.xml in/loads.xml 's|<datafile>|<lowpass_cutoff_frequency_for_load_kinematics>nan</lowpass_cutoff_frequency_for_load_kinematics><datafile>|'
+expect grf_nan_cell "nan_grf.mot:20:3" id --model "$M" --kinematics "$K" --loads in/nan_grf.xml --cutoff -1 --output out/g.sto
+expect grf_fifo "in/fifo: is not a regular file" id --model "$M" --kinematics "$K" --loads in/fifo_grf.xml --cutoff -1 --output out/g.sto
+expect grf_directory "in/folder: is a directory" id --model "$M" --kinematics "$K" --loads in/dir_grf.xml --cutoff -1 --output out/g.sto
+expect grf_missing "none.mot: cannot open" id --model "$M" --kinematics "$K" --loads in/missing_grf.xml --cutoff -1 --output out/g.sto
+expect xml_malformed "malformed.xml:" id --model "$M" --kinematics "$K" --loads in/malformed.xml --cutoff -1 --output out/g.sto
+expect xml_nan_cutoff "nan_cutoff.xml:" id --model "$M" --kinematics "$K" --loads in/nan_cutoff.xml --cutoff -1 --output out/g.sto
+expect xml_fifo "in/fifo: is not a regular file" trial-info --loads in/fifo
+cell nan_stance_grf.mot in/grf.mot 150 3 nan
+variant nan_stance_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>nan_stance_grf.mot<|'
+expect trial_info_nan_grf "nan_stance_grf.mot" trial-info --loads in/nan_stance_grf.xml
+
+# ---- outputs never replace inputs -------------------------------------------------------------
+expect guard_errors_is_trc "output would overwrite an input" ik --model "$M" --markers "$T" --output out/g.mot --marker-errors "$T"
+expect guard_errors_is_model "output would overwrite an input" ik --model "$M" --markers "$T" --output out/g.mot --marker-errors "$M"
+expect guard_output_dotdot "output would overwrite an input" ik --model "$M" --markers "$T" --output in/../in/./markers.trc
+expect guard_output_absolute "output would overwrite an input" id --model "$M" --kinematics in/kin.mot --cutoff -1 --output "$W/in/kin.mot"
+ln -s kin.mot in/kin_link.mot
+expect guard_output_link "output would overwrite an input" id --model "$M" --kinematics "$K" --cutoff -1 --output in/kin_link.mot
+expect guard_id_output_is_grf "output would overwrite an input" id --model "$M" --kinematics "$K" --loads in/loads.xml --cutoff -1 --output in/grf.mot
+expect guard_same_outputs "same file as --output" ik --model "$M" --markers "$T" --output out/same.mot --marker-errors out/./same.mot
+expect guard_fit_output_is_model "output would overwrite an input" fit-polynomials --model "$M" --output "$W/in/model.osim"
+printf 'keep me\n' >in/readonly.sto
+chmod 444 in/readonly.sto
+expect guard_readonly "readonly.sto: the file is read-only" id --model "$M" --kinematics "$K" --cutoff -1 --output in/readonly.sto
+expect guard_readonly_errors "readonly.sto: the file is read-only" ik --model "$M" --markers "$T" --output out/r.mot --marker-errors in/readonly.sto
+expect guard_output_directory "in/folder: is a directory" id --model "$M" --kinematics "$K" --cutoff -1 --output in/folder
+expect guard_output_fifo "in/fifo: is not a regular file" id --model "$M" --kinematics "$K" --cutoff -1 --output in/fifo
+
+# ---- command-line numbers ---------------------------------------------------------------------
+expect opt_cutoff_nan "--cutoff nan" id --model "$M" --kinematics "$K" --cutoff nan --output out/o.sto
+expect opt_cutoff_inf "--cutoff inf" id --model "$M" --kinematics "$K" --cutoff inf --output out/o.sto
+expect opt_cutoff_zero "--cutoff 0" id --model "$M" --kinematics "$K" --cutoff 0 --output out/o.sto
+expect opt_cutoff_negative "--cutoff -5" id --model "$M" --kinematics "$K" --cutoff -5 --output out/o.sto
+expect opt_lock_nan "--lock lumbar_bending=nan" ik --model "$M" --markers "$T" --output out/o.mot --lock lumbar_bending=nan
+expect opt_lock_inf "--lock lumbar_bending=inf" ik --model "$M" --markers "$T" --output out/o.mot --lock lumbar_bending=inf
+expect opt_lock_word "--lock lumbar_bending=x" ik --model "$M" --markers "$T" --output out/o.mot --lock lumbar_bending=x
+expect opt_ik_start_nan "--start" ik --model "$M" --markers "$T" --output out/o.mot --start nan
+expect opt_scan_nan "--scan-grf-offset" id --model "$M" --kinematics "$K" --loads in/loads.xml --cutoff -1 --output out/o.sto --scan-grf-offset nan
+for n in 0 -5 100000000000 abc; do
+  expect "opt_samples_$n" "--samples" fit-polynomials --model "$M" --output out/p.txt --samples "$n"
+done
+expect opt_validation_samples_0 "--validation-samples 0" fit-polynomials --model "$M" --output out/p.txt --validation-samples 0
+expect opt_samples_huge "--samples 2000000" fit-polynomials --model "$M" --output out/p.txt --samples 2000000
+expect opt_max_order_0 "--max-order 0" fit-polynomials --model "$M" --output out/p.txt --max-order 0
+expect opt_strength_nan "--strength-scale nan" fit-polynomials --model "$M" --output out/p.txt --strength-scale nan
+expect opt_threshold_nan "--threshold" trial-info --loads in/loads.xml --threshold nan
+expect opt_search_frames "--search-frames -1" trial-info --loads in/loads.xml --search-frames -1
+
+# ---- study files ------------------------------------------------------------------------------
+study() {  # study NAME [EXTRA TOML LINES]: in/NAME.toml, a tiny torque-driven study of the demo trial
+  local name=$1
+  shift
+  {
+    printf '[model]\nfile = "model.osim"\nmuscles = false\n\n[contact]\ncalibrate = []\n\n'
+    printf '[solver]\nmax_iterations = 0\n\n'
+    printf '[output]\nfolder = "%s"\n\n' "$W/out/run_$name"
+    printf '[[trial]]\nname = "%s"\nkinematics = "%s"\nloads = "%s"\nintervals = 4\n' "${TRIAL_NAME:-demo}" \
+      "${TRIAL_KIN:-kin.mot}" "${TRIAL_LOADS:-loads.xml}"
+    for l in "$@"; do printf '%s\n' "$l"; done
+  } >"in/$name.toml"
+}
+TRIAL_NAME=../../x/sprint study name_dotdot
+expect study_name_dotdot "name_dotdot.toml: trial.0.name: '../../x/sprint'" track in/name_dotdot.toml --no-report
+TRIAL_NAME=a/b study name_slash
+expect study_name_slash "name_slash.toml: trial.0.name" track in/name_slash.toml --no-report
+TRIAL_KIN=fifo study kin_fifo
+expect study_kin_fifo "in/fifo: is not a regular file" track in/kin_fifo.toml --no-report
+TRIAL_KIN=folder study kin_dir
+expect study_kin_dir "folder" track in/kin_dir.toml --no-report
+cell nan_window.mot "$K" 40 3 nan
+TRIAL_KIN=nan_window.mot study kin_nan
+expect study_kin_nan "nan_window.mot:" track in/kin_nan.toml --no-report
+TRIAL_LOADS=nan_stance_grf.xml study grf_nan
+expect study_grf_nan "nan_stance_grf.mot" track in/grf_nan.toml --no-report
+study bad_toml
+printf 'intervals = "\n' >>in/bad_toml.toml
+expect study_bad_toml "bad_toml.toml:" track in/bad_toml.toml --no-report
+study bad_value
+printf '[solver]\nmax_iterations = nan\n' >in/bad_value_tail
+cat in/bad_value_tail >>in/bad_value.toml
+expect study_bad_value "bad_value.toml:" track in/bad_value.toml --no-report
+printf '\xEF\xBB\xBF' >in/bom_study.toml
+printf '[model]\nfile = "model.osim"\nbogus = 1\n' >>in/bom_study.toml
+expect study_bom "bom_study.toml:3" track in/bom_study.toml --no-report
+expect study_fifo "in/fifo: is not a regular file" track in/fifo --no-report
+study warm_fifo 'warm_start = "fifo"'
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nwarm_start = "fifo"/' in/warm_fifo.toml
+sed -i '$d' in/warm_fifo.toml
+expect study_warm_start_fifo "fifo" track in/warm_fifo.toml --no-report
+study emg_fifo 'emg = ["fifo"]'
+expect study_emg_fifo "in/fifo: is not a regular file" track in/emg_fifo.toml --no-report
+study model_fifo
+sed -i 's|^file = "model.osim"|file = "fifo"|' in/model_fifo.toml
+expect study_model_fifo "in/fifo: is not a regular file" track in/model_fifo.toml --no-report
+
+mkdir -p in/runf
+cp in/kin.mot in/runf/demo_kinematics.mot
+TRIAL_KIN=runf/demo_kinematics.mot study in_run_folder
+sed -i "s|^folder = .*|folder = \"$W/in/runf\"|" in/in_run_folder.toml
+expect study_input_in_run_folder "demo_kinematics.mot: trial.0.kinematics is in the run folder" track in/in_run_folder.toml --force --no-report
+
+# ---- polynomial file (model.polynomials of a muscle-driven study) -----------------------------
+poly() {  # poly NAME BODY: in/NAME.txt and in/NAME.toml naming it
+  printf '%b' "$2" >"in/$1.txt"
+  study "$1"
+  sed -i "s|^muscles = false|polynomials = \"$1.txt\"|" "in/$1.toml"
+}
+P='muscle m\ncoordinates hip_flexion_r\norder 1\nsamples 10\nerrors 0 0 0 0 0 0\nterms 2\n'
+poly poly_terms "${P/terms 2/terms -5}0 0.1\n1 0.2\nend\n"
+poly poly_exponent "${P}0 0.1\n1e9 0.2\nend\n"
+poly poly_nan "${P}0 nan\n1 0.2\nend\n"
+poly poly_keyword "${P/order 1/ordr 1}0 0.1\n1 0.2\nend\n"
+poly poly_truncated "${P}0 0.1\n"
+for f in poly_terms poly_exponent poly_nan poly_keyword poly_truncated; do
+  expect "$f" "$f.txt:" track "in/$f.toml" --no-report
+done
+
+echo "bad_input: $passed of $cases cases passed"
+if [ "${#failures[@]}" -gt 0 ]; then
+  printf '  FAILED %s\n' "${failures[@]}"
+  exit 1
+fi
