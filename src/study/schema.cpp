@@ -23,6 +23,20 @@ std::string quote(const std::string& s) {
   return o + "\"";
 }
 
+/// An inline table of Ipopt options, name = string or number, kept as text (numbers exactly).
+void read_ipopt_options(const Reader& R, const toml::node& n, const std::string& where, std::map<std::string, std::string>& out) {
+  if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
+  for (auto&& [key, v] : *n.as_table()) {
+    const std::string k = where + "." + std::string(key.str());
+    std::ostringstream val;
+    if (v.is_string()) val << *v.value<std::string>();
+    else if (v.is_integer()) val << *v.value<int64_t>();
+    else if (v.is_floating_point()) val << std::setprecision(17) << R.as_number(v, k);
+    else R.fail(&v, "'" + k + "' must be a string or a number");
+    out[std::string(key.str())] = val.str();
+  }
+}
+
 /// name = "value" pairs as an inline table (Ipopt options keep their text).
 std::string string_table(const std::map<std::string, std::string>& m) {
   std::string o;
@@ -398,15 +412,7 @@ static std::vector<Field> solver_fields() {
             "Ipopt print level of the solver log in the run folder"),
     Field{"solver.ipopt", "any other Ipopt option: name = value",
           [](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial&) {
-            if (!n.is_table()) R.fail(&n, "'" + where + "' must be a table, found " + Reader::type_name(n));
-            for (auto&& [key, v] : *n.as_table()) {
-              std::ostringstream val;
-              if (v.is_string()) val << *v.value<std::string>();
-              else if (v.is_integer()) val << *v.value<int64_t>();
-              else if (v.is_floating_point()) val << std::setprecision(17) << R.as_number(v, where + "." + std::string(key.str()));
-              else R.fail(&v, "'" + where + "." + std::string(key.str()) + "' must be a string or a number");
-              s.solver.ipopt[std::string(key.str())] = val.str();
-            }
+            read_ipopt_options(R, n, where, s.solver.ipopt);
           },
           [](Study& s, StudyTrial&) { return string_table(s.solver.ipopt); }, nullptr},
     Field{"solver.stage",
@@ -437,17 +443,7 @@ static std::vector<Field> solver_fields() {
                 if (st.mu_strategy != "adaptive" && st.mu_strategy != "monotone")
                   R.fail(m, "'" + w + ".mu_strategy' = \"" + st.mu_strategy + "\": expected \"adaptive\" or \"monotone\"");
               }
-              if (const auto* ip = t.get("ipopt")) {
-                if (!ip->is_table()) R.fail(ip, "'" + w + ".ipopt' must be a table, found " + Reader::type_name(*ip));
-                for (auto&& [key, v] : *ip->as_table()) {
-                  std::ostringstream val;
-                  if (v.is_string()) val << *v.value<std::string>();
-                  else if (v.is_integer()) val << *v.value<int64_t>();
-                  else if (v.is_floating_point()) val << std::setprecision(17) << R.as_number(v, w + ".ipopt." + std::string(key.str()));
-                  else R.fail(&v, "'" + w + ".ipopt." + std::string(key.str()) + "' must be a string or a number");
-                  st.ipopt[std::string(key.str())] = val.str();
-                }
-              }
+              if (const auto* ip = t.get("ipopt")) read_ipopt_options(R, *ip, w + ".ipopt", st.ipopt);
               s.stages.push_back(st);
             }
           },
