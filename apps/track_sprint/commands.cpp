@@ -313,80 +313,8 @@ int fit_polynomials(const FitPolynomialsArgs& a) {
   return 0;
 }
 
-namespace {
-
-/// The study's own checks done at the edge: each trial's name becomes part of the run folder's
-/// file names (one plain name, never a path), and every file it names is a regular file (a FIFO
-/// or device named as a data file never blocks or floods a reader).
-void check_study_inputs(const study::Study& s, const std::string& file) {
-  check_input_file(s.model, "model file (model.file of " + file + ")");
-  check_input_file(s.polynomials, "polynomial file (model.polynomials of " + file + ")");
-  check_input_file(s.contact_layout, "contact layout file (contact.layout of " + file + ")");
-  for (const auto& w : s.warm_start) check_input_file(w, "solution file (solver.warm_start of " + file + ")");
-  for (size_t i = 0; i < s.trials.size(); ++i) {
-    const auto& t = s.trials[i];
-    const std::string key = "trial." + std::to_string(i);
-    check_path_component(t.name, file + ": " + key + ".name");
-    check_input_file(t.kinematics, "kinematics file (" + key + ".kinematics of " + file + ")");
-    check_input_file(t.markers, "marker file (" + key + ".markers of " + file + ")");
-    check_input_file(t.loads, "external loads file (" + key + ".loads of " + file + ")");
-    for (const auto& e : t.emg) check_input_file(e, "EMG file (" + key + ".emg of " + file + ")");
-  }
-}
-
-/// The folder part of `path` ("." when it has none).
-std::string folder_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-}
-
-/// A run writes its own files into the run folder (with --force over earlier ones): none of
-/// them may be a file the study reads. Checked by identity of the folder and the file name the
-/// run would write (study.toml, solution.csv, parameters.toml, ..., and each trial's NAME_*).
-void check_run_folder_inputs(const study::Study& s, const std::string& run_folder, const std::string& parameters) {
-  FileId folder;
-  if (!find_file_id(run_folder, &folder)) return;  // a new folder holds no inputs
-  std::vector<std::pair<std::string, std::string>> inputs{
-      {s.file, "the study file"},           {s.model, "model.file"},         {s.polynomials, "model.polynomials"},
-      {s.contact_layout, "contact.layout"}, {parameters, "--parameters"}};
-  for (const auto& w : s.warm_start) inputs.push_back({w, "solver.warm_start"});
-  for (size_t i = 0; i < s.trials.size(); ++i) {
-    const auto& t = s.trials[i];
-    const std::string key = "trial." + std::to_string(i);
-    inputs.push_back({t.kinematics, key + ".kinematics"});
-    inputs.push_back({t.markers, key + ".markers"});
-    inputs.push_back({t.loads, key + ".loads"});
-    for (const auto& e : t.emg) inputs.push_back({e, key + ".emg"});
-    FileId loads_id;
-    if (find_file_id(t.loads, &loads_id)) {
-      const auto loads = trial::read_external_loads(t.loads);
-      inputs.push_back({loads.datafile, "the GRF data file of " + key + ".loads"});
-    }
-  }
-  static const char* kRunFiles[] = {"study.toml",       "summary.json",       "solution.csv",
-                                    "solver_log.txt",   "parameters.toml",    "contact_layout.xml",
-                                    "polynomials.txt",  "polynomials_report.txt"};
-  for (const auto& [path, what] : inputs) {
-    FileId dir;
-    if (path.empty() || !find_file_id(folder_of(path), &dir) || !(dir == folder)) continue;
-    const std::string name = path.substr(path.find_last_of('/') + 1);
-    bool written = false;
-    for (const char* f : kRunFiles) written = written || name == f;
-    for (const auto& t : s.trials) written = written || text::starts_with(name, t.name + "_");
-    if (written)
-      throw InputError(path + ": " + what + " is in the run folder " + run_folder +
-                       ", where the run writes a file of that name; expected inputs outside the run folder (or "
-                       "choose another --output)");
-  }
-}
-
-}  // namespace
-
 int run_study(const StudyArgs& a, study::StudyMode mode) {
-  check_input_file(a.run.parameters, "calibration's parameters file (--parameters)");
   const auto s = study::read_study(a.study, a.overrides);
-  check_study_inputs(s, a.study);
-  check_run_folder_inputs(s, a.run.output.empty() ? s.output : a.run.output, a.run.parameters);
   auto o = a.run;
   o.progress = &std::cerr;
   o.live = isatty(fileno(stderr)) != 0;
@@ -419,7 +347,7 @@ int check_derivatives(const CheckArgs& a) {
   auto o = a.check;
   o.progress = &std::cerr;
   const auto s = study::read_study(a.study, a.overrides);
-  check_study_inputs(s, a.study);
+  study::check_study_inputs(s);
   const auto r = study::check_study_derivatives(s, o);
   std::printf("NLP: %d variables, %d constraints, %zu Jacobian and %zu Hessian entries\n", r.variables, r.constraints,
               r.jacobian_entries, r.hessian_entries);

@@ -34,12 +34,11 @@ void write_solution(const std::string& path, const problem::TrackingProblem& P, 
 }
 
 SolutionSeries read_solution_csv(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open the warm-start solution (expected a run folder's solution.csv)");
+  std::istringstream in(text::read_file(file, "warm-start solution (expected a run folder's solution.csv)"));
   std::string line;
   std::getline(in, line);
   if (text::trim(line) != "variable,time,value")
-    throw InputError(file + ":1: expected the header 'variable,time,value', found '" + line + "'");
+    throw InputError(file + ":1: expected the header 'variable,time,value', found " + text::quote_token(line));
   std::map<std::string, std::vector<std::pair<double, double>>> samples;  // series → (time, value)
   std::map<std::string, double> fixed;  // untimed (parameters)
   for (int ln = 2; std::getline(in, line); ++ln) {

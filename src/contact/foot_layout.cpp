@@ -102,10 +102,9 @@ BoundedValue bounded(const std::string& f, El* root, const char* tag, BoundedVal
 }  // namespace
 
 FootLayout read_foot_layout(const std::string& path) {
+  const std::string content = text::read_file(path, "contact layout file");
   tinyxml2::XMLDocument doc;
-  const auto rc = doc.LoadFile(path.c_str());
-  if (rc == tinyxml2::XML_ERROR_FILE_NOT_FOUND || rc == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED)
-    throw InputError(path + ": cannot open the contact layout file");
+  const auto rc = doc.Parse(content.data(), content.size());
   if (rc != tinyxml2::XML_SUCCESS)
     throw InputError(where(path, doc.ErrorLineNum()) + ": malformed XML (" + doc.ErrorName() + ")");
   El* root = doc.RootElement();

@@ -179,19 +179,16 @@ contact::FootLayout make_contact_layout(const Study& study, StudyMode mode, cons
 
 /// validate: every parameter of the calibration's parameters.toml set on its effect.
 void apply_parameters(const std::string& file, const std::vector<effects::Effect*>& all, std::ostream* log) {
+  const std::string content = text::read_file(file, "calibration's parameters file");
   toml::table pt;
   try {
-    pt = toml::parse_file(file);
+    pt = toml::parse(content, file);
   } catch (const toml::parse_error& e) {
     throw InputError(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
   }
-  {  // a calibration that did not converge marks its parameters file so (its first line)
-    std::ifstream in(file);
-    std::string first;
-    std::getline(in, first);
-    if (log && first.find("NOT CONVERGED") != std::string::npos)
-      *log << "warning: " << file << " comes from a calibration that did not converge\n";
-  }
+  // A calibration that did not converge marks its parameters file so (its first line).
+  if (log && content.substr(0, content.find('\n')).find("NOT CONVERGED") != std::string::npos)
+    *log << "warning: " << file << " comes from a calibration that did not converge\n";
   for (auto&& [ename, node] : pt) {
     effects::Effect* eff = nullptr;
     std::vector<std::string> en;

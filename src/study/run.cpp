@@ -12,8 +12,10 @@
 #include "sprintsim/analysis/solution_file.hpp"
 #include "sprintsim/analysis/solver_diagnostics.hpp"
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
+#include "sprintsim/trial/external_loads.hpp"
 
 namespace sprintsim::study {
 
@@ -72,16 +74,87 @@ void log_diagnostics(std::ostream& o, const std::string& status, const std::vect
   }
 }
 
+/// The folder part of `path` ("." when it has none).
+std::string folder_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+/// A run writes its own files into the run folder (with --force over earlier ones): none of
+/// them may be a file the study reads. Checked by identity of the folder and the file name the
+/// run would write (study.toml, solution.csv, parameters.toml, ..., and each trial's NAME_*).
+void check_run_folder_inputs(const Study& s, const std::string& run_folder, const std::string& parameters) {
+  FileId folder;
+  if (!find_file_id(run_folder, &folder)) return;  // a new folder holds no inputs
+  std::vector<std::pair<std::string, std::string>> inputs{
+      {s.file, "the study file"},           {s.model, "model.file"},         {s.polynomials, "model.polynomials"},
+      {s.contact_layout, "contact.layout"}, {parameters, "--parameters"}};
+  for (const auto& w : s.warm_start) inputs.push_back({w, "solver.warm_start"});
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    const auto& t = s.trials[i];
+    const std::string key = "trial." + std::to_string(i);
+    inputs.push_back({t.kinematics, key + ".kinematics"});
+    inputs.push_back({t.markers, key + ".markers"});
+    inputs.push_back({t.loads, key + ".loads"});
+    for (const auto& e : t.emg) inputs.push_back({e, key + ".emg"});
+    FileId loads_id;
+    if (find_file_id(t.loads, &loads_id)) {
+      const auto loads = trial::read_external_loads(t.loads);
+      inputs.push_back({loads.datafile, "the GRF data file of " + key + ".loads"});
+    }
+  }
+  static const char* kRunFiles[] = {"study.toml",       "summary.json",       "solution.csv",
+                                    "solver_log.txt",   "parameters.toml",    "contact_layout.xml",
+                                    "polynomials.txt",  "polynomials_report.txt"};
+  for (const auto& [path, what] : inputs) {
+    FileId dir;
+    if (path.empty() || !find_file_id(folder_of(path), &dir) || !(dir == folder)) continue;
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    bool written = false;
+    for (const char* f : kRunFiles) written = written || name == f;
+    for (const auto& t : s.trials) written = written || text::starts_with(name, t.name + "_");
+    if (written)
+      throw InputError(path + ": " + what + " is in the run folder " + run_folder +
+                       ", where the run writes a file of that name; expected inputs outside the run folder (or "
+                       "choose another --output)");
+  }
+}
+
+
 const char* mode_name(StudyMode m) {
   return m == StudyMode::Track ? "track" : m == StudyMode::Calibrate ? "calibrate" : "validate";
 }
 
 }  // namespace
 
+/// The study's own checks done at the edge: each trial's name becomes part of the run folder's
+/// file names (one plain name, never a path), and every file it names is a regular file (a FIFO
+/// or device named as a data file never blocks or floods a reader).
+void check_study_inputs(const Study& s) {
+  const std::string& file = s.file;
+  check_input_file(s.model, "model file (model.file of " + file + ")");
+  check_input_file(s.polynomials, "polynomial file (model.polynomials of " + file + ")");
+  check_input_file(s.contact_layout, "contact layout file (contact.layout of " + file + ")");
+  for (const auto& w : s.warm_start) check_input_file(w, "solution file (solver.warm_start of " + file + ")");
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    const auto& t = s.trials[i];
+    const std::string key = "trial." + std::to_string(i);
+    check_path_component(t.name, file + ": " + key + ".name");
+    check_input_file(t.kinematics, "kinematics file (" + key + ".kinematics of " + file + ")");
+    check_input_file(t.markers, "marker file (" + key + ".markers of " + file + ")");
+    check_input_file(t.loads, "external loads file (" + key + ".loads of " + file + ")");
+    for (const auto& e : t.emg) check_input_file(e, "EMG file (" + key + ".emg of " + file + ")");
+  }
+}
+
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   const auto t_start = std::chrono::steady_clock::now();
   std::ostream* log = ro.progress;
   const std::string out = ro.output.empty() ? study.output : ro.output;
+  // Checked before anything is written: every file the study reads, and the run folder's names.
+  check_input_file(ro.parameters, "calibration's parameters file (--parameters)");
+  check_study_inputs(study);
+  check_run_folder_inputs(study, out, ro.parameters);
   make_output_folder(out, ro.force);
   text::write_file_atomic(out + "/study.toml", study.text);
   PreparedStudy ps = prepare_study(study, mode, ro, out);

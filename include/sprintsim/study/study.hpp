@@ -153,6 +153,11 @@ struct PreparedStudy {
 /// `output`: where IK results and fitted polynomials go.
 PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions& options, const std::string& output);
 
+/// The study's own checks done at the edge, before anything is read or written: each trial's
+/// name is one plain file-name part (it names the run folder's files), and every file the study
+/// names is a regular file. InputError naming the key and the file. run_study calls it.
+void check_study_inputs(const Study& study);
+
 /// Runs a study and writes its run folder (docs/study.md, "Run folder").
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& options);
 
