@@ -10,7 +10,7 @@ import sprintsim
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 TRIALS = {"max_velocity_1": "max-velocity", "max_velocity_2": "max-velocity",
           "mid_acceleration": "mid-acceleration", "early_acceleration": "early-acceleration"}
-RANGES = {  # docs/synthetic.md, section 5 (the same numbers as sprint_phase() in src/tools/synth.cpp)
+RANGES = {  # docs/synthetic.md, section 5 (the same numbers as sprint_phase() in src/synth/phase.cpp)
     "max-velocity": dict(speed=(8.5, 11.5), contact_time=(0.08, 0.12), flight_time=(0.10, 0.15),
                          peak_vertical_bw=(2.8, 4.8), peak_propulsive_bw=(0.1, 0.6)),
     "mid-acceleration": dict(speed=(7.0, 9.0), contact_time=(0.10, 0.15), flight_time=(0.08, 0.13),
