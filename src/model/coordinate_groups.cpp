@@ -50,6 +50,10 @@ CoordinateGroups find_coordinate_groups(const Multibody& model) {
                                                                                   : CoordinateGroup::PelvisRotation;
         continue;
       }
+      if (branch[c] < 0) {  // a second tree on the ground (no branch of the root body): not a limb
+        out.group[ki] = CoordinateGroup::Trunk;
+        continue;
+      }
       const bool leg = branch_lowest[static_cast<size_t>(branch[c])] < leg_level;
       if (leg) {
         out.group[ki] = CoordinateGroup::LowerLimb;
