@@ -281,7 +281,8 @@ TEST_CASE("synth: a trial as a lab writes it, its truth file, bit for bit from i
     CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\nstart = ") && Catch::Contains("\nend = "));
   }
   // The truth study carries the truth weights of the options.
-  CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\ncom = 0\ngrf = 1\n"));
+  CHECK_THAT(slurp("synth_a/truth/study.toml"), Catch::Contains("\n[weights]\n") && Catch::Contains("\ngrf = 1\ncom = 0\n") &&
+                                                    Catch::Contains("\njoint_moments = 0\n"));
   // Rates of the lab: kinematics 250 Hz in degrees, GRF 2000 Hz, zero below the 20 N threshold.
   const auto kin = trial::read_storage("synth_a/sprint_kinematics.mot");
   CHECK(kin.in_degrees);
