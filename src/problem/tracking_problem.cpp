@@ -310,9 +310,12 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
   const int cq = 0, cv = n_, cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cdA = cdF + nm_, cR = cdA + nm_,
             cT = cR + nr, cU = cT + nt, cP = cU + 3 * ns_;
   (void)cdA;
+  build_coupling();
   std::vector<std::pair<int, int>> pat;
   for (int r = 0; r < n_; ++r) {
-    for (int c = 0; c < 3 * n_; ++c) pat.emplace_back(r, c);
+    // τ_r reaches the q, q̇, q̈ of coupled coordinates only (build_coupling).
+    for (int c = 0; c < 3 * n_; ++c)
+      if (coupled_[r][c % n_]) pat.emplace_back(r, c);
     for (int k = 0; k < nm_; ++k)
       if (std::find(spanned_[static_cast<size_t>(k)].begin(), spanned_[static_cast<size_t>(k)].end(), r) !=
           spanned_[static_cast<size_t>(k)].end())
@@ -321,7 +324,10 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
       if (reserve_[static_cast<size_t>(k)] == r) pat.emplace_back(r, cR + k);
     for (int k = 0; k < nt; ++k)
       if (torque_[static_cast<size_t>(k)] == r) pat.emplace_back(r, cT + k);
-    for (int k = 0; k < 3 * ns_ + np_; ++k) pat.emplace_back(r, cU + k);
+    // A sphere's force acts on the coordinates of its path to the root.
+    for (int k = 0; k < 3 * ns_; ++k)
+      if (on_sphere_path(k / 3, r)) pat.emplace_back(r, cU + k);
+    for (int k = 0; k < np_; ++k) pat.emplace_back(r, cP + k);
   }
   for (int k = 0; k < nm_; ++k) {
     std::vector<int> sp = spanned_[static_cast<size_t>(k)];
@@ -333,7 +339,8 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
     pat.emplace_back(n_ + k, cdF + k);
   }
   for (int j = 0; j < 3 * ns_; ++j) {
-    for (int c = 0; c < 2 * n_; ++c) pat.emplace_back(n_ + nm_ + j, c);
+    for (int c = 0; c < 2 * n_; ++c)
+      if (on_sphere_path(j / 3, c % n_)) pat.emplace_back(n_ + nm_ + j, c);
     pat.emplace_back(n_ + nm_ + j, cU + j);
     for (int k = 0; k < np_; ++k) pat.emplace_back(n_ + nm_ + j, cP + k);
   }
@@ -977,14 +984,37 @@ void TrackingProblem::build_hessian_pattern() {
   (void)ca;
   std::set<std::pair<int, int>> local;
   auto pair = [&](int a, int b) { local.emplace(std::max(a, b), std::min(a, b)); };
+  // The moment tracking's Gauss–Newton term couples every q reaching one tracked moment: the
+  // coordinates of the MTUs spanning it (τ_m), all of them beside an unknown effect.
+  std::vector<std::vector<char>> moment_reach(static_cast<size_t>(n_), std::vector<char>(static_cast<size_t>(n_), !known_effects_));
+  for (int r : tracked_moment_) {
+    moment_reach[r][r] = 1;
+    for (const auto& sp : spanned_)
+      if (std::find(sp.begin(), sp.end(), r) != sp.end())
+        for (int c : sp) moment_reach[r][c] = 1;
+  }
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c)
+      if (moment_reach[r][c])
+        for (int d = 0; d < n_; ++d)
+          if (moment_reach[r][d]) pair(cq + c, cq + d);
+  const bool com = o_.com_weight > 0;  // its Gauss–Newton part couples every q
   for (int a = 0; a < 2 * n_; ++a) {
-    for (int b = 0; b < 2 * n_; ++b) pair(a, b);
-    for (int k = 0; k < 3 * ns_; ++k) pair(a, cU + k);
-    for (int k = 0; k < nr + nt; ++k) pair(a, cR + k);
+    const int c = a % n_;
+    // λᵀτ_ID is a sum over bodies of terms in their path's coordinates (eq. 14b): coupled pairs.
+    for (int b = 0; b < 2 * n_; ++b)
+      if (coupled_[c][b % n_] || (com && a < n_ && b < n_)) pair(a, b);
+    for (int k = 0; k < 3 * ns_; ++k)
+      if (on_sphere_path(k / 3, c)) pair(a, cU + k);
+    for (int k = 0; k < nr; ++k)
+      if (coupled_[c][reserve_[static_cast<size_t>(k)]] || moment_reach[reserve_[static_cast<size_t>(k)]][c]) pair(a, cR + k);
+    for (int k = 0; k < nt; ++k)
+      if (coupled_[c][torque_[static_cast<size_t>(k)]] || moment_reach[torque_[static_cast<size_t>(k)]][c]) pair(a, cR + nr + k);
     for (int k = 0; k < np_; ++k) pair(a, cP + k);
   }
   for (int a = 0; a < n_; ++a)
-    for (int b = 0; b < n_; ++b) pair(cq + a, 2 * n_ + b);  // ∂M/∂q
+    for (int b = 0; b < n_; ++b)
+      if (coupled_[a][b]) pair(cq + a, 2 * n_ + b);  // ∂M/∂q
   for (int k = 0; k < 3 * ns_ + np_; ++k)
     for (int j = 0; j < np_; ++j) pair(cU + k, cP + j);
   for (int a = 0; a < 3 * ns_; ++a)
@@ -1078,15 +1108,18 @@ void TrackingProblem::build_hessian_pattern() {
   for (int j = 0; j < num_variables(); ++j) at(j, j);  // every diagonal (Ipopt's regularisation lands there)
 }
 
-void TrackingProblem::build_hessian_groups() {
+void TrackingProblem::build_coupling() {
   const auto& spec = model_.spec();
-  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
-  const int cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cU = cdF + 2 * nm_ + nr + nt, cP = cU + 3 * ns_;
-  const int ncols = cP + np_;
   // Joint of each coordinate and the joint ancestry (parents come before children).
-  std::vector<int> joint_of(static_cast<size_t>(n_), -1);
+  joint_of_.assign(static_cast<size_t>(n_), -1);
   for (size_t j = 0; j < spec.joints.size(); ++j)
-    for (int c : spec.joints[j].coordinates) joint_of[static_cast<size_t>(c)] = static_cast<int>(j);
+    for (int c : spec.joints[j].coordinates) joint_of_[static_cast<size_t>(c)] = static_cast<int>(j);
+  // A joint whose axes use another joint's coordinate (a coupled function across joints) makes
+  // that coordinate reach anything: it counts as on no joint (related to every coordinate).
+  for (size_t j = 0; j < spec.joints.size(); ++j)
+    for (const auto& ax : spec.joints[j].axes)
+      if (ax.coordinate >= 0 && joint_of_[static_cast<size_t>(ax.coordinate)] != static_cast<int>(j))
+        joint_of_[static_cast<size_t>(ax.coordinate)] = -1;
   auto parent_joint = [&](int j) {
     const int pb = spec.joints[static_cast<size_t>(j)].parent;
     return pb == model::kGround ? -1 : spec.bodies[static_cast<size_t>(pb)].joint;
@@ -1096,20 +1129,63 @@ void TrackingProblem::build_hessian_groups() {
       if (j == ja) return true;
     return false;
   };
-  std::vector<std::vector<char>> related(static_cast<size_t>(n_), std::vector<char>(static_cast<size_t>(n_), 0));
+  // Two coordinates are coupled when one's joint is on the other's path to the root (the
+  // branch-induced sparsity of τ_ID and M, Featherstone 2008 §6.5) or an MTU spans both.
+  coupled_.assign(static_cast<size_t>(n_), std::vector<char>(static_cast<size_t>(n_), 0));
   for (int a = 0; a < n_; ++a)
     for (int b = 0; b < n_; ++b) {
-      const int ja = joint_of[static_cast<size_t>(a)], jb = joint_of[static_cast<size_t>(b)];
-      related[a][b] = ja < 0 || jb < 0 || ancestor_or_self(ja, jb) || ancestor_or_self(jb, ja);
+      const int ja = joint_of_[static_cast<size_t>(a)], jb = joint_of_[static_cast<size_t>(b)];
+      coupled_[a][b] = ja < 0 || jb < 0 || ancestor_or_self(ja, jb) || ancestor_or_self(jb, ja);
     }
   for (const auto& sp : spanned_)  // an MTU couples every pair of its coordinates
     for (int a : sp)
-      for (int b : sp) related[a][b] = 1;
-  // Effects other than the built-in ones may couple any coordinates: then no grouping.
-  bool known_effects = o_.hessian_column_groups;
+      for (int b : sp) coupled_[a][b] = 1;
+  // Effects other than the built-in ones (drag on one body, the MTP spring on its joint) may
+  // couple any coordinates; the centre-of-mass term couples every q through its Gauss–Newton part.
+  bool known = true;
   for (const auto& e : effects_)
-    known_effects &= dynamic_cast<const effects::AerodynamicDrag*>(e.get()) != nullptr ||
-                     dynamic_cast<const effects::MtpSpring*>(e.get()) != nullptr;
+    known &= dynamic_cast<const effects::AerodynamicDrag*>(e.get()) != nullptr ||
+             dynamic_cast<const effects::MtpSpring*>(e.get()) != nullptr;
+  known_effects_ = known;
+  if (!known)
+    for (auto& row : coupled_) std::fill(row.begin(), row.end(), 1);
+  // The coordinates on each sphere's path to the root: its force and point depend on their q, v.
+  sphere_coords_.assign(static_cast<size_t>(ns_), {});
+  for (int k = 0; k < ns_; ++k) {
+    const int body = spec.find_body(contact_.layout().spheres[static_cast<size_t>(k)].body);
+    for (int j = body >= 0 ? spec.bodies[static_cast<size_t>(body)].joint : -1; j >= 0; j = parent_joint(j))
+      for (int c : spec.joints[static_cast<size_t>(j)].coordinates) sphere_coords_[k].push_back(c);
+    for (int c = 0; c < n_; ++c)  // coordinates on no joint, and everything beside an unknown effect
+      if ((joint_of_[static_cast<size_t>(c)] < 0 || !known) &&
+          std::find(sphere_coords_[k].begin(), sphere_coords_[k].end(), c) == sphere_coords_[k].end())
+        sphere_coords_[k].push_back(c);
+  }
+}
+
+bool TrackingProblem::on_sphere_path(int sphere, int c) const {
+  const auto& sc = sphere_coords_[static_cast<size_t>(sphere)];
+  return std::find(sc.begin(), sc.end(), c) != sc.end();
+}
+
+void TrackingProblem::build_hessian_groups() {
+  const auto& spec = model_.spec();
+  const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
+  const int cF = 3 * n_, cA = cF + nm_, cdF = cA + nm_, cU = cdF + 2 * nm_ + nr + nt, cP = cU + 3 * ns_;
+  const int ncols = cP + np_;
+  (void)spec;
+  const auto& joint_of = joint_of_;
+  const auto& related = coupled_;
+  auto parent_joint = [&](int j) {
+    const int pb = model_.spec().joints[static_cast<size_t>(j)].parent;
+    return pb == model::kGround ? -1 : model_.spec().bodies[static_cast<size_t>(pb)].joint;
+  };
+  auto ancestor_or_self = [&](int ja, int jb) {
+    for (int j = jb; j >= 0; j = parent_joint(j))
+      if (j == ja) return true;
+    return false;
+  };
+  // Effects other than the built-in ones may couple any coordinates: then no grouping.
+  const bool known_effects = o_.hessian_column_groups && known_effects_;
   // Coordinates every branch shares (an unrelated pair among their descendants): the pelvis
   // and lumbar of a sprinter. Their q, v get one direction each and their v̇ one too.
   std::vector<char> solo(static_cast<size_t>(n_), known_effects ? 0 : 1);
@@ -1131,12 +1207,7 @@ void TrackingProblem::build_hessian_groups() {
   // coordinates; v̇ of related coordinates (q columns: ∂M/∂q); the u_GRF of spheres below c;
   // F̃ᵀ, a, dF̃ᵀ/dt of the MTUs spanning c; every parameter (conservative). Reserves and
   // actuators enter linearly with constant coefficients: their rows are zero.
-  std::vector<std::vector<int>> sphere_coords(static_cast<size_t>(ns_));
-  for (int k = 0; k < ns_; ++k) {
-    const int body = spec.find_body(contact_.layout().spheres[static_cast<size_t>(k)].body);
-    for (int j = body >= 0 ? spec.bodies[static_cast<size_t>(body)].joint : -1; j >= 0; j = parent_joint(j))
-      for (int c : spec.joints[static_cast<size_t>(j)].coordinates) sphere_coords[k].push_back(c);
-  }
+  const auto& sphere_coords = sphere_coords_;
   // A sphere-position parameter reaches the q, v of its sphere's chain only; the stiffness,
   // the dissipation and other effects' parameters are taken as reaching every column.
   auto sphere_of = [&](int j) {

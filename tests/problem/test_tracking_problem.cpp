@@ -95,6 +95,40 @@ public:
 };
 }  // namespace
 
+TEST_CASE("tracking structure: τ rows reach coupled coordinates only, contact rows their sphere's path, and the check sees every column", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial});
+  const auto& L = p.layout();
+  const auto jac = p.jacobian_pattern();
+  auto has = [&](const nlp::SparsityPattern& pat, int r, int c) {
+    for (size_t k = 0; k < pat.size(); ++k)
+      if (pat.rows[k] == r && pat.cols[k] == c) return true;
+    return false;
+  };
+  const int knee_l_row = L.constraint("dynamics", "demo", 1, "knee_angle_l");
+  // The left knee's moment does not see the right leg; it sees the pelvis and its own leg.
+  CHECK_FALSE(has(jac, knee_l_row, L.variable("q", "demo", 3, "knee_angle_r")));
+  CHECK_FALSE(has(jac, knee_l_row, L.variable("vdot", "demo", 1, "hip_flexion_r")));
+  CHECK(has(jac, knee_l_row, L.variable("q", "demo", 3, "pelvis_tilt")));
+  CHECK(has(jac, knee_l_row, L.variable("vdot", "demo", 1, "hip_flexion_l")));
+  // The pelvis rows see everything; the right foot's spheres act on the right leg's rows only.
+  const int tilt_row = L.constraint("dynamics", "demo", 1, "pelvis_tilt");
+  CHECK(has(jac, tilt_row, L.variable("vdot", "demo", 1, "lumbar_bending")));
+  CHECK(has(jac, tilt_row, L.variable("grf", "demo", 1, "s3_y")));
+  CHECK_FALSE(has(jac, knee_l_row, L.variable("grf", "demo", 1, "s3_y")));
+  const int contact_row = L.constraint("contact", "demo", 1, "s3_y");
+  CHECK_FALSE(has(jac, contact_row, L.variable("q", "demo", 3, "lumbar_extension")));
+  CHECK(has(jac, contact_row, L.variable("q", "demo", 3, "ankle_angle_r")));
+  // The Hessian: no left-leg–right-leg pairs.
+  const auto hes = p.hessian_pattern();
+  const int qa = L.variable("q", "demo", 3, "knee_angle_l"), qb = L.variable("q", "demo", 3, "knee_angle_r");
+  CHECK_FALSE(has(hes, std::max(qa, qb), std::min(qa, qb)));
+  // The derivative check differences whole columns: an entry outside the pattern is a violation.
+  const VectorXd x = contact_point(p, 5);
+  const auto r = nlp::check_derivatives(p, x, 1.0, VectorXd::LinSpaced(p.num_constraints(), -1, 1));
+  CHECK(r.structure_violations == 0);
+}
+
 TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, each part scaled by its multiplier", "[derivative]") {
   Fixture f(2);
   problem::TrackingOptions o;
@@ -158,12 +192,13 @@ TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q,
   VectorXd h5, h0;
   gn.hessian_values(x0, 1.0, VectorXd::Zero(p.num_constraints()), h5);
   gn0.hessian_values(x0, 1.0, VectorXd::Zero(p.num_constraints()), h0);
-  const auto pat = gn.hessian_pattern();
+  // (The COM term's pairs couple every q: the two patterns differ, each form on its own.)
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> U(-1, 1);
   VectorXd d(x0.size());
   for (Eigen::Index k = 0; k < d.size(); ++k) d[k] = U(rng) * std::max(1e-2, std::abs(x0[k]));
-  const double quad = quadratic_form(pat, h5, h0, d);
+  const double quad = quadratic_form(gn.hessian_pattern(), h5, VectorXd::Zero(h5.size()), d) -
+                      quadratic_form(gn0.hessian_pattern(), h0, VectorXd::Zero(h0.size()), d);
   const double eps = 1e-4;
   auto com_term = [&](const VectorXd& y) { return J(5.0).objective(y) - J(0.0).objective(y); };
   const double second = second_difference(com_term, x0, d, eps);

@@ -228,6 +228,14 @@ private:
   std::vector<double> jac_constant_;
   std::vector<std::vector<std::pair<int, int>>> node_pattern_;  ///< per trial: (local row, local col) of a node block
   int plane_entry_ = -1;
+  // Structure (docs/nlp_layout.md "Sparsity"): coordinate pairs the node functions couple,
+  // the coordinates on each sphere's path to the root.
+  void build_coupling();
+  bool on_sphere_path(int sphere, int c) const;
+  std::vector<int> joint_of_;                   ///< per coordinate: its joint, −1 when it reaches every joint
+  std::vector<std::vector<char>> coupled_;      ///< n × n
+  std::vector<std::vector<int>> sphere_coords_; ///< per sphere
+  bool known_effects_ = true;                   ///< only the built-in effects (their structure is known)
   // Hessian: local pairs (a ≥ b) of a node's columns, their slot per (trial, node), constant diagonal terms.
   void build_hessian_pattern();
   Eigen::VectorXd node_lagrangian_gradient(const NodeEval& e, const Eigen::VectorXd& lambda_local,
