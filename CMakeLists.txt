@@ -48,6 +48,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/model/osim_reader.cpp
   src/model/multibody.cpp
   src/model/inverse_dynamics.cpp
+  src/model/station_kinematics.cpp
   src/model/simbody_system.cpp
   src/model/simbody_contact_reference.cpp
   src/contact/smooth_contact.cpp

@@ -3,6 +3,7 @@
 #include "sprintsim/contact/smooth_contact.hpp"
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/text.hpp"
+#include "sprintsim/model/station_kinematics.hpp"
 
 namespace sprintsim::effects {
 
@@ -63,9 +64,12 @@ EffectOutput FootContact::calc(const model::Multibody& model, const Eigen::Vecto
   if (!enabled_) return out;
   const int ns = static_cast<int>(layout_.spheres.size());
   const double k = parameters_[3 * ns].value, c = parameters_[3 * ns + 1].value;
+  std::vector<Eigen::Vector3d> stations;
+  for (int i = 0; i < ns; ++i)
+    stations.emplace_back(parameters_[3 * i].value, parameters_[3 * i + 1].value, parameters_[3 * i + 2].value);
+  const auto kinematics = model::calc_stations_kinematics(model, q, v, bodies_, stations);  // one set of passes
   for (int i = 0; i < ns; ++i) {
-    const Eigen::Vector3d s(parameters_[3 * i].value, parameters_[3 * i + 1].value, parameters_[3 * i + 2].value);
-    const auto sk = model.calc_station_kinematics(q, v, bodies_[i], s);
+    const auto& sk = kinematics[static_cast<size_t>(i)];
     const auto r = contact::calc_smooth_contact(sk.p, sk.v, sk.w, k, c, layout_.params);
     AppliedLoad L = sized_load(nq, np);
     L.name = layout_.spheres[i].name;
@@ -135,7 +139,7 @@ EffectOutput AerodynamicDrag::calc(const model::Multibody& model, const Eigen::V
   const int nq = model.nq(), np = static_cast<int>(parameters_.size());
   EffectOutput out = empty_output(nq);
   if (!enabled_) return out;
-  const auto sk = model.calc_station_kinematics(q, v, body_, station_);
+  const auto sk = model::calc_stations_kinematics(model, q, v, {body_}, {station_}).front();
   const double Cd = parameters_[0].value, A = parameters_[1].value, rho = parameters_[2].value, w = parameters_[3].value;
   const auto d = contact::calc_drag(sk.v.x(), w, A, Cd, rho);
   AppliedLoad L = sized_load(nq, np);

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include "sprintsim/model/station_kinematics.hpp"
+
 #include <random>
 
 #include "sprintsim/core/error.hpp"
@@ -42,6 +44,36 @@ TEST_CASE("station kinematics partials agree with central differences", "[deriva
   CHECK(test::relative_error(k.dv_dv, test::central_difference(vel_v, s.v)) < 1e-7);
   CHECK(test::relative_error(k.dw_dv, test::central_difference(w_v, s.v)) < 1e-7);
   CHECK((k.v - mb.calc_station_velocity(s.q, s.v, body, pB)).norm() < 1e-12);
+}
+
+TEST_CASE("several stations at once: the same kinematics and partials as one at a time, zero off their paths", "[derivative]") {
+  const auto& mb = demo();
+  std::mt19937 rng(9);
+  const auto s = test::random_state(mb.default_q(), rng, 0.4, 2, 0);
+  const std::vector<int> bodies = {mb.spec().find_body("calcn_r"), mb.spec().find_body("calcn_r"), mb.spec().find_body("pelvis"),
+                                   mb.spec().find_body("torso")};
+  const std::vector<Eigen::Vector3d> points = {{0.1, -0.02, 0.03}, {0.0, -0.01, -0.04}, {-0.05, 0.02, 0.0}, {0.0, 0.3, 0.0}};
+  const auto all = model::calc_stations_kinematics(mb, s.q, s.v, bodies, points);
+  REQUIRE(all.size() == 4);
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    const auto one = mb.calc_station_kinematics(s.q, s.v, bodies[i], points[i]);
+    const auto& k = all[i];
+    CHECK((k.p - one.p).norm() < 1e-12);
+    CHECK((k.v - one.v).norm() < 1e-12);
+    CHECK((k.w - one.w).norm() < 1e-12);
+    CHECK((k.R_GB - one.R_GB).norm() < 1e-12);
+    CHECK((k.dp_dq - one.dp_dq).norm() < 1e-12);
+    CHECK((k.dv_dq - one.dv_dq).norm() < 1e-12);
+    CHECK((k.dw_dq - one.dw_dq).norm() < 1e-12);
+    CHECK((k.dv_dv - one.dv_dv).norm() < 1e-12);
+    CHECK((k.dw_dv - one.dw_dv).norm() < 1e-12);
+  }
+  // The pelvis station depends on the pelvis's coordinates only; the right heel's on no left-leg one.
+  const auto pelvis_path = model::path_coordinates(mb.spec(), bodies[2]);
+  CHECK(pelvis_path.size() == 6);
+  const int knee_l = mb.spec().find_coordinate("knee_angle_l");
+  CHECK(all[0].dv_dq.col(knee_l).norm() == 0.0);
+  CHECK(all[0].dp_dq.col(mb.spec().find_coordinate("knee_angle_r")).norm() > 0.0);
 }
 
 TEST_CASE("foot contact: forces and points through q, v and the parameters agree with differences", "[derivative]") {
