@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <filesystem>
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/text.hpp"
@@ -68,6 +69,11 @@ void check_path_component(const std::string& name, const std::string& what) {
   auto fail = [&](const std::string& why) {
     throw InputError(what + ": '" + name + "' " + why + ", expected a plain file name (letters, digits, '_', '-', '.')");
   };
+  // Outputs append suffixes ("_kinematics_experimental.mot") to the name; file names end at 255 bytes.
+  constexpr size_t kMaxName = 128;
+  if (name.size() > kMaxName)
+    throw InputError(what + ": a name of " + std::to_string(name.size()) + " characters, expected at most " +
+                     std::to_string(kMaxName) + " (it becomes part of file names)");
   if (name.empty()) fail("is empty");
   if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos) fail("contains a path separator");
   if (name == "." || name.find("..") != std::string::npos) fail("contains '..' or is '.'");
@@ -84,6 +90,28 @@ void check_input_file(const std::string& path, const std::string& what) {
   if (static_cast<std::uint64_t>(st.st_size) > text::kMaxInputFileBytes)
     throw InputError(path + ": the " + what + " has " + std::to_string(st.st_size) + " bytes, expected at most " +
                      std::to_string(text::kMaxInputFileBytes) + " (2 GiB)");
+}
+
+bool is_inside_folder(const std::string& path, const std::string& folder) {
+  FileId target;
+  if (path.empty() || !find_file_id(folder, &target)) return false;
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+  if (ec) return false;
+  // Every folder above the input, compared by identity with the output folder.
+  for (p = p.parent_path(); !p.empty(); p = p.parent_path()) {
+    FileId id;
+    if (find_file_id(p.string(), &id) && id == target) return true;
+    if (p == p.root_path()) break;
+  }
+  return false;
+}
+
+void check_outside_folder(const std::string& path, const std::string& what, const std::string& folder,
+                          const std::string& writer) {
+  if (is_inside_folder(path, folder))
+    throw InputError(path + ": the " + what + " lies inside the output folder " + folder + ", whose files " + writer +
+                     " replaces; expected it outside (or choose another --output)");
 }
 
 }  // namespace sprintsim

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <random>
 
+#include "run_checks.hpp"
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
 
@@ -27,6 +28,9 @@ CheckResult check_study_derivatives(const Study& study, const CheckOptions& opti
     throw InputError("check-derivatives: --directions " + std::to_string(options.directions) + ", expected at least 1");
   CheckResult r;
   r.output = options.output.empty() ? study.output + "_check" : options.output;
+  // The check writes IK results and the polynomials there: the run folder's rules hold.
+  check_study_inputs(study);
+  check_run_folder_inputs(study, r.output, "");
   std::error_code ec;
   std::filesystem::create_directories(r.output, ec);
   if (ec) throw InputError("check-derivatives: cannot create the folder " + r.output + ": " + ec.message());

@@ -11,6 +11,7 @@
 #include "sprintsim/analysis/run_folder.hpp"
 #include "sprintsim/analysis/solution_file.hpp"
 #include "sprintsim/analysis/solver_diagnostics.hpp"
+#include "run_checks.hpp"
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/core/text.hpp"
@@ -80,6 +81,12 @@ std::string folder_of(const std::string& path) {
   return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
 }
 
+const char* mode_name(StudyMode m) {
+  return m == StudyMode::Track ? "track" : m == StudyMode::Calibrate ? "calibrate" : "validate";
+}
+
+}  // namespace
+
 /// A run writes its own files into the run folder (with --force over earlier ones): none of
 /// them may be a file the study reads. Checked by identity of the folder and the file name the
 /// run would write (study.toml, solution.csv, parameters.toml, ..., and each trial's NAME_*).
@@ -119,13 +126,6 @@ void check_run_folder_inputs(const Study& s, const std::string& run_folder, cons
                        "choose another --output)");
   }
 }
-
-
-const char* mode_name(StudyMode m) {
-  return m == StudyMode::Track ? "track" : m == StudyMode::Calibrate ? "calibrate" : "validate";
-}
-
-}  // namespace
 
 /// The study's own checks done at the edge: each trial's name becomes part of the run folder's
 /// file names (one plain name, never a path), and every file it names is a regular file (a FIFO

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/preprocess/id_tool.hpp"
 #include "sprintsim/preprocess/ik_tool.hpp"
@@ -34,6 +35,7 @@ DemoResult run_demo(const DemoOptions& options) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !options.force)
     throw InputError(dir + ": output folder exists; pass --force to replace its demo files or choose --output");
+  check_outside_folder(model_path, "model (--model)", dir, "demo");
   if (!fs::exists(dir, ec) && !fs::create_directories(dir, ec))
     throw InputError(dir + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
   DemoResult r;

@@ -9,6 +9,7 @@
 #include <iomanip>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/storage.hpp"
@@ -33,6 +34,9 @@ fs::path make_output_folder(const SynthOptions& o) {
   const fs::path out = fs::absolute(o.output);
   if (fs::exists(out) && !fs::is_empty(out) && !o.force)
     throw InputError(out.string() + " exists and is not empty; give --force to replace its files");
+  // Even with --force no input is replaced: the model and polynomials must lie outside.
+  check_outside_folder(o.model, "model (--model)", out.string(), "synth");
+  check_outside_folder(o.polynomials, "polynomial file (--polynomials)", out.string(), "synth");
   fs::create_directories(out / "truth");
   const fs::path probe = out / ".write_test";
   std::ofstream t(probe);

@@ -248,6 +248,18 @@ TRIAL_KIN=runf/demo_kinematics.mot study in_run_folder
 sed -i "s|^folder = .*|folder = \"$W/in/runf\"|" in/in_run_folder.toml
 expect study_input_in_run_folder "demo_kinematics.mot: trial.0.kinematics is in the run folder" track in/in_run_folder.toml --force --no-report
 
+# The commands that fill a whole folder (synth, demo, check-derivatives): even with --force no
+# input inside it is replaced.
+mkdir -p in/synthdir in/demodir
+cp "$M0" in/synthdir/model.osim
+cp "$M0" in/demodir/model.osim
+expect guard_synth_model_inside "lies inside the output folder" synth --phase max-velocity --model in/synthdir/model.osim --output in/synthdir --force
+expect guard_synth_model_inside_dotdot "lies inside the output folder" synth --phase max-velocity --model in/synthdir/model.osim --output "$W/in/../in" --force
+expect guard_demo_model_inside "lies inside the output folder" demo --model in/demodir/model.osim --output in/demodir --force
+expect guard_check_output_run_folder "demo_kinematics.mot: trial.0.kinematics is in the run folder" check-derivatives in/in_run_folder.toml --output in/runf
+TRIAL_NAME=$(head -c 10000000 /dev/zero | tr '\0' a) study name_10mb
+expect study_name_10mb "a name of 10000000 characters" track in/name_10mb.toml --no-report
+
 # ---- polynomial file (model.polynomials of a muscle-driven study) -----------------------------
 poly() {  # poly NAME BODY: in/NAME.txt and in/NAME.toml naming it
   printf '%b' "$2" >"in/$1.txt"

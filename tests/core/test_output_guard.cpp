@@ -94,6 +94,30 @@ TEST_CASE("a name that becomes part of an output path stays one name", "[unit]")
   for (const std::string bad : {"../../x/sprint", "a/b", "..", ".", "", "a\\b", "x..y"})
     CHECK_THROWS_WITH(check_path_component(bad, "s.toml: trial.0.name"),
                       Catch::Contains("s.toml: trial.0.name: '" + bad + "'"));
+  // A long name is refused without being echoed.
+  const std::string huge(100000, 'a');
+  CHECK_THROWS_WITH(check_path_component(huge, "trial.0.name"), Catch::Contains("a name of 100000 characters"));
+  try {
+    check_path_component(huge, "trial.0.name");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).size() < 200);
+  }
+}
+
+TEST_CASE("an input inside a folder a command fills is found by identity, at any depth and spelling", "[unit]") {
+  Folder f("inside");
+  ::mkdir((f.path + "/sub").c_str(), 0755);
+  const std::string deep = f.file("sub/model.osim", "x");
+  Folder other("outside");
+  const std::string out = other.file("model.osim", "x");
+  CHECK(is_inside_folder(deep, f.path));
+  CHECK(is_inside_folder(deep, f.path + "/sub/../."));
+  CHECK(is_inside_folder(std::filesystem::absolute(deep).string(), f.path));
+  CHECK_FALSE(is_inside_folder(out, f.path));
+  CHECK_FALSE(is_inside_folder(deep, f.path + "/missing"));
+  CHECK_THROWS_WITH(check_outside_folder(deep, "model (--model)", f.path, "synth"),
+                    Catch::Contains("the model (--model) lies inside the output folder") && Catch::Contains("synth"));
+  CHECK_NOTHROW(check_outside_folder(out, "model (--model)", f.path, "synth"));
 }
 
 TEST_CASE("parse_finite refuses nan, inf and overflow; errors quote one short token", "[unit]") {

@@ -57,4 +57,14 @@ void check_path_component(const std::string& name, const std::string& what);
 /// passes (its reader reports it).
 void check_input_file(const std::string& path, const std::string& what);
 
+/// True when the existing file `path` lies in `folder` or any folder below it (folders compared
+/// by identity, links followed). False when either does not exist.
+bool is_inside_folder(const std::string& path, const std::string& folder);
+
+/// Throws InputError when the input `path` (its role `what`: "model (--model)") lies inside the
+/// output folder `folder` that `writer` ("synth") fills; for commands that replace a whole
+/// folder's files under --force.
+void check_outside_folder(const std::string& path, const std::string& what, const std::string& folder,
+                          const std::string& writer);
+
 }  // namespace sprintsim
