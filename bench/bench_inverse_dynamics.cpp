@@ -1,6 +1,7 @@
 // Time per call of inverse dynamics and of its full derivative block for a
 // model (default: the 37-DOF JA1 model in ../shared/data), against a
-// central-difference Jacobian in the same run. Ratios are what to read: the
+// central-difference Jacobian in the same run, and its Hessian against the
+// hyper-dual reference. Ratios are what to read: the
 // machine is shared and noisy.
 //   build/bench/bench_inverse_dynamics [MODEL.osim] [repeats]
 #include "bench_util.hpp"
@@ -41,7 +42,13 @@ int main(int argc, char** argv) {
   const double t_mass = time_us([&] { sink = sink + mb.calc_mass_matrix(q)(0, 0); }, std::max(1, repeats / 10));
   const Eigen::VectorXd wts = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
   const double t_hess = time_us([&] { sink = sink + mb.calc_inverse_dynamics_hessian(q, v, a, wts, L)(0, 0); },
-                                std::max(1, repeats / 50));
+                                std::max(1, repeats / 10));
+  const double t_hess_ref = time_us(
+      [&] { sink = sink + mb.calc_inverse_dynamics_hessian_reference(q, v, a, wts, L)(0, 0); },
+      std::max(1, repeats / 50));
+  const Eigen::MatrixXd H = mb.calc_inverse_dynamics_hessian(q, v, a, wts, L);
+  const Eigen::MatrixXd H_ref = mb.calc_inverse_dynamics_hessian_reference(q, v, a, wts, L);
+  const double hess_error = (H - H_ref).cwiseAbs().maxCoeff() / H_ref.cwiseAbs().maxCoeff();
   // Central differences of Simbody's ID over q, v and a (3n columns, 2 calls each).
   const auto fd = [&] {
     const double h = 6e-6;
@@ -62,7 +69,10 @@ int main(int argc, char** argv) {
   std::printf("%-52s %10.1f us\n", "mass matrix (sprintsim)", t_mass);
   std::printf("%-52s %10.1f us\n", "full derivative block dtau/d(q,v,a,loads) (sprintsim)", t_deriv);
   std::printf("%-52s %10.1f us\n", "central differences of Simbody ID over (q,v,a)", t_fd);
-  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (sprintsim, exact)", t_hess);
+  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (forward-over-reverse)", t_hess);
+  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (hyper-dual reference)", t_hess_ref);
+  std::printf("ratio hyper-dual / forward-over-reverse Hessian: %.1f (max relative difference %.1e)\n",
+              t_hess_ref / t_hess, hess_error);
   std::printf("ratio central differences / exact derivative block: %.1f\n", t_fd / t_deriv);
   return sink == 12345.0;
 }

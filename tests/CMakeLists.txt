@@ -13,6 +13,7 @@ add_executable(sprintsim_unit_tests
   core/test_text.cpp
   core/test_output_guard.cpp
   core/test_interpolate.cpp
+  core/test_reverse.cpp
   model/test_function.cpp
   model/test_osim_errors.cpp
   model/test_multibody.cpp

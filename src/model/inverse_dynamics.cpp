@@ -1,5 +1,6 @@
 // Inverse dynamics τ(q, v, a, loads) and its exact partial derivatives
 // (docs/theory.md eqs. 10–14).
+#include <algorithm>
 #include <string>
 
 #include "rnea.hpp"
@@ -41,6 +42,73 @@ std::vector<D> plain(const Eigen::VectorXd& x) {
   std::vector<D> out(x.size());
   for (int i = 0; i < x.size(); ++i) out[i] = D(x[i]);
   return out;
+}
+
+// Seed colouring for the Hessian (theory.md eq. 14c). Φ = Σ_b g_b(coordinates on
+// body b's path to ground), so H_ki ≠ 0 only when coordinates k and i move a
+// common body. Directions d < 2n are q_d (d < n) and v_{d−n}; directions whose
+// coordinates move disjoint body sets share a colour (a lane). Row k of a lane
+// holding i is H_ki alone when the bodies k moves are among those i moves;
+// otherwise, if i's are among k's, H_ki = H_ik is read from k's lane. A
+// direction whose body set overlaps another's without nesting gets a lane alone.
+struct Colouring {
+  std::vector<std::vector<char>> moved;   // [coordinate][body]: the coordinate moves the body
+  std::vector<int> colour;                // per direction
+  std::vector<std::vector<int>> members;  // per colour
+  /// The bodies coordinate k moves are among those coordinate i moves.
+  bool moves_within(int k, int i) const {
+    for (size_t b = 0; b < moved[static_cast<size_t>(k)].size(); ++b)
+      if (moved[static_cast<size_t>(k)][b] && !moved[static_cast<size_t>(i)][b]) return false;
+    return true;
+  }
+  bool disjoint(int k, int i) const {
+    for (size_t b = 0; b < moved[static_cast<size_t>(k)].size(); ++b)
+      if (moved[static_cast<size_t>(k)][b] && moved[static_cast<size_t>(i)][b]) return false;
+    return true;
+  }
+};
+
+Colouring make_colouring(const ModelSpec& spec) {
+  const int n = static_cast<int>(spec.coordinates.size()), nb = static_cast<int>(spec.bodies.size());
+  Colouring c;
+  c.moved.assign(static_cast<size_t>(n), std::vector<char>(static_cast<size_t>(nb), 0));
+  for (int b = 0; b < nb; ++b)
+    for (int body = b; body != kGround;) {
+      const Joint& j = spec.joints[static_cast<size_t>(spec.bodies[static_cast<size_t>(body)].joint)];
+      for (const auto& ax : j.axes)
+        if (ax.coordinate >= 0) c.moved[static_cast<size_t>(ax.coordinate)][static_cast<size_t>(b)] = 1;
+      body = j.parent;
+    }
+  std::vector<char> nested(static_cast<size_t>(n), 1);
+  for (int k = 0; k < n; ++k)
+    for (int i = 0; i < n; ++i)
+      if (!c.disjoint(k, i) && !c.moves_within(k, i) && !c.moves_within(i, k)) nested[static_cast<size_t>(k)] = 0;
+  // Greedy, directions of coordinates that move most bodies first.
+  std::vector<int> order(static_cast<size_t>(2 * n));
+  for (int d = 0; d < 2 * n; ++d) order[static_cast<size_t>(d)] = d;
+  auto reach = [&](int d) {
+    int s = 0;
+    for (char m : c.moved[static_cast<size_t>(d % n)]) s += m;
+    return s;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return reach(x) > reach(y); });
+  c.colour.assign(static_cast<size_t>(2 * n), -1);
+  for (int d : order) {
+    int chosen = -1;
+    if (nested[static_cast<size_t>(d % n)])
+      for (size_t k = 0; k < c.members.size() && chosen < 0; ++k) {
+        bool ok = nested[static_cast<size_t>(c.members[k][0] % n)] != 0;
+        for (int e : c.members[k]) ok = ok && c.disjoint(d % n, e % n);
+        if (ok) chosen = static_cast<int>(k);
+      }
+    if (chosen < 0) {
+      chosen = static_cast<int>(c.members.size());
+      c.members.emplace_back();
+    }
+    c.members[static_cast<size_t>(chosen)].push_back(d);
+    c.colour[static_cast<size_t>(d)] = chosen;
+  }
+  return c;
 }
 
 }  // namespace
@@ -176,9 +244,87 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   return out;
 }
 
+// Forward-over-reverse (eq. 14b): Φ = Σ_r w_r τ_r recorded on a tape with
+// scalar Rev<Dual<8>>, the 8 lanes seeded with (q, v) directions; the reverse
+// sweep in dual arithmetic gives, in lane l of input k's adjoint, Σ_{i ∈ lane l} H_ki.
+// A lane holds several directions whose coordinates move disjoint sets of
+// bodies (eq. 14c); the (a, q) block is ∂(M(q) w)/∂q, forward-mode duals.
 Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                          const Eigen::VectorXd& a, const Eigen::VectorXd& w,
                                                          const std::vector<ExternalLoad>& loads) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  check_sizes(a, "a");
+  check_sizes(w, "w");
+  const int n = nq(), nd = 2 * n;
+  const Colouring colouring = make_colouring(spec_);
+  const int ncolours = static_cast<int>(colouring.members.size());
+  // The tape is recorded ⌈colours/8⌉ times (4 on the 37-DOF model); 16 lanes were slower.
+  constexpr int kRevLanes = 8;
+  using DR = Dual<kRevLanes>;
+  using R = detail::Rev<DR>;
+  const auto loads_r = convert_loads<R>(spec_, loads);
+  // G(k, c) = Σ_{i ∈ colour c} H_ki for the 2n (q, v) rows.
+  Eigen::MatrixXd G(nd, ncolours);
+  detail::Tape<DR> tape;
+  std::vector<DR> adjoint;
+  for (int first = 0; first < ncolours; first += kRevLanes) {
+    const int count = std::min(kRevLanes, ncolours - first);
+    tape.clear();
+    const detail::TapeScope<DR> scope(tape);
+    std::vector<DR> seed(static_cast<size_t>(nd));
+    for (int k = 0; k < nd; ++k) seed[static_cast<size_t>(k)] = DR(k < n ? q[k] : v[k - n]);
+    for (int l = 0; l < count; ++l)
+      for (int k : colouring.members[static_cast<size_t>(first + l)]) seed[static_cast<size_t>(k)].d[l] = 1.0;
+    std::vector<R> qr(static_cast<size_t>(n)), vr(static_cast<size_t>(n)), ar(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {  // inputs first, so that tape index = direction index
+      qr[static_cast<size_t>(k)] = detail::make_input(seed[static_cast<size_t>(k)]);
+    }
+    for (int k = 0; k < n; ++k) {
+      vr[static_cast<size_t>(k)] = detail::make_input(seed[static_cast<size_t>(n + k)]);
+      ar[static_cast<size_t>(k)] = R(a[k]);  // τ is linear in a: a stays a constant here
+    }
+    const auto pass = detail::forward_pass<R>(spec_, qr, vr, ar, true);
+    const auto tau = detail::backward_pass<R>(spec_, pass, spec_.gravity, loads_r);
+    R phi(0.0);
+    for (int r = 0; r < n; ++r) phi += w[r] * tau[static_cast<size_t>(r)];
+    tape.calc_adjoints(phi.index, adjoint);
+    for (int k = 0; k < nd; ++k)
+      for (int l = 0; l < count; ++l)
+        G(k, first + l) = k < static_cast<int>(adjoint.size()) ? adjoint[static_cast<size_t>(k)].d[l] : 0.0;
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (int i = 0; i < nd; ++i) {
+    const int ci = colouring.colour[static_cast<size_t>(i)], bi = i % n;
+    const bool alone = colouring.members[static_cast<size_t>(ci)].size() == 1;
+    for (int k = 0; k < nd; ++k) {
+      const int bk = k % n;
+      if (alone || colouring.moves_within(bk, bi))
+        H(k, i) = G(k, ci);  // only i of its colour reaches row k
+      else if (colouring.moves_within(bi, bk))
+        H(k, i) = G(i, colouring.colour[static_cast<size_t>(k)]);  // by symmetry, from k's colour
+    }
+  }
+  H.topLeftCorner(nd, nd) = 0.5 * (H.topLeftCorner(nd, nd) + H.topLeftCorner(nd, nd).transpose()).eval();
+  // ∂²Φ/∂a∂q = ∂(M(q) w)/∂q, M w = τ(q, 0, w) without gravity and loads; H_aa = H_av = 0.
+  const auto zero = plain(Eigen::VectorXd::Zero(n)), wd = plain(w);
+  for (int start = 0; start < n; start += kLanes) {
+    const int count = std::min(kLanes, n - start);
+    const auto pass = detail::forward_pass<D>(spec_, seeded(q, start, count), zero, wd, true);
+    const auto Mw = detail::backward_pass<D>(spec_, pass, Eigen::Vector3d::Zero(), {});
+    for (int r = 0; r < n; ++r)
+      for (int l = 0; l < count; ++l) {
+        H(nd + r, start + l) = Mw[static_cast<size_t>(r)].d[l];
+        H(start + l, nd + r) = Mw[static_cast<size_t>(r)].d[l];
+      }
+  }
+  return H;
+}
+
+// The hyper-dual reference (eq. 14b, last sentence): all 8 × 8 block pairs.
+Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian_reference(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                                   const Eigen::VectorXd& a, const Eigen::VectorXd& w,
+                                                                   const std::vector<ExternalLoad>& loads) const {
   check_sizes(q, "q");
   check_sizes(v, "v");
   check_sizes(a, "a");

@@ -1,11 +1,13 @@
 #pragma once
 // The recursive multibody pass on function-based joints, templated on the
-// scalar (double, or Dual<N> for exact derivatives). Everything is expressed
+// scalar (double, Dual<N> for exact derivatives, or the reverse-mode Rev<S>
+// for forward-over-reverse Hessians, eq. 14b). Everything is expressed
 // in ground; spatial quantities are referred to the ground origin
 // (docs/theory.md eqs. 5–12).
 #include <vector>
 
 #include "../core/dual.hpp"
+#include "../core/reverse.hpp"
 #include "sprintsim/model/model.hpp"
 
 namespace sprintsim::model::detail {
@@ -77,6 +79,13 @@ inline void eval_derivatives(const Function& f, const Dual<N, S>& x, int count, 
     out[k].v = inner[k];
     for (int i = 0; i < N; ++i) out[k].d[i] = inner[k + 1] * x.d[i];
   }
+}
+/// The same on the reverse-mode scalar: f^(k)(x) is a node with partial f^(k+1)(x).
+template <class S>
+inline void eval_derivatives(const Function& f, const Rev<S>& x, int count, Rev<S>* out) {
+  S inner[6];
+  eval_derivatives(f, x.v, count + 1, inner);
+  for (int k = 0; k < count; ++k) out[k] = make_node<S>(inner[k], x.index, inner[k + 1]);
 }
 /// f, f', f'' at x (the three the kinematics use).
 template <class T>

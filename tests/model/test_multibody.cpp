@@ -108,14 +108,16 @@ TEST_CASE("inverse dynamics partials equal central differences of Simbody's ID (
   }
 }
 
-TEST_CASE("inverse dynamics Hessian equals differences of the exact Jacobian", "[derivative]") {
-  model::Multibody mb(demo_spec());
-  std::mt19937 rng(17);
-  const State s = random_state(mb, rng);
+namespace {
+// The forward-over-reverse Hessian against the hyper-dual reference and against
+// central differences of the exact gradient (wᵀ∂τ/∂q, wᵀ∂τ/∂v, wᵀ∂τ/∂a).
+void check_hessian(const model::Multibody& mb, const State& s) {
   const int n = mb.nq();
   VectorXd w(n);
   for (int i = 0; i < n; ++i) w[i] = std::sin(1.0 + i);
   const Eigen::MatrixXd H = mb.calc_inverse_dynamics_hessian(s.q, s.v, s.a, w, s.loads);
+  const Eigen::MatrixXd H_ref = mb.calc_inverse_dynamics_hessian_reference(s.q, s.v, s.a, w, s.loads);
+  CHECK(test::relative_error(H, H_ref) < 1e-9);
   VectorXd z(3 * n);
   z << s.q, s.v, s.a;
   const auto grad = [&](const VectorXd& zz) -> VectorXd {
@@ -126,6 +128,25 @@ TEST_CASE("inverse dynamics Hessian equals differences of the exact Jacobian", "
   };
   CHECK(test::relative_error(H, test::central_difference(grad, z)) < 1e-6);
   CHECK((H - H.transpose()).cwiseAbs().maxCoeff() < 1e-9 * H.cwiseAbs().maxCoeff());
-  // τ is linear in a: the (a, a) block vanishes.
+  // τ is linear in a: the (a, a) and (a, v) blocks vanish.
   CHECK(H.bottomRightCorner(n, n).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(H.block(2 * n, n, n, n).cwiseAbs().maxCoeff() < 1e-12);
+}
+}  // namespace
+
+TEST_CASE("inverse dynamics Hessian equals differences of the exact Jacobian", "[derivative]") {
+  model::Multibody mb(demo_spec());
+  std::mt19937 rng(17);
+  for (int k = 0; k < 3; ++k) check_hessian(mb, random_state(mb, rng));
+}
+
+TEST_CASE("inverse dynamics Hessian on the 37-coordinate JA1 model", "[derivative]") {
+  if (!test::have_data()) {
+    WARN("../shared/data absent: the JA1 Hessian check is skipped");
+    return;
+  }
+  model::Multibody mb(model::read_osim(test::data_path("dorn2012_sprint/model/JA1_SCALED.osim")));
+  REQUIRE(mb.nq() == 37);
+  std::mt19937 rng(23);
+  check_hessian(mb, random_state(mb, rng));
 }

@@ -67,10 +67,15 @@ public:
                      Eigen::MatrixXd* jacobian) const;
   /// ∇²_z (wᵀ τ(z)) for z = (q, v, a) (3 nq × 3 nq, symmetric), the loads held fixed (their
   /// points fixed in ground): the inverse dynamics' contribution to a Hessian of the
-  /// Lagrangian with multipliers w (nested dual numbers, 8 × 8 lanes per pass; eq. 14b).
+  /// Lagrangian with multipliers w (forward-over-reverse through the recursive pass, (q, v)
+  /// directions coloured by the tree; eq. 14b).
   Eigen::MatrixXd calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                 const Eigen::VectorXd& a, const Eigen::VectorXd& w,
                                                 const std::vector<ExternalLoad>& loads = {}) const;
+  /// The same by hyper-dual numbers (8 × 8 lanes per pass), slow: the reference for tests and bench.
+  Eigen::MatrixXd calc_inverse_dynamics_hessian_reference(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                          const Eigen::VectorXd& a, const Eigen::VectorXd& w,
+                                                          const std::vector<ExternalLoad>& loads = {}) const;
   /// Station kinematics with exact partials (dual numbers through the
   /// recursive pass, theory.md eq. 14).
   StationKinematics calc_station_kinematics(const Eigen::VectorXd& q, const Eigen::VectorXd& v, int body,
