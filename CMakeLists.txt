@@ -106,6 +106,10 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/problem/skeletal_dynamics.cpp
   src/problem/torque_tracking.cpp
   src/problem/tracking_problem.cpp
+  src/problem/tracking_structure.cpp
+  src/problem/tracking_bounds.cpp
+  src/problem/tracking_guess.cpp
+  src/problem/tracking_hessian.cpp
   src/nlp/scaled_nlp.cpp
 )
 add_library(sprintsim::sprintsim ALIAS sprintsim)

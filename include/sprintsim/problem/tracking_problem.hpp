@@ -231,6 +231,8 @@ private:
   // Structure (docs/nlp_layout.md "Sparsity"): coordinate pairs the node functions couple,
   // the coordinates on each sphere's path to the root.
   void build_coupling();
+  void build_jacobian_pattern();
+  void fill_trial_data(const TrackedTrial& tr, TrialBlock& b) const;
   bool on_sphere_path(int sphere, int c) const;
   std::vector<int> joint_of_;                   ///< per coordinate: its joint, −1 when it reaches every joint
   std::vector<std::vector<char>> coupled_;      ///< n × n
