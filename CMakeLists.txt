@@ -98,6 +98,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/study/check_study.cpp
   src/study/report_runner.cpp
   src/analysis/rmsd.cpp
+  src/analysis/verdict.cpp
   src/analysis/run_folder.cpp
   src/analysis/solution_file.cpp
   src/analysis/solver_diagnostics.cpp

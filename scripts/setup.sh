@@ -46,7 +46,7 @@ echo "       its bundled maximum-velocity trial, contact calibrated):"
 ./build/track_sprint demo --output demo_output --force
 mark "demo: IK and ID on the small model"
 ./build/track_sprint track data/trials/max_velocity_1/study.toml --output demo_output/max_velocity_track --force ||
-  echo "setup: the demo track ended with exit $? (1: not converged; results and report are still in demo_output/max_velocity_track)"
+  echo "setup: the demo track ended with exit $? (1: not converged, or converged without tracking the data: see its verdict; results and report are still in demo_output/max_velocity_track)"
 mark "demo: muscle-driven track of the bundled sprint"
 echo
 echo "setup: done. Time per step:"

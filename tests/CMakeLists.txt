@@ -33,6 +33,7 @@ add_executable(sprintsim_unit_tests
   problem/test_tracking_problem.cpp
   analysis/test_solution_file.cpp
   analysis/test_solver_diagnostics.cpp
+  analysis/test_verdict.cpp
   muscle/test_polynomial.cpp
   muscle/test_muscle_set.cpp
   contact/test_smooth_contact.cpp

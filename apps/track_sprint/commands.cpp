@@ -334,7 +334,10 @@ int run_study(const StudyArgs& a, study::StudyMode mode) {
                 << (rep.started ? "exit " + std::to_string(rep.exit_status) : rep.message) << "); the results are in "
                 << r.output << "; retry with: track_sprint report " << r.output << "\n";
   }
-  return r.interrupted ? 130 : r.converged ? 0 : 1;
+  if (r.converged && !r.tracks_data)
+    std::cerr << "track_sprint: the solve converged but does not track the data (the failing checks above, "
+                 "summary.json \"verdict\"); exit 1\n";
+  return r.interrupted ? 130 : r.tracks_data ? 0 : 1;
 }
 
 int report(const ReportArgs& a) {

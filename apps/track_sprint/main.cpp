@@ -1,5 +1,5 @@
 // track_sprint: the commands and their options (CLI11), the dispatch to commands.cpp, and the exit codes: 0 success,
-// 1 computed but not converged (results written, marked so), 2 bad input or usage, 3 internal error, 130 interrupted.
+// 1 computed but not converged or not tracking the data (results written, marked so), 2 bad input or usage, 3 internal error, 130 interrupted.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -19,8 +19,9 @@ int main(int argc, char** argv) {
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.set_version_flag("--version", "track_sprint (sprintsim) 0.1.0");
   app.footer("track_sprint COMMAND --help: a command's options.\nexit codes: 0 success, 1 not converged (results "
-             "written, marked NOT CONVERGED,\nsummary.json \"converged\": false), 2 bad input or usage (one line "
-             "naming the file, line,\nkey or option), 3 internal error, 130 interrupted (last iterate written).");
+             "written, marked NOT CONVERGED,\nsummary.json \"converged\": false) or converged without tracking the "
+             "data (the verdict's\nfailing checks named, \"tracks_data\": false), 2 bad input or usage (one line "
+             "naming the\nfile, line, key or option), 3 internal error, 130 interrupted (last iterate written).");
   auto* help = app.add_subcommand("help", "This help, or a command's")->group("")->allow_extras();
   // An option of TYPE bound to a variable, most of them members of the library's option structs.
   auto add = [](CLI::App* s, const char* name, auto& v, const char* type, const std::string& what) {

@@ -60,6 +60,7 @@ def _markdown(run, sections, layout):
         lines += [f"## {trial}", "",
                   f"Window {w[0]:.3f}–{w[1]:.3f} s, stance {info.get('touchdown_s', float('nan')):.3f}–"
                   f"{info.get('takeoff_s', float('nan')):.3f} s (grey in the figures).", "",
+                  f"**Verdict: {info.get('verdict', {}).get('text', 'not judged')}.**", "",
                   "| category | RMSD |", "|---|---|"]
         lines += [f"| {k} | {_num(v)} |" for k, v in info.get("categories", {}).items()]
         lines.append("")

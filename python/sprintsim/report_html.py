@@ -85,6 +85,11 @@ def write_html(path, run, sections, layout):
              ("variables / constraints", f"{s.get('variables', '–')} / {s.get('constraints', '–')}"),
              ("body weight [N]", _num(s.get("body_weight_n"), "{:.1f}"))]
     body = [f"<h1>sprintsim run: {_e(name)}</h1>", f"<p>{status}</p>", _table(None, facts)]
+    for trial, info in s.get("trials", {}).items():  # converged is not yet right: each trial's verdict
+        v = info.get("verdict", {})
+        if v:
+            cls = "ok" if v.get("tracks_data") else "bad"
+            body.append(f"<p><span class=\"status {cls}\">{_e(trial)}: {_e(v.get('text', ''))}</span></p>")
     nav = []
     for trial, figs, _, _ in sections:
         nav += [f"<a href=\"#{_e(trial)}-{i}\">{_e(trial)}: {_e(f.title)}</a>" for i, f in enumerate(figs)]

@@ -1,5 +1,7 @@
 #include "sprintsim/analysis/run_folder.hpp"
 
+#include "sprintsim/analysis/verdict.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -236,8 +238,25 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
         ej[e.channel]["correlation"] = number(e.correlation);
       }
     }
+    // The verdict (analysis/verdict.hpp): converged is not yet right.
+    const auto& dt = in.trials[t].data->time;
+    const double data_dt = dt.size() > 1 ? (dt[dt.size() - 1] - dt[0]) / static_cast<double>(dt.size() - 1) : 0.0;
+    const TrialVerdict verdict = judge_trial(P, x, static_cast<int>(t), s, R, data_dt,
+                                             in.muscles ? in.muscles->names : std::vector<std::string>{});
+    json& vj = tj["verdict"] = json::object();
+    vj["tracks_data"] = verdict.passed();
+    vj["text"] = verdict.text();
+    json& checks = vj["checks"] = json::array();
+    for (const auto& c : verdict.checks)
+      checks.push_back({{"name", c.name}, {"value", number(c.value)}, {"limit", number(c.limit)}, {"passed", c.passed},
+                        {"detail", c.detail}});
+    if (!verdict.passed()) {
+      rr.tracks_data = false;
+      rr.failing.push_back(s.name + ": " + verdict.text());
+    }
     trials[s.name] = tj;
     rr.table += table_line(R, BW);
+    rr.table += "trial " + s.name + " verdict: " + verdict.text() + "\n";
     rr.rmsd.push_back(std::move(R));
     rr.emg.push_back(std::move(emg_cmp));
   }
@@ -259,6 +278,8 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
   for (size_t k = 0; k < pn.size(); ++k) pj[pn[k]] = number(pv[static_cast<Eigen::Index>(k)]);
   text::write_file_atomic(out + "/parameters.toml", parameters_toml(P, x, res.converged));
   contact::write_foot_layout(out + "/contact_layout.xml", P.contact_with(x).layout());
+  summary["tracks_data"] = rr.tracks_data;
+  summary["verdict"] = rr.tracks_data ? "tracks the data" : "does not track the data";
   summary["solve_seconds"] = number(res.elapsed_s);
   summary["wall_seconds"] = number(wall_seconds);
   text::write_file_atomic(out + "/summary.json", summary.dump(2) + "\n");

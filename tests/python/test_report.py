@@ -120,6 +120,7 @@ def write_run(folder, converged=True):
         "trials": {TRIAL: {
             "window_s": list(WINDOW), "touchdown_s": STANCE[0], "takeoff_s": STANCE[1], "rmsd": rmsd,
             "categories": {"lower_limb_angles_deg": 1.5, "grf_bw": 0.1},
+            "verdict": {"tracks_data": False, "text": "does not track the data: vertical GRF 33.4 % RMSD (limit 10 %)"},
             "emg": {"SOL": {"muscles": ["soleus_r"], "correlation": 0.9},
                     "VAS": {"muscles": ["vas_lat_r", "vas_med_r"], "correlation": 0.7},
                     "TA": {"muscles": ["tib_ant_r"], "correlation": None}}}},
@@ -159,6 +160,7 @@ def test_markdown_references_existing_figures(run_folder, tmp_path):
                  "contact_layout.png"):
         assert name in figures, name
     assert "| SOL | soleus_r | 0.90 |" in text and "| TA | tib_ant_r | – |" in text
+    assert "**Verdict: does not track the data: vertical GRF 33.4 % RMSD (limit 10 %).**" in text
 
 
 def test_simulated_coordinates_are_at_every_collocation_point(run_folder):

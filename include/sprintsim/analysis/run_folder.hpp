@@ -49,7 +49,9 @@ struct RunResults {
   std::vector<TrialRmsd> rmsd;
   std::vector<std::vector<EmgComparison>> emg;
   double max_pelvis_residual_bw = 0;  ///< max of force / BW and moment / (BW × height)
-  std::string table;                  ///< one line per trial, as printed at the end of a run
+  std::string table;                  ///< per trial its RMSD line and its verdict, as printed at the end of a run
+  bool tracks_data = true;            ///< every trial's verdict passed (analysis/verdict.hpp)
+  std::vector<std::string> failing;   ///< per failing trial: "name: does not track the data: ..."
 };
 
 /// Writes every result file of the run into `folder` (which exists) from the solution x of

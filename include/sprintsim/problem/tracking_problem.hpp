@@ -174,6 +174,7 @@ public:
   std::vector<std::string> torque_coordinates() const;
   TrialSolution solution(const Eigen::VectorXd& x, int trial) const;
   double body_weight() const { return weight_; }
+  const TrackingOptions& options() const { return o_; }
   /// The effects with the parameter values of x written into them.
   const effects::FootContact& contact_with(const Eigen::VectorXd& x) const;
   const std::vector<std::shared_ptr<effects::Effect>>& effects_with(const Eigen::VectorXd& x) const;

@@ -140,6 +140,9 @@ struct RunResult {
   int iterations = 0;
   double wall_seconds = 0, objective = 0, max_pelvis_residual_bw = 0;
   std::string summary_table;  ///< the RMSD table as printed at the end
+  /// The verdict (analysis/verdict.hpp): converged and every trial within the limits of its
+  /// checks (vertical GRF, touchdown and take-off, lower-limb angles, contact bounds, activations).
+  bool tracks_data = false;
 };
 
 /// Everything a study builds before the solve (model, muscles, processed trials, the NLP).
