@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# ASan + UBSan build of the library and the unit tests (CI runs it after the suite). The
-# optimisation solves tagged [slow] are left out here: unoptimised and instrumented they take
-# many minutes; they run in the Release suite.
+# ASan + UBSan build of the library, the unit tests and track_sprint (CI runs it after the
+# suite): the unit tests, then the bad-input suite (tests/bad_input) with the instrumented tool,
+# where a sanitizer report is a failed case (exit 99). The optimisation solves tagged [slow] are
+# left out here: unoptimised and instrumented they take many minutes; they run in the Release suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSPRINTSIM_SANITIZE=ON \
   -DSPRINTSIM_BUILD_PYTHON=OFF -DSPRINTSIM_BUILD_BENCH=OFF -DSPRINTSIM_BUILD_APPS=ON >/dev/null
-cmake --build build-asan -j 2 --target sprintsim_unit_tests
+cmake --build build-asan -j 2 --target sprintsim_unit_tests track_sprint
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   ./build-asan/tests/sprintsim_unit_tests "~[slow]"
+echo "== bad-input suite with the instrumented track_sprint =="
+ASAN_OPTIONS=detect_leaks=1:exitcode=99 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 BAD_INPUT_TIMEOUT=120 \
+  bash tests/bad_input/run_bad_input_tests.sh "$PWD/build-asan/track_sprint" "$PWD" "$PWD/build-asan/bad_input_work"
