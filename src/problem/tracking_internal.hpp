@@ -54,4 +54,12 @@ struct TrackingProblem::Cache {
   std::vector<std::vector<NodeEval>> nodes;  ///< per trial, per interval
 };
 
+struct TrackingProblem::HessianTask {
+  int t = 0, i = 0;
+  Eigen::VectorXd lam, mu_tau, mu_grf, g0;
+  Eigen::Vector3d mu_com = Eigen::Vector3d::Zero();
+  Eigen::MatrixXd H;        ///< columns of the difference directions (eq. 110b), rows the node's columns
+  std::vector<double> gn;   ///< Gauss–Newton value per local pair
+};
+
 }  // namespace sprintsim::problem

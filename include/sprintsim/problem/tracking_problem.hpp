@@ -241,6 +241,10 @@ private:
   bool known_effects_ = true;                   ///< only the built-in effects (their structure is known)
   // Hessian: local pairs (a ≥ b) of a node's columns, their slot per (trial, node), constant diagonal terms.
   void build_hessian_pattern();
+  struct HessianTask;  // one node's share of a Hessian evaluation (tracking_internal.hpp)
+  void hessian_base(const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda, HessianTask& T) const;
+  void hessian_node_directions(const Eigen::VectorXd& x, HessianTask& T) const;
+  void scatter_hessian(const std::vector<HessianTask>& tasks, Eigen::VectorXd& values) const;
   Eigen::VectorXd node_lagrangian_gradient(const NodeEval& e, const Eigen::VectorXd& lambda_local,
                                            const Eigen::VectorXd& mu_tau, const Eigen::VectorXd& mu_grf,
                                            const Eigen::Vector3d& mu_com) const;
