@@ -148,7 +148,7 @@ set_source_files_properties(src/study/report_runner.cpp PROPERTIES COMPILE_DEFIN
 set_target_properties(sprintsim PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 if(SPRINTSIM_BUILD_APPS)
-  add_executable(track_sprint apps/track_sprint/main.cpp apps/track_sprint/commands.cpp)
+  add_executable(track_sprint apps/track_sprint/main.cpp apps/track_sprint/cli.cpp apps/track_sprint/commands.cpp)
   target_link_libraries(track_sprint PRIVATE sprintsim::sprintsim CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(track_sprint PRIVATE ${SPRINTSIM_WARNINGS})
   set_target_properties(track_sprint PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
