@@ -162,6 +162,62 @@ void check_polynomial_fit_options(const PolynomialFitOptions& o, const std::stri
                        text::format_number(r.second) + ", expected finite bounds, lower <= upper");
 }
 
+namespace {
+
+/// The first ConditionalPathPoint of `muscle` that switches inside the sampled range of one of
+/// the used coordinates: its index in `use` (−1 none) and the switch value.
+int find_switch(const model::ModelSpec& spec, const model::Muscle& muscle, const std::vector<int>& use,
+                const std::map<std::string, std::pair<double, double>>& ranges, double& value) {
+  for (const auto& pt : muscle.path) {
+    if (pt.type != model::PathPoint::Type::Conditional) continue;
+    for (size_t j = 0; j < use.size(); ++j) {
+      if (use[j] != pt.coordinate) continue;
+      const auto it = ranges.find(spec.coordinates[static_cast<size_t>(pt.coordinate)].name);
+      if (it == ranges.end()) continue;
+      const auto& rg = it->second;
+      for (double b : {pt.range_min, pt.range_max})
+        if (b > rg.first && b < rg.second) {
+          value = b;
+          return static_cast<int>(j);
+        }
+    }
+  }
+  return -1;
+}
+
+/// The samples on one side of the switch (q[sv] above `value` when `upper`).
+void select_side(const Eigen::MatrixXd& qq, const Eigen::VectorXd& ll, const Eigen::MatrixXd& rr, int sv, double value,
+                 bool upper, Eigen::MatrixXd& qo, Eigen::VectorXd& lo, Eigen::MatrixXd& ro) {
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index k = 0; k < qq.rows(); ++k)
+    if ((qq(k, sv) > value) == upper) rows.push_back(k);
+  qo.resize(static_cast<Eigen::Index>(rows.size()), qq.cols());
+  ro.resize(static_cast<Eigen::Index>(rows.size()), rr.cols());
+  lo.resize(static_cast<Eigen::Index>(rows.size()));
+  for (size_t k = 0; k < rows.size(); ++k) {
+    qo.row(static_cast<Eigen::Index>(k)) = qq.row(rows[k]);
+    ro.row(static_cast<Eigen::Index>(k)) = rr.row(rows[k]);
+    lo[static_cast<Eigen::Index>(k)] = ll[rows[k]];
+  }
+}
+
+/// One MTU's line of the fit report.
+void report_line(std::ostream& rep, const muscle::MtuPolynomial& best, const std::vector<std::string>& names) {
+  rep << std::left << std::setw(22) << best.muscle << std::right << std::setw(6) << best.order << std::setw(10)
+      << 1000 * best.length_rms << " /" << std::setw(7) << 1000 * best.length_max << std::setw(12)
+      << 1000 * best.moment_arm_rms << " /" << std::setw(7) << 1000 * best.moment_arm_max << std::setw(10)
+      << 1000 * best.validation_length_rms << " /" << std::setw(6) << 1000 * best.validation_moment_arm_rms << "   ";
+  for (const auto& nn : names) rep << nn << " ";
+  if (best.switch_variable >= 0)
+    rep << " (two pieces, split at " << names[static_cast<size_t>(best.switch_variable)] << " = " << best.switch_value << ")";
+  if (!best.segment.empty())
+    rep << " (segment " << best.segment_from << "–" << best.segment_to << " as √(S + ε²), S of order "
+        << best.segment.front().order << ")";
+  rep << "\n";
+}
+
+}  // namespace
+
 PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const PolynomialFitOptions& o) {
   check_polynomial_fit_options(o);
   const auto& spec = model.spec();
@@ -253,40 +309,14 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
       };
       // A ConditionalPathPoint switching inside the sampled range makes L jump there:
       // fit one polynomial on each side of the (first such) switch.
-      int sv = -1;
       double sval = 0;
-      for (const auto& pt : spec.muscles[m].path) {
-        if (pt.type != model::PathPoint::Type::Conditional || sv >= 0) continue;
-        for (size_t j = 0; j < use.size(); ++j) {
-          if (use[j] != pt.coordinate) continue;
-          const auto& rg = ranges[spec.coordinates[pt.coordinate].name];
-          for (double b : {pt.range_min, pt.range_max})
-            if (sv < 0 && b > rg.first && b < rg.second) {
-              sv = static_cast<int>(j);
-              sval = b;
-            }
-        }
-      }
-      auto split = [&](const Eigen::MatrixXd& qq, const Eigen::VectorXd& ll, const Eigen::MatrixXd& rr, bool upper,
-                       Eigen::MatrixXd& qo, Eigen::VectorXd& lo, Eigen::MatrixXd& ro) {
-        std::vector<Eigen::Index> rows;
-        for (Eigen::Index k = 0; k < qq.rows(); ++k)
-          if ((qq(k, sv) > sval) == upper) rows.push_back(k);
-        qo.resize(static_cast<Eigen::Index>(rows.size()), qq.cols());
-        ro.resize(static_cast<Eigen::Index>(rows.size()), rr.cols());
-        lo.resize(static_cast<Eigen::Index>(rows.size()));
-        for (size_t k = 0; k < rows.size(); ++k) {
-          qo.row(static_cast<Eigen::Index>(k)) = qq.row(rows[k]);
-          ro.row(static_cast<Eigen::Index>(k)) = rr.row(rows[k]);
-          lo[static_cast<Eigen::Index>(k)] = ll[rows[k]];
-        }
-      };
+      const int sv = find_switch(spec, spec.muscles[m], use, ranges, sval);
       bool piecewise = false;
       if (sv >= 0) {
         Eigen::MatrixXd q0, r0, q1, r1;
         Eigen::VectorXd l0, l1;
-        split(q, l, r, false, q0, l0, r0);
-        split(q, l, r, true, q1, l1, r1);
+        select_side(q, l, r, sv, sval, false, q0, l0, r0);
+        select_side(q, l, r, sv, sval, true, q1, l1, r1);
         if (q0.rows() > 50 && q1.rows() > 50) {
           piecewise = true;
           best = muscle::MtuPolynomial();
@@ -310,17 +340,7 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
       muscle::calc_polynomial_errors(best, qv, lv, rv, best.validation_length_rms, best.validation_moment_arm_rms);
     }
     best.coordinate_index = use;
-    rep << std::left << std::setw(22) << best.muscle << std::right << std::setw(6) << best.order << std::setw(10)
-        << 1000 * best.length_rms << " /" << std::setw(7) << 1000 * best.length_max << std::setw(12)
-        << 1000 * best.moment_arm_rms << " /" << std::setw(7) << 1000 * best.moment_arm_max << std::setw(10)
-        << 1000 * best.validation_length_rms << " /" << std::setw(6) << 1000 * best.validation_moment_arm_rms << "   ";
-    for (const auto& nn : names) rep << nn << " ";
-    if (best.switch_variable >= 0)
-      rep << " (two pieces, split at " << names[static_cast<size_t>(best.switch_variable)] << " = " << best.switch_value << ")";
-    if (!best.segment.empty())
-      rep << " (segment " << best.segment_from << "–" << best.segment_to << " as √(S + ε²), S of order "
-          << best.segment.front().order << ")";
-    rep << "\n";
+    report_line(rep, best, names);
     out.polynomials.push_back(std::move(best));
   }
   out.report = rep.str();
