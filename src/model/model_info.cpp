@@ -1,74 +1,52 @@
 #include "sprintsim/model/model_info.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <iomanip>
 #include <sstream>
 
 namespace sprintsim::model {
 
-std::string json_escape(const std::string& s) {
-  std::ostringstream o;
-  o << '"';
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': o << "\\\""; break;
-      case '\\': o << "\\\\"; break;
-      case '\n': o << "\\n"; break;
-      case '\t': o << "\\t"; break;
-      default:
-        if (c < 0x20) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(c) << std::dec;
-        else o << c;
-    }
-  }
-  o << '"';
-  return o.str();
-}
-
 namespace {
 const char* motion_name(MotionType m) {
   return m == MotionType::Translational ? "translational" : (m == MotionType::Coupled ? "coupled" : "rotational");
 }
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(12) << v;
-  return o.str();
-}
 }  // namespace
 
 std::string model_summary_json(const ModelSpec& s) {
-  std::ostringstream o;
-  o << "{\"name\":" << json_escape(s.name) << ",\"file\":" << json_escape(s.file)
-    << ",\"document_version\":" << s.document_version << ",\"total_mass\":" << num(s.total_mass())
-    << ",\"gravity\":[" << num(s.gravity[0]) << "," << num(s.gravity[1]) << "," << num(s.gravity[2]) << "]";
-  o << ",\"num_coordinates\":" << s.coordinates.size() << ",\"coordinates\":[";
-  for (size_t i = 0; i < s.coordinates.size(); ++i) {
-    const auto& c = s.coordinates[i];
-    o << (i ? "," : "") << "{\"name\":" << json_escape(c.name) << ",\"joint\":" << json_escape(s.joints[c.joint].name)
-      << ",\"default\":" << num(c.default_value) << ",\"range\":[" << num(c.range_min) << "," << num(c.range_max)
-      << "],\"locked\":" << (c.locked ? "true" : "false") << ",\"clamped\":" << (c.clamped ? "true" : "false")
-      << ",\"motion\":\"" << motion_name(c.motion) << "\"}";
-  }
-  o << "],\"num_bodies\":" << s.bodies.size() << ",\"bodies\":[";
-  for (size_t i = 0; i < s.bodies.size(); ++i) {
-    const auto& b = s.bodies[i];
+  using nlohmann::ordered_json;
+  auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  ordered_json o;
+  o["name"] = s.name;
+  o["file"] = s.file;
+  o["document_version"] = s.document_version;
+  o["total_mass"] = num(s.total_mass());
+  o["gravity"] = {num(s.gravity[0]), num(s.gravity[1]), num(s.gravity[2])};
+  o["num_coordinates"] = s.coordinates.size();
+  o["coordinates"] = ordered_json::array();
+  for (const auto& c : s.coordinates)
+    o["coordinates"].push_back({{"name", c.name}, {"joint", s.joints[c.joint].name}, {"default", num(c.default_value)},
+                                {"range", {num(c.range_min), num(c.range_max)}}, {"locked", c.locked},
+                                {"clamped", c.clamped}, {"motion", motion_name(c.motion)}});
+  o["num_bodies"] = s.bodies.size();
+  o["bodies"] = ordered_json::array();
+  for (const auto& b : s.bodies) {
     const auto& j = s.joints[b.joint];
-    o << (i ? "," : "") << "{\"name\":" << json_escape(b.name) << ",\"mass\":" << num(b.mass)
-      << ",\"parent\":" << json_escape(j.parent == kGround ? "ground" : s.bodies[j.parent].name)
-      << ",\"joint\":" << json_escape(j.name) << ",\"joint_type\":" << json_escape(j.type) << "}";
+    o["bodies"].push_back({{"name", b.name}, {"mass", num(b.mass)},
+                           {"parent", j.parent == kGround ? std::string("ground") : s.bodies[j.parent].name},
+                           {"joint", j.name}, {"joint_type", j.type}});
   }
-  o << "],\"num_muscles\":" << s.muscles.size() << ",\"muscles\":[";
-  for (size_t i = 0; i < s.muscles.size(); ++i) o << (i ? "," : "") << json_escape(s.muscles[i].name);
-  o << "],\"num_markers\":" << s.markers.size() << ",\"markers\":[";
-  for (size_t i = 0; i < s.markers.size(); ++i) o << (i ? "," : "") << json_escape(s.markers[i].name);
-  o << "],\"contact_forces\":[";
-  for (size_t i = 0; i < s.contact_forces.size(); ++i)
-    o << (i ? "," : "") << "{\"name\":" << json_escape(s.contact_forces[i].name) << ",\"type\":"
-      << json_escape(s.contact_forces[i].type) << "}";
-  o << "],\"warnings\":[";
-  for (size_t i = 0; i < s.warnings.size(); ++i) o << (i ? "," : "") << json_escape(s.warnings[i]);
-  o << "]}";
-  return o.str();
+  o["num_muscles"] = s.muscles.size();
+  o["muscles"] = ordered_json::array();
+  for (const auto& m : s.muscles) o["muscles"].push_back(m.name);
+  o["num_markers"] = s.markers.size();
+  o["markers"] = ordered_json::array();
+  for (const auto& m : s.markers) o["markers"].push_back(m.name);
+  o["contact_forces"] = ordered_json::array();
+  for (const auto& f : s.contact_forces) o["contact_forces"].push_back({{"name", f.name}, {"type", f.type}});
+  o["warnings"] = s.warnings;
+  // Invalid UTF-8 in a name (a hand-edited model) is replaced, never an exception.
+  return o.dump(-1, ' ', false, ordered_json::error_handler_t::replace);
 }
 
 std::string model_summary_text(const ModelSpec& s) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
@@ -247,38 +248,41 @@ std::string trial_info(const std::string& loads_path, const std::string& kin_pat
     return std::make_pair(lo, hi);
   };
   if (json) {
-    o << "{\"loads\":" << model::json_escape(loads_path) << ",\"grf_file\":" << model::json_escape(loads.datafile)
-      << ",\"grf_rate\":" << fs << ",\"grf_samples\":" << grf.time.size() << ",\"threshold\":" << threshold
-      << ",\"stances\":[";
-    for (size_t i = 0; i < stances.size(); ++i)
-      o << (i ? "," : "") << "{\"foot\":\"" << stances[i].foot << "\",\"touchdown\":" << stances[i].touchdown
-        << ",\"takeoff\":" << stances[i].takeoff << "}";
-    o << "],\"foot\":\"" << foot << "\"";
+    using nlohmann::ordered_json;
+    ordered_json j;
+    j["loads"] = loads_path;
+    j["grf_file"] = loads.datafile;
+    j["grf_rate"] = fs;
+    j["grf_samples"] = grf.time.size();
+    j["threshold"] = threshold;
+    j["stances"] = ordered_json::array();
+    for (const auto& st : stances) j["stances"].push_back({{"foot", st.foot}, {"touchdown", st.touchdown}, {"takeoff", st.takeoff}});
+    j["foot"] = foot;
     if (has_window) {
-      o << ",\"window\":{\"start\":" << w.start << ",\"end\":" << w.end << ",\"touchdown\":" << cand.front().first.touchdown
-        << ",\"takeoff\":" << cand.front().first.takeoff << ",\"search_frames\":" << frames
-        << ",\"grf_samples\":" << grf_rows.size() << ",\"kinematics_samples\":" << kin_rows.size() << "}";
+      j["window"] = {{"start", w.start}, {"end", w.end}, {"touchdown", cand.front().first.touchdown},
+                     {"takeoff", cand.front().first.takeoff}, {"search_frames", frames},
+                     {"grf_samples", grf_rows.size()}, {"kinematics_samples", kin_rows.size()}};
     } else {
-      o << ",\"window\":null,\"window_error\":" << model::json_escape(why);
+      j["window"] = nullptr;
+      j["window_error"] = why;
     }
-    if (have_kin) o << ",\"kinematics_file\":" << model::json_escape(kin_path) << ",\"kinematics_samples\":" << kin.time.size();
-    o << ",\"ranges\":{";
-    bool first = true;
+    if (have_kin) {
+      j["kinematics_file"] = kin_path;
+      j["kinematics_samples"] = kin.time.size();
+    }
+    j["ranges"] = ordered_json::object();
     if (has_window) {
       for (Eigen::Index c = 0; c < grf.data.cols(); ++c) {
         const auto [lo, hi] = range(grf, c, grf_rows);
-        o << (first ? "" : ",") << model::json_escape(grf.labels[c]) << ":[" << lo << "," << hi << "]";
-        first = false;
+        j["ranges"][grf.labels[static_cast<size_t>(c)]] = {lo, hi};
       }
       if (have_kin)
         for (Eigen::Index c = 0; c < kin.data.cols(); ++c) {
           const auto [lo, hi] = range(kin, c, kin_rows);
-          o << (first ? "" : ",") << model::json_escape(kin.labels[c]) << ":[" << lo << "," << hi << "]";
-          first = false;
+          j["ranges"][kin.labels[static_cast<size_t>(c)]] = {lo, hi};
         }
     }
-    o << "}}\n";
-    return o.str();
+    return j.dump(-1, ' ', false, ordered_json::error_handler_t::replace) + "\n";
   }
   o << "GRF " << loads.datafile << ": " << grf.time.size() << " samples at " << fs << " Hz, " << grf.time[0] << "–"
     << grf.time[grf.time.size() - 1] << " s\n";

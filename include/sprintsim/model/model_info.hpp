@@ -11,6 +11,5 @@ std::string model_summary_text(const ModelSpec& spec);
 /// coordinates [{name, default, range, locked, clamped, motion}], bodies
 /// [{name, mass, parent, joint}], muscles [names], markers, warnings.
 std::string model_summary_json(const ModelSpec& spec);
-std::string json_escape(const std::string& s);
 
 }  // namespace sprintsim::model
