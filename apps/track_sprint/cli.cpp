@@ -1,6 +1,8 @@
 // track_sprint's commands and their options (CLI11), and the dispatch to commands.cpp.
 #include "cli.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,17 @@ CLI::Option* add(CLI::App* s, const char* name, V& v, const char* type, const st
 CLI::Option* many(CLI::App* s, const char* name, std::vector<std::string>& v, const char* type, const char* what) {
   return add(s, name, v, type, what)->allow_extra_args(false);  // repeatable, one value each time
 }
+/// A number that must be finite where NaN would mean "not given" (the option's default).
+const CLI::Validator kFinite(
+    [](std::string& s) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      return end && *end == '\0' && !s.empty() && std::isfinite(v)
+                 ? std::string()
+                 : "expected a finite number, found '" + s.substr(0, 24) + "'";
+    },
+    "FINITE");
+
 const char* const kSetStudy =
     "Overrides a study key (TOML value), e.g.\n--set solver.max_iterations=50 --set trial.0.intervals=20";
 
@@ -63,8 +76,8 @@ void add_data_commands(CLI::App& app, Cli& c) {
       "Also delays the GRF by -MAX..MAX s (STEP default 1 ms) and prints the pelvis residual RMS\nfor each offset "
       "(over --start..--end): the offset with the smallest force residual estimates\nthe GRF record's lag behind the "
       "kinematics (trial.grf_time_offset)");
-  add(c.id_cmd, "--start", c.id.start, "T", "Start of the offset scan's window [s] (with --end)");
-  add(c.id_cmd, "--end", c.id.end, "T", "End of the offset scan's window [s] (with --start)");
+  add(c.id_cmd, "--start", c.id.start, "T", "Start of the offset scan's window [s] (with --end)")->check(kFinite);
+  add(c.id_cmd, "--end", c.id.end, "T", "End of the offset scan's window [s] (with --start)")->check(kFinite);
   c.id_cmd->add_flag("--json", c.id.json, "One JSON object");
 
   c.trial_info = app.add_subcommand(

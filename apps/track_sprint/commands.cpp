@@ -226,6 +226,9 @@ int id(const IdArgs& a) {
       preprocess::run_inverse_dynamics(mb, k, have_loads ? &loads : nullptr, have_loads ? &grf : nullptr, o);
   trial::write_storage(a.output, tau);
   preprocess::GrfOffsetScan scan;
+  if (a.scan_grf_offset.empty() && (!std::isnan(a.start) || !std::isnan(a.end)))
+    throw InputError("id: --start and --end set the window of --scan-grf-offset, which is not given (the ID runs "
+                     "over the whole file)");
   if (!a.scan_grf_offset.empty()) {
     if (!have_loads) throw InputError("id --scan-grf-offset: needs --loads (the GRF to shift)");
     const std::string& v = a.scan_grf_offset;

@@ -10,6 +10,7 @@ the RMSD tables.
 Exit status 0, or 2 with one line on stderr when RUN_FOLDER is not a run folder.
 """
 import argparse
+import json
 import os
 import sys
 
@@ -115,10 +116,21 @@ def main(argv=None):
     if not os.path.exists(os.path.join(a.run, "summary.json")):
         print(f"sprintsim.report: error: {a.run} is not a run folder (no summary.json)", file=sys.stderr)
         return 2
+    out = a.output or os.path.join(a.run, "report")
+    if os.path.exists(out) and not os.path.isdir(out):
+        print(f"sprintsim.report: error: --output {out} is a file, expected a folder", file=sys.stderr)
+        return 2
     try:
         md = make_report(a.run, a.output)
     except ReportInputError as e:
         print(f"sprintsim.report: error: {e}", file=sys.stderr)
+        return 2
+    except json.JSONDecodeError as e:  # a damaged summary.json: one line, its place
+        print(f"sprintsim.report: error: {os.path.join(a.run, 'summary.json')}:{e.lineno}:{e.colno}: {e.msg}",
+              file=sys.stderr)
+        return 2
+    except (OSError, ValueError) as e:  # the bound readers' InputError is a ValueError
+        print(f"sprintsim.report: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", file=sys.stderr)
         return 2
     print(md)
     print(os.path.join(os.path.dirname(md), "report.html"))

@@ -24,8 +24,8 @@ std::string name_entry(const transcription::Layout& layout, const std::string& w
 }  // namespace
 
 CheckResult check_study_derivatives(const Study& study, const CheckOptions& options) {
-  if (options.directions < 1)
-    throw InputError("check-derivatives: --directions " + std::to_string(options.directions) + ", expected at least 1");
+  if (options.directions < 1 || options.directions > 1000)
+    throw InputError("check-derivatives: --directions " + std::to_string(options.directions) + ", expected 1 to 1000");
   CheckResult r;
   r.output = options.output.empty() ? study.output + "_check" : options.output;
   // The check writes IK results and the polynomials there: the run folder's rules hold.

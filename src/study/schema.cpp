@@ -216,7 +216,7 @@ static std::vector<Field> model_fields() {
            "2016's curve (slightly negative below 1, as the paper's), 0.2 keeps it >= 0 above 0.2"),
     number("model.fiber_damping", [](S s, T) -> double& { return s.fiber_damping; }, kNonNegative,
            "β of the Hill equilibrium (eq. 69; Falisse et al. 2019): the fibre's damping force β ṽ, >= 0"),
-    number("model.height", [](S s, T) -> double& { return s.height; }, kPositive,
+    number("model.height", [](S s, T) -> double& { return s.height; }, Range{0.5, 3.0},
            "[m] athlete height: drag frontal area, moment-row scaling"),
   };
 }
@@ -363,15 +363,15 @@ static std::vector<Field> bounds_fields() {
   using S = Study&;
   using T = StudyTrial&;
   return {
-    number("bounds.reserve", [](S s, T) -> double& { return s.options.reserve_bound; }, kPositive, "[N m] lower-limb and trunk reserves"),
-    number("bounds.mtp_reserve", [](S s, T) -> double& { return s.options.mtp_reserve_bound; }, kPositive, "[N m] MTP reserves"),
-    number("bounds.margin", [](S s, T) -> double& { return s.options.bound_margin; }, kNonNegative,
+    number("bounds.reserve", [](S s, T) -> double& { return s.options.reserve_bound; }, Range{0, 1e4, true}, "[N m] lower-limb and trunk reserves"),
+    number("bounds.mtp_reserve", [](S s, T) -> double& { return s.options.mtp_reserve_bound; }, Range{0, 1e4, true}, "[N m] MTP reserves"),
+    number("bounds.margin", [](S s, T) -> double& { return s.options.bound_margin; }, Range{0, 10},
            "skeletal bounds: fraction of the experimental range beyond min and max"),
-    number("bounds.tendon_force_rate", [](S s, T) -> double& { return s.options.tendon_force_rate_bound; }, kPositive,
+    number("bounds.tendon_force_rate", [](S s, T) -> double& { return s.options.tendon_force_rate_bound; }, Range{0, 1e4, true},
            "[1/s] |dF/dt| of normalised tendon force"),
     number("bounds.activation", [](S s, T) -> double& { return s.options.activation_lower; }, Range{0, 1, true, true},
            "lower bound of every activation, in (0, 1) (Falisse et al. 2019: 0.05)"),
-    number("bounds.grf_bw", [](S s, T) -> double& { return s.options.grf_bound_bw; }, kPositive,
+    number("bounds.grf_bw", [](S s, T) -> double& { return s.options.grf_bound_bw; }, Range{0, 100, true},
            "[body weights] per sphere and component"),
   };
 }

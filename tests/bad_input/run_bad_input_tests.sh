@@ -260,6 +260,21 @@ expect guard_check_output_run_folder "demo_kinematics.mot: trial.0.kinematics is
 TRIAL_NAME=$(head -c 10000000 /dev/zero | tr '\0' a) study name_10mb
 expect study_name_10mb "a name of 10000000 characters" track in/name_10mb.toml --no-report
 
+# Found by the fuzz corpus (tests/bad_input/fuzz): unbounded numbers, a huge direction count, a
+# damaged run folder for the report, id's scan window without the scan.
+study height_huge 'height = 1e308'
+sed -i 's/^muscles = false$/muscles = false\nheight = 1e308/' in/height_huge.toml
+sed -i '$d' in/height_huge.toml
+expect study_height_huge "model.height' must be in [0.5, 3]" track in/height_huge.toml --no-report
+expect study_margin_huge "bounds.margin' must be in [0, 10]" track in/in_run_folder.toml --output out/margin --no-report --set bounds.margin=1e308
+expect check_directions_huge "--directions 1000000000, expected 1 to 1000" check-derivatives in/in_run_folder.toml --output out/dirs --directions 1000000000
+expect id_start_nan "--start" id --model "$M" --kinematics "$K" --cutoff -1 --output out/s.sto --start nan
+expect id_start_without_scan "--start and --end set the window of --scan-grf-offset" id --model "$M" --kinematics "$K" --cutoff -1 --output out/s.sto --start 0.1 --end 0.2
+mkdir -p in/badrun
+printf '{"converged": tru' >in/badrun/summary.json
+expect report_bad_summary "badrun/summary.json:1:" report in/badrun --output out/badrun_report
+expect report_output_is_file "is a file, expected a folder" report in/badrun --output in/kin.mot
+
 # ---- polynomial file (model.polynomials of a muscle-driven study) -----------------------------
 poly() {  # poly NAME BODY: in/NAME.txt and in/NAME.toml naming it
   printf '%b' "$2" >"in/$1.txt"
