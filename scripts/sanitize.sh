@@ -11,5 +11,12 @@ cmake --build build-asan -j 2 --target sprintsim_unit_tests track_sprint
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   ./build-asan/tests/sprintsim_unit_tests "~[slow]"
 echo "== bad-input suite with the instrumented track_sprint =="
+# `report` runs the Python report, whose module (sprintsim._core) this build does not make: the
+# Release build's and the project's interpreter serve it (scripts/test.sh has made both).
+if [ -x .venv/bin/python ] && ls build/python/sprintsim/_core*.so >/dev/null 2>&1; then
+  export SPRINTSIM_PYTHON="$PWD/.venv/bin/python" PYTHONPATH="$PWD/build/python${PYTHONPATH:+:$PYTHONPATH}"
+else
+  export BAD_INPUT_SKIP_REPORT=1
+fi
 ASAN_OPTIONS=detect_leaks=1:exitcode=99 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 BAD_INPUT_TIMEOUT=120 \
   bash tests/bad_input/run_bad_input_tests.sh "$PWD/build-asan/track_sprint" "$PWD" "$PWD/build-asan/bad_input_work"

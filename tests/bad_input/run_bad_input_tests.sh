@@ -272,8 +272,12 @@ expect id_start_nan "--start" id --model "$M" --kinematics "$K" --cutoff -1 --ou
 expect id_start_without_scan "--start and --end set the window of --scan-grf-offset" id --model "$M" --kinematics "$K" --cutoff -1 --output out/s.sto --start 0.1 --end 0.2
 mkdir -p in/badrun
 printf '{"converged": tru' >in/badrun/summary.json
-expect report_bad_summary "badrun/summary.json:1:" report in/badrun --output out/badrun_report
-expect report_output_is_file "is a file, expected a folder" report in/badrun --output in/kin.mot
+if [ -z "${BAD_INPUT_SKIP_REPORT:-}" ]; then
+  expect report_bad_summary "badrun/summary.json:1:" report in/badrun --output out/badrun_report
+  expect report_output_is_file "is a file, expected a folder" report in/badrun --output in/kin.mot
+else
+  echo "bad_input: the 2 report cases skipped (no Python module for this build)"
+fi
 
 # ---- polynomial file (model.polynomials of a muscle-driven study) -----------------------------
 poly() {  # poly NAME BODY: in/NAME.txt and in/NAME.toml naming it
