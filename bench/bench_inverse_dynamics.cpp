@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
                                  std::max(1, repeats / 10));
   const double t_mass = time_us([&] { sink = sink + mb.calc_mass_matrix(q)(0, 0); }, std::max(1, repeats / 10));
   const Eigen::VectorXd wts = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  const double t_grad = time_us([&] { sink = sink + mb.calc_inverse_dynamics_gradient(q, v, a, wts, L).dtau_dq(0, 0); },
+                                repeats);
   const double t_hess = time_us([&] { sink = sink + mb.calc_inverse_dynamics_hessian(q, v, a, wts, L)(0, 0); },
                                 std::max(1, repeats / 10));
   const double t_hess_ref = time_us(
@@ -68,6 +70,8 @@ int main(int argc, char** argv) {
   std::printf("%-52s %10.1f us\n", "ID (Simbody, set state + realize + residual)", t_id_simbody);
   std::printf("%-52s %10.1f us\n", "mass matrix (sprintsim)", t_mass);
   std::printf("%-52s %10.1f us\n", "full derivative block dtau/d(q,v,a,loads) (sprintsim)", t_deriv);
+  std::printf("%-52s %10.1f us\n", "gradient of w'tau over (q,v,a,loads) (reverse mode)", t_grad);
+  std::printf("ratio full derivative block / reverse gradient: %.1f\n", t_deriv / t_grad);
   std::printf("%-52s %10.1f us\n", "central differences of Simbody ID over (q,v,a)", t_fd);
   std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (forward-over-reverse)", t_hess);
   std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (hyper-dual reference)", t_hess_ref);

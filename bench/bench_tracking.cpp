@@ -82,6 +82,18 @@ int main(int argc, char** argv) {
     const double t_h = bench::time_us([&] { fresh(); S.hessian_values(y, 1.0, lambda, hv); }, 2);
     std::printf("per call [ms]: objective %.1f, gradient %.1f, constraints %.1f, Jacobian %.1f, Hessian %.1f\n",
                 t_f / 1e3, t_g / 1e3, t_c / 1e3, t_j / 1e3, t_h / 1e3);
+    {  // The same Hessian with its node gradients from the full first-order ID block (eq. 14), the reference.
+      auto ref_study = study;
+      ref_study.options.hessian_reverse_gradient = false;
+      const auto ref = study::prepare_study(ref_study, study.trials.size() > 1 ? study::StudyMode::Calibrate : study::StudyMode::Track, ro, out);
+      const auto R = nlp::ScaledNlp::from_bounds(*ref.problem, ref.problem->row_scale());
+      Eigen::VectorXd hr;
+      const double t_href = bench::time_us([&] { fresh(); R.hessian_values(y, 1.0, lambda, hr); }, 2);
+      S.hessian_values(y, 1.0, lambda, hv);
+      std::printf("differenced Hessian, node gradients from the full ID block (reference): %.1f ms; ratio reference / "
+                  "reverse sweep %.2f; max difference %.1e of the largest entry\n",
+                  t_href / 1e3, t_href / t_h, (hr - hv).cwiseAbs().maxCoeff() / hv.cwiseAbs().maxCoeff());
+    }
     if (!solve) return 0;
     for (const char* mode : {"exact", "limited-memory"}) {
       TimedNlp T(S);

@@ -321,6 +321,69 @@ Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& 
   return H;
 }
 
+// Reverse mode (eq. 14d): Φ = Σ_r w_r τ_r recorded on a tape with scalar Rev<double>, the
+// inputs in the order q, v, a, then per load its point, force and moment; one reverse sweep
+// from Φ gives every input's adjoint ∂Φ/∂input.
+InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_gradient(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                                     const Eigen::VectorXd& a, const Eigen::VectorXd& w,
+                                                                     const std::vector<ExternalLoad>& loads) const {
+  check_sizes(q, "q");
+  check_sizes(v, "v");
+  check_sizes(a, "a");
+  check_sizes(w, "w");
+  const int n = nq(), nl = static_cast<int>(loads.size());
+  using R = detail::Rev<double>;
+  thread_local detail::Tape<double> tape;  // its storage is kept from call to call
+  thread_local std::vector<double> adjoint;
+  tape.clear();
+  const detail::TapeScope<double> scope(tape);
+  std::vector<R> qr(static_cast<size_t>(n)), vr(static_cast<size_t>(n)), ar(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) qr[static_cast<size_t>(k)] = detail::make_input(q[k]);
+  for (int k = 0; k < n; ++k) vr[static_cast<size_t>(k)] = detail::make_input(v[k]);
+  for (int k = 0; k < n; ++k) ar[static_cast<size_t>(k)] = detail::make_input(a[k]);
+  std::vector<ExternalLoadT<R>> lr;
+  for (const auto& L : loads) {
+    if (L.body < 0 || L.body >= num_bodies())
+      throw InputError("external load on body index " + std::to_string(L.body) + ", expected 0.." +
+                       std::to_string(num_bodies() - 1));
+    ExternalLoadT<R> l;
+    l.body = L.body;
+    for (int k = 0; k < 3; ++k) l.point[k] = detail::make_input(L.point_G[k]);
+    for (int k = 0; k < 3; ++k) l.force[k] = detail::make_input(L.force_G[k]);
+    for (int k = 0; k < 3; ++k) l.moment[k] = detail::make_input(L.moment_G[k]);
+    lr.push_back(l);
+  }
+  const auto pass = detail::forward_pass<R>(spec_, qr, vr, ar, true);
+  const auto tau = detail::backward_pass<R>(spec_, pass, spec_.gravity, lr);
+  R phi(0.0);
+  for (int r = 0; r < n; ++r)
+    if (w[r] != 0.0) phi += w[r] * tau[static_cast<size_t>(r)];
+  tape.calc_adjoints(phi.index, adjoint);
+  auto adj = [&](int input) { return input < static_cast<int>(adjoint.size()) ? adjoint[static_cast<size_t>(input)] : 0.0; };
+  InverseDynamicsDerivatives out;
+  out.tau.resize(n);
+  for (int r = 0; r < n; ++r) out.tau[r] = tau[static_cast<size_t>(r)].v;
+  out.dtau_dq.resize(1, n);
+  out.dtau_dv.resize(1, n);
+  out.dtau_da.resize(1, n);
+  for (int k = 0; k < n; ++k) {
+    out.dtau_dq(0, k) = adj(k);
+    out.dtau_dv(0, k) = adj(n + k);
+    out.dtau_da(0, k) = adj(2 * n + k);
+  }
+  out.dtau_dloads.resize(1, 6 * nl);
+  out.dtau_dpoints.resize(1, 3 * nl);
+  for (int i = 0; i < nl; ++i) {
+    const int base = 3 * n + 9 * i;
+    for (int k = 0; k < 3; ++k) {
+      out.dtau_dpoints(0, 3 * i + k) = adj(base + k);
+      out.dtau_dloads(0, 6 * i + k) = adj(base + 3 + k);
+      out.dtau_dloads(0, 6 * i + 3 + k) = adj(base + 6 + k);
+    }
+  }
+  return out;
+}
+
 // The hyper-dual reference (eq. 14b, last sentence): all 8 × 8 block pairs.
 Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian_reference(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                                    const Eigen::VectorXd& a, const Eigen::VectorXd& w,

@@ -26,6 +26,7 @@ Eigen::VectorXd TrackingProblem::node_lagrangian_gradient(const NodeEval& e, con
                                                           const VectorXd& mu_tau, const VectorXd& mu_grf,
                                                           const Vector3d& mu_com) const {
   VectorXd g = e.J.transpose() * lambda_local;
+  if (e.g_id.size() > 0) g += e.g_id.row(0).transpose();  // a projected node's inverse dynamics
   g.noalias() += e.dtau_sim.transpose() * mu_tau;
   g.noalias() += e.dgrf.transpose() * mu_grf;
   if (e.dcom.rows() == 3) g.noalias() += e.dcom.transpose() * mu_com;
@@ -73,7 +74,8 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
     for (size_t k = 0; k < tasks.size(); ++k) {
       HessianTask& T = tasks[k];
       NodeEval ep;
-      node(xp, T.t, T.i, true, ep);
+      const VectorXd lam_dyn = T.lam.head(n_);
+      node(xp, T.t, T.i, true, ep, o_.hessian_reverse_gradient ? &lam_dyn : nullptr);
       T.H.col(dP + g) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf, T.mu_com) - T.g0;
       for (Eigen::Index r = 0; r < T.H.rows(); ++r) {  // each row by the step of the member it belongs to
         const int o = owner[static_cast<size_t>(r)];
@@ -90,13 +92,15 @@ void TrackingProblem::hessian_values(const VectorXd& x, double sigma, const Vect
 void TrackingProblem::hessian_base(const VectorXd& x, double sigma, const VectorXd& lambda, HessianTask& T) const {
   const double* w = o_.weights.w;
   const auto& b = blocks_[static_cast<size_t>(T.t)];
-  NodeEval e;
-  node(x, T.t, T.i, true, e);
   const int rows = n_ + nm_ + 3 * ns_;
   T.lam.resize(rows);
   T.lam.head(n_) = lambda.segment(b.rdyn0 + T.i * n_, n_);
   if (nm_ > 0) T.lam.segment(n_, nm_) = lambda.segment(b.req0 + T.i * nm_, nm_);
   T.lam.tail(3 * ns_) = lambda.segment(b.rcon0 + T.i * 3 * ns_, 3 * ns_);
+  // Projected (eq. 14d): the base gradient by the same reverse sweep as the directions'.
+  NodeEval e;
+  const VectorXd lam_dyn = T.lam.head(n_);
+  node(x, T.t, T.i, true, e, o_.hessian_reverse_gradient ? &lam_dyn : nullptr);
   const double wc = b.h / b.T;
   T.mu_tau = VectorXd::Zero(n_);
   VectorXd gn_tau = VectorXd::Zero(n_);
@@ -154,9 +158,10 @@ void TrackingProblem::hessian_node_directions(const VectorXd& x, HessianTask& T)
   VectorXd xt = x;
   const auto cols = node_columns(T.t, T.i);
   NodeEval ep;
+  const VectorXd lam_dyn = T.lam.head(n_);
   auto column = [&](int d, const std::vector<std::pair<int, double>>& steps) {
     for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] += h;
-    node(xt, T.t, T.i, true, ep);
+    node(xt, T.t, T.i, true, ep, o_.hessian_reverse_gradient ? &lam_dyn : nullptr);
     for (const auto& [c, h] : steps) xt[cols[static_cast<size_t>(c)]] = x[cols[static_cast<size_t>(c)]];
     T.H.col(d) = node_lagrangian_gradient(ep, T.lam, T.mu_tau, T.mu_grf, T.mu_com) - T.g0;
   };

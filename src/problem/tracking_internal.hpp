@@ -46,6 +46,9 @@ struct TrackingProblem::NodeEval {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< whole-body COM (only where TrackingOptions::com_weight > 0)
   Eigen::MatrixXd dcom;          ///< 3 × columns (q columns only)
   Eigen::Matrix<double, 3, Eigen::Dynamic> force_model;  ///< contact model force per sphere
+  /// A projected node (TrackingProblem::node with λ_dyn): 1 × columns, λ_dynᵀ of the inverse
+  /// dynamics' part of the dynamics rows, which J's dynamics rows then leave out. Empty otherwise.
+  Eigen::MatrixXd g_id;
 };
 
 struct TrackingProblem::Cache {

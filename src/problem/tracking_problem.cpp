@@ -246,7 +246,8 @@ std::vector<int> TrackingProblem::node_columns(int t, int i) const {
   return c;
 }
 
-void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, NodeEval& e) const {
+void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, NodeEval& e,
+                           const VectorXd* lambda_dyn) const {
   const auto cols = node_columns(t, i);
   const int NC = static_cast<int>(cols.size());
   const int nr = static_cast<int>(reserve_.size()), nt = static_cast<int>(torque_.size());
@@ -287,8 +288,12 @@ void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, No
   if (nm_ > 0) m = muscle::evaluate_muscles(*muscles_, q, v, A, F, dF);
   VectorXd tau_m = nm_ > 0 ? m.tau : VectorXd::Zero(n_);
 
+  // Projected (a Lagrangian gradient's node): only λ_dynᵀ ∂τ_ID/∂x, by one reverse sweep (eq. 14d).
+  const bool projected = derivatives && lambda_dyn != nullptr;
   model::InverseDynamicsDerivatives id;
-  if (derivatives)
+  if (projected)
+    id = model_.calc_inverse_dynamics_gradient(q, v, vd, *lambda_dyn, loads);
+  else if (derivatives)
     id = model_.calc_inverse_dynamics_derivatives(q, v, vd, loads);
   else
     id.tau = model_.calc_inverse_dynamics(q, v, vd, loads);
@@ -326,25 +331,29 @@ void TrackingProblem::node(const VectorXd& x, int t, int i, bool derivatives, No
       if (map[j] >= 0) dst.col(map[j]) += sign * src.col(static_cast<Eigen::Index>(j));
   };
   auto Jd = e.J.topRows(n_);
-  Jd.middleCols(cq, n_) = id.dtau_dq;
-  Jd.middleCols(cv, n_) = id.dtau_dv;
-  Jd.middleCols(ca, n_) = id.dtau_da;
+  // The inverse dynamics' terms: into the dynamics rows, or (projected) into the one row g_id.
+  if (projected) e.g_id.setZero(1, NC);
+  else e.g_id.resize(0, 0);
+  Eigen::Ref<MatrixXd> Jid = projected ? Eigen::Ref<MatrixXd>(e.g_id) : Eigen::Ref<MatrixXd>(Jd);
+  Jid.middleCols(cq, n_) = id.dtau_dq;
+  Jid.middleCols(cv, n_) = id.dtau_dv;
+  Jid.middleCols(ca, n_) = id.dtau_da;
   int load = 0;
   for (int s = 0; s < ns_; ++s, ++load) {
     const auto& L = C.loads[static_cast<size_t>(s)];
     const MatrixXd dP = id.dtau_dpoints.middleCols<3>(3 * load);
-    Jd.middleCols(cU + 3 * s, 3) = id.dtau_dloads.middleCols<3>(6 * load);
-    Jd.middleCols(cq, n_) += dP * L.dpoint_dq;
-    Jd.middleCols(cv, n_) += dP * L.dpoint_dv;
-    add_param_cols(Jd, dP * L.dpoint_dp, cpar, 1.0);
+    Jid.middleCols(cU + 3 * s, 3) = id.dtau_dloads.middleCols<3>(6 * load);
+    Jid.middleCols(cq, n_) += dP * L.dpoint_dq;
+    Jid.middleCols(cv, n_) += dP * L.dpoint_dv;
+    add_param_cols(Jid, dP * L.dpoint_dp, cpar, 1.0);
   }
   for (size_t k = 0; k < E.size(); ++k)
     for (const auto& L : E[k].loads) {
       const MatrixXd dP = id.dtau_dpoints.middleCols<3>(3 * load), dFo = id.dtau_dloads.middleCols<3>(6 * load);
       ++load;
-      Jd.middleCols(cq, n_) += dP * L.dpoint_dq + dFo * L.dforce_dq;
-      Jd.middleCols(cv, n_) += dP * L.dpoint_dv + dFo * L.dforce_dv;
-      add_param_cols(Jd, dP * L.dpoint_dp + dFo * L.dforce_dp, epar[k], 1.0);
+      Jid.middleCols(cq, n_) += dP * L.dpoint_dq + dFo * L.dforce_dq;
+      Jid.middleCols(cv, n_) += dP * L.dpoint_dv + dFo * L.dforce_dv;
+      add_param_cols(Jid, dP * L.dpoint_dp + dFo * L.dforce_dp, epar[k], 1.0);
     }
   MatrixXd dtau_e_dq = MatrixXd::Zero(n_, n_), dtau_e_dv = MatrixXd::Zero(n_, n_);
   for (size_t k = 0; k < E.size(); ++k) {

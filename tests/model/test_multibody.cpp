@@ -150,3 +150,38 @@ TEST_CASE("inverse dynamics Hessian on the 37-coordinate JA1 model", "[derivativ
   std::mt19937 rng(23);
   check_hessian(mb, random_state(mb, rng));
 }
+
+namespace {
+// The reverse-mode gradient wᵀ∂τ/∂· against wᵀ times the forward-mode first-order block, and
+// its ∂/∂q against central differences of wᵀτ.
+void check_gradient(const model::Multibody& mb, const State& s) {
+  const int n = mb.nq();
+  VectorXd w(n);
+  for (int i = 0; i < n; ++i) w[i] = std::cos(0.5 + 2 * i);
+  const auto g = mb.calc_inverse_dynamics_gradient(s.q, s.v, s.a, w, s.loads);
+  const auto d = mb.calc_inverse_dynamics_derivatives(s.q, s.v, s.a, s.loads);
+  CHECK(test::relative_error(g.tau, d.tau) < 1e-14);
+  REQUIRE(g.dtau_dq.rows() == 1);
+  CHECK(test::relative_error(g.dtau_dq, w.transpose() * d.dtau_dq) < 1e-12);
+  CHECK(test::relative_error(g.dtau_dv, w.transpose() * d.dtau_dv) < 1e-12);
+  CHECK(test::relative_error(g.dtau_da, w.transpose() * d.dtau_da) < 1e-12);
+  CHECK(test::relative_error(g.dtau_dloads, w.transpose() * d.dtau_dloads) < 1e-12);
+  CHECK(test::relative_error(g.dtau_dpoints, w.transpose() * d.dtau_dpoints) < 1e-12);
+  const auto phi = [&](const VectorXd& q) -> VectorXd {
+    return VectorXd::Constant(1, w.dot(mb.calc_inverse_dynamics(q, s.v, s.a, s.loads)));
+  };
+  CHECK(test::relative_error(g.dtau_dq, test::central_difference(phi, s.q)) < 1e-6);
+}
+}  // namespace
+
+TEST_CASE("inverse dynamics gradient by reverse mode equals the first-order block", "[derivative]") {
+  model::Multibody mb(demo_spec());
+  std::mt19937 rng(31);
+  for (int k = 0; k < 3; ++k) check_gradient(mb, random_state(mb, rng));
+  if (!test::have_data()) {
+    WARN("../shared/data absent: the JA1 gradient check is skipped");
+    return;
+  }
+  model::Multibody ja1(model::read_osim(test::data_path("dorn2012_sprint/model/JA1_SCALED.osim")));
+  check_gradient(ja1, random_state(ja1, rng));
+}

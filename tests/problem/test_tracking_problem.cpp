@@ -425,6 +425,31 @@ TEST_CASE("differenced Hessian: grouped directions give the one-column-at-a-time
   CHECK(scale > 0);
 }
 
+TEST_CASE("differenced Hessian: node gradients by the reverse sweep equal those from the full ID block", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions full;
+  full.hessian_reverse_gradient = false;
+  const auto effects = f.calibrated_effects();
+  problem::TrackingProblem reverse(f.mb, &f.muscles, f.contact(true), effects, {f.trial});
+  problem::TrackingProblem reference(f.mb, &f.muscles, f.contact(true), effects, {f.trial}, full);
+  const VectorXd x = contact_point(reverse, 5);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  VectorXd lambda(reverse.num_constraints());
+  for (Eigen::Index k = 0; k < lambda.size(); ++k) lambda[k] = U(rng);
+  VectorXd hr, hf;
+  reverse.hessian_values(x, 1.0, lambda, hr);
+  reference.hessian_values(x, 1.0, lambda, hf);
+  REQUIRE(hr.size() == hf.size());
+  // The same differences of the same gradient computed two ways: rounding of the gradients
+  // (1e-16 relative) divided by the steps (1e-7).
+  const double scale = hf.cwiseAbs().maxCoeff();
+  CHECK(scale > 0);
+  CHECK((hr - hf).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  // And the check of the whole NLP passes with it (the default).
+  check_exact_derivatives(reverse, x, lambda);
+}
+
 TEST_CASE("tracking bounds: within the model's ranges and the coordinate limits given, the data always inside", "[unit]") {
   Fixture f(2);
   problem::TrackingProblem free(f.mb, &f.muscles, f.contact(false), {}, {f.trial});

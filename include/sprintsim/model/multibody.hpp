@@ -72,6 +72,13 @@ public:
   Eigen::MatrixXd calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                 const Eigen::VectorXd& a, const Eigen::VectorXd& w,
                                                 const std::vector<ExternalLoad>& loads = {}) const;
+  /// ∇(wᵀ τ) for multipliers w by one reverse sweep through the recursive pass (eq. 14d):
+  /// τ and the rows wᵀ ∂τ/∂· of InverseDynamicsDerivatives, each matrix one row (dtau_da =
+  /// (M w)ᵀ, dtau_dloads 6 columns and dtau_dpoints 3 per load). What a Lagrangian gradient
+  /// needs, at a fraction of the cost of the full first-order block.
+  InverseDynamicsDerivatives calc_inverse_dynamics_gradient(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
+                                                            const Eigen::VectorXd& a, const Eigen::VectorXd& w,
+                                                            const std::vector<ExternalLoad>& loads = {}) const;
   /// The same by hyper-dual numbers (8 × 8 lanes per pass), slow: the reference for tests and bench.
   Eigen::MatrixXd calc_inverse_dynamics_hessian_reference(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                           const Eigen::VectorXd& a, const Eigen::VectorXd& w,

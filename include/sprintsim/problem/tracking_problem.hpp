@@ -93,6 +93,9 @@ struct TrackingOptions {
   /// Differenced Hessian: group the q/v columns of different branches and the sphere
   /// positions by axis into shared directions (eq. 110b); false: one direction per column.
   bool hessian_column_groups = true;
+  /// Differenced Hessian: each node gradient's inverse dynamics part λ_dynᵀ ∂τ_ID/∂x by one
+  /// reverse sweep (eq. 14d); false: from the full first-order block (eq. 14), the reference.
+  bool hessian_reverse_gradient = true;
 };
 
 /// Per trial, the solution at the mesh points (rows = mesh points t₀ … t_N;
@@ -202,7 +205,10 @@ private:
   struct Cache;     // the node evaluations at the last x (Ipopt asks f, g, ∇f, J at one x)
   const NodeEval& cached(const Eigen::VectorXd& x, int t, int i, bool derivatives) const;
   mutable std::unique_ptr<Cache> cache_;
-  void node(const Eigen::VectorXd& x, int t, int i, bool derivatives, NodeEval& e) const;
+  /// One node. With `lambda_dyn` (and derivatives) projected: the inverse dynamics' part of the
+  /// dynamics rows' Jacobian only as λ_dynᵀ · (NodeEval::g_id), for a Lagrangian gradient.
+  void node(const Eigen::VectorXd& x, int t, int i, bool derivatives, NodeEval& e,
+            const Eigen::VectorXd* lambda_dyn = nullptr) const;
   void apply_parameters(const Eigen::VectorXd& x) const;
   std::vector<int> node_columns(int t, int i) const;
   double trial_objective(const Eigen::VectorXd& x, int t, Eigen::VectorXd* grad) const;
