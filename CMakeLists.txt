@@ -107,6 +107,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/problem/skeletal_dynamics.cpp
   src/problem/torque_tracking.cpp
   src/problem/tracking_problem.cpp
+  src/problem/contact_prefit.cpp
   src/problem/tracking_structure.cpp
   src/problem/tracking_bounds.cpp
   src/problem/tracking_guess.cpp

@@ -31,6 +31,7 @@ add_executable(sprintsim_unit_tests
   problem/test_skeletal_dynamics.cpp
   problem/test_torque_tracking.cpp
   problem/test_tracking_problem.cpp
+  problem/test_contact_prefit.cpp
   analysis/test_solution_file.cpp
   analysis/test_solver_diagnostics.cpp
   analysis/test_verdict.cpp

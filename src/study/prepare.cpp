@@ -18,6 +18,7 @@
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "sprintsim/preprocess/tracked_trial.hpp"
 #include "sprintsim/preprocess/trial_builder.hpp"
+#include "sprintsim/problem/contact_prefit.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "sprintsim/trial/trc.hpp"
 
@@ -282,6 +283,10 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     const auto box = preprocess::default_sampling_ranges(spec);
     for (const auto& p : ps.muscles->paths)
       for (const auto& c : p.coordinates) options.coordinate_limits[c] = box.at(c);
+  }
+  if (mode != StudyMode::Validate && study.contact_prefit) {
+    const auto fit = problem::prefit_contact(mb, contact, ps.tracked);
+    if (log) *log << problem::describe(fit);
   }
   ps.problem = std::make_unique<problem::TrackingProblem>(mb, ps.muscles.get(), contact, effects, ps.tracked, options);
   if (!study.warm_start.empty()) {

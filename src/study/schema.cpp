@@ -235,6 +235,9 @@ static std::vector<Field> contact_fields() {
            "[-] eps of a smooth min(v_slip / v_t, 1) in the friction law (docs/theory.md eq. 37a); 0 (Simbody's exact "
            "min, whose kink at v_slip = v_t can make Newton steps cycle) or the layout's <friction_smoothing>",
            "(the layout's: 0)"),
+    boolean("contact.prefit", [](S s, T) -> bool& { return s.contact_prefit; },
+            "fit the calibrated contact parameters to the measured GRF at the measured kinematics before the solve "
+            "(docs/theory.md \"The contact pre-fit\"); false: start from the layout's values"),
     strings("contact.calibrate", [](S s, T) -> std::vector<std::string>& { return s.contact_calibrate; },
             "contact parameters free in track/calibrate: groups or names like \"s1_x\"; [] fixes all"),
     bounded("contact.stiffness", [](S s, T) -> contact::BoundedValue& { return s.contact_stiffness; },

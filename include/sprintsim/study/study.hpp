@@ -68,6 +68,7 @@ struct Study {
   contact::BoundedValue contact_stiffness{kNaN, kNaN, kNaN}, contact_dissipation{kNaN, kNaN, kNaN};
   double contact_friction_smoothing = 0;   ///< > 0 replaces the layout's ε of eq. 37a (0: Simbody's exact min)
   double contact_transition_velocity = 0;  ///< > 0 replaces the layout's friction transition velocity [m/s]
+  bool contact_prefit = true;  ///< fit the calibrated contact parameters to the measured GRF first (problem/contact_prefit.hpp)
   // [effects.*]
   bool drag = false;
   double drag_wind = 0, drag_coefficient = 0.9;
