@@ -85,7 +85,14 @@ double parse_finite(const std::string& token, const std::string& context, const 
   if (!std::isfinite(v))
     throw InputError(context + ": " + what + ": found " + quote_token(trim(token)) +
                      ", expected a finite number");
+  check_magnitude(v, token, context, what);
   return v;
+}
+
+void check_magnitude(double v, const std::string& token, const std::string& context, const std::string& what) {
+  if (std::abs(v) > kMaxMagnitude)
+    throw InputError(context + ": " + what + ": found " + quote_token(trim(token)) +
+                     ", expected a number of magnitude at most 1e9");
 }
 
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,

@@ -225,16 +225,16 @@ struct Reader {
     return b;
   }
 
-  // A body's mass in (0, 1e6] kg and its inertia about the centre of mass a physical one:
+  // A body's mass in [1e-9, 1e6] kg and its inertia about the centre of mass a physical one:
   // symmetric positive definite. Principal moments that break the triangle inequality
   // (I1 + I2 >= I3, within a relative 1e-9) cannot belong to a rigid body; models as labs have
   // them do (rounded toe inertias), so that is a warning, not an error.
   void check_mass_properties(El* e, const Body& b, std::vector<std::string>& warnings) const {
-    constexpr double kMaxMass = 1e6;  // [kg]
+    constexpr double kMinMass = 1e-9, kMaxMass = 1e6;  // [kg]; below a microgram no body of a model is meant
     El* m = child(e, "mass");
-    if (!(b.mass > 0 && b.mass <= kMaxMass))
+    if (!(b.mass >= kMinMass && b.mass <= kMaxMass))
       fail(m ? m : e, "body '" + b.name + "' has mass " + (m ? text::format_number(b.mass) : "(none given)") +
-                          ", expected a mass > 0 and <= 1e6 kg");
+                          ", expected a mass in [1e-9, 1e6] kg");
     El* in = child(e, "inertia");
     El* at_el = in ? in : e;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(b.inertia, Eigen::EigenvaluesOnly);
@@ -263,6 +263,9 @@ struct Reader {
     c.default_value = number_or(e, "default_value", 0.0);
     if (El* r = child(e, "range")) {
       const auto v = text::parse_finite_doubles(text(r), at(r), "coordinate '" + c.name + "' <range>", 2);
+      if (!(v[0] <= v[1]))
+        fail(r, "coordinate '" + c.name + "' has <range> " + text::format_number(v[0]) + " " + text::format_number(v[1]) +
+                    ", expected lower <= upper");
       c.range_min = v[0];
       c.range_max = v[1];
     }
@@ -445,6 +448,8 @@ struct Reader {
     }
     if (j.parent == kGround && spec.bodies.empty()) fail(e, "no bodies");
     spec.bodies[j.child].joint = joint_index;
+    for (const auto& other : spec.joints)
+      if (other.name == j.name) fail(e, "joint '" + j.name + "' is defined twice, expected unique names");
     spec.joints.push_back(std::move(j));
   }
 
@@ -463,6 +468,8 @@ struct Reader {
         mk.location = vec3_or(m, "location", Eigen::Vector3d::Zero());
       }
       mk.fixed = boolean_or(m, "fixed", false);
+      for (const auto& other : spec.markers)
+        if (other.name == mk.name) fail(m, "marker '" + mk.name + "' is defined twice, expected unique names");
       spec.markers.push_back(mk);
     }
   }
@@ -521,6 +528,23 @@ struct Reader {
     return pp;
   }
 
+  // A muscle's parameters in their physical ranges (as OpenSim's Muscle requires them).
+  void check_muscle(El* f, const Muscle& m) const {
+    auto positive = [&](const char* tag, double v) {
+      if (!(v > 0)) fail(child(f, tag) ? child(f, tag) : f, "muscle '" + m.name + "' has <" + tag + "> " +
+                                                               text::format_number(v) + ", expected a value > 0");
+    };
+    positive("max_isometric_force", m.max_isometric_force);
+    positive("optimal_fiber_length", m.optimal_fiber_length);
+    positive("tendon_slack_length", m.tendon_slack_length);
+    positive("max_contraction_velocity", m.max_contraction_velocity);
+    if (!(m.pennation_angle >= 0 && m.pennation_angle < M_PI / 2)) {
+      El* pe = child(f, "pennation_angle_at_optimal") ? child(f, "pennation_angle_at_optimal") : child(f, "pennation_angle");
+      fail(pe ? pe : f, "muscle '" + m.name + "' has pennation angle " + text::format_number(m.pennation_angle) +
+                            " rad, expected 0 <= angle < pi/2");
+    }
+  }
+
   void read_forces(El* model) {
     for (El* f : objects(child(model, "ForceSet"))) {
       const std::string t = f->Name();
@@ -535,6 +559,7 @@ struct Reader {
         m.tendon_slack_length = number_or(f, "tendon_slack_length", 0);
         m.pennation_angle = number_or(f, "pennation_angle_at_optimal", number_or(f, "pennation_angle", 0));
         m.max_contraction_velocity = number_or(f, "max_contraction_velocity", 10);
+        check_muscle(f, m);
         El* gp = child(f, "GeometryPath");
         if (!gp) fail(f, "muscle '" + n + "' has no <GeometryPath>");
         for (El* p : objects(child(gp, "PathPointSet"))) {

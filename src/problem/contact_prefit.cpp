@@ -227,6 +227,11 @@ ContactPrefitResult prefit_contact(const model::Multibody& model, effects::FootC
   const double range = std::max(fmax - fmin, 1e-9);
   res.vertical_percent_before = 100 * res.force_rmsd_before.y() / range;
   res.vertical_percent_after = 100 * res.force_rmsd_after.y() / range;
+  // Kept only where it explains the plate clearly better (eq. 114c): a fit at fixed kinematics
+  // that cannot (a foot whose IK rolls through the floor) pushes the parameters to their bounds
+  // and gives the solve a worse start than the layout's.
+  res.kept = res.force_rmsd_after.y() <= o.keep_ratio * res.force_rmsd_before.y();
+  if (!res.kept) fit.set(res.before.cwiseMax(lo).cwiseMin(hi));
   return res;
 }
 
@@ -244,12 +249,22 @@ void contact_prefit_residuals(const model::Multibody& model, effects::FootContac
 
 std::string describe(const ContactPrefitResult& r) {
   std::ostringstream out;
+  char line[512];
+  if (r.fitted() && !r.kept) {
+    std::snprintf(line, sizeof line,
+                  "contact pre-fit: not kept (%d samples, %d iterations: the vertical force's RMS difference from the "
+                  "plate %.0f N -> %.0f N, %.1f %% -> %.1f %% of its range, falls by less than the ratio kept); the solve "
+                  "starts from the layout's values\n",
+                  r.samples, r.iterations, r.force_rmsd_before.y(), r.force_rmsd_after.y(), r.vertical_percent_before,
+                  r.vertical_percent_after);
+    out << line;
+    return out.str();
+  }
   if (!r.fitted()) {
     out << "contact pre-fit: skipped (" << (r.names.empty() ? "no contact parameter is calibrated" : "no stance sample in the data")
         << ")\n";
     return out.str();
   }
-  char line[256];
   std::snprintf(line, sizeof line,
                 "contact pre-fit: %d samples of the stance, %d iterations: the contact model's force at the data's "
                 "kinematics, RMS difference from the plate x/y/z %.0f/%.0f/%.0f N -> %.0f/%.0f/%.0f N (vertical %.1f %% -> %.1f %% of its range)\n",

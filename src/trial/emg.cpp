@@ -37,8 +37,10 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
     if (tok.size() != ncol)
       throw InputError(ctx + ": row has " + std::to_string(tok.size()) + " values, expected " + std::to_string(ncol));
     std::vector<double> r(ncol);
-    for (size_t c = 0; c < ncol; ++c)
+    for (size_t c = 0; c < ncol; ++c) {
       r[c] = c ? text::parse_double(tok[c], ctx, "channel '" + t.labels[c - 1] + "'") : text::parse_finite(tok[c], ctx, "time");
+      if (c) text::check_magnitude(r[c], tok[c], ctx, "channel '" + t.labels[c - 1] + "'");
+    }
     if (!rows.empty() && !(r[0] > rows.back()[0]))
       throw InputError(ctx + ": time does not increase, expected strictly increasing time");
     if (rows.empty()) t.first_data_line = ln;

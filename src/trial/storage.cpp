@@ -101,6 +101,7 @@ Table read_storage_string(const std::string& content, const std::string& file) {
       if (std::isinf(r[c]))
         throw InputError(cc + ": " + what + ": found " + text::quote_token(tok[c]) +
                          ", expected a finite number (or NaN for a missing value)");
+      text::check_magnitude(r[c], tok[c], cc, what);
     }
     if (!rows.empty() && !(r[0] > rows.back()[0])) {
       std::ostringstream m;

@@ -81,6 +81,7 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
         if (std::isinf(x))
           throw InputError(ctx + ":" + std::to_string(c + 1) + ": marker '" + d.names[m] + "': found " +
                            text::quote_token(v) + ", expected a finite coordinate (or an empty cell or NaN for a gap)");
+        text::check_magnitude(x, v, ctx + ":" + std::to_string(c + 1), "marker '" + d.names[m] + "'");
         X(k, static_cast<Eigen::Index>(m)) = scale * x;
       }
     }

@@ -92,6 +92,23 @@ else
 fi
 for f in nan_default inf_range truncated empty garbage; do expect "osim_$f" "$f.osim:" model-info "in/$f.osim"; done
 expect osim_nan_mass_ik "nan_mass.osim:" ik --model in/nan_mass.osim --markers in/markers.trc --output out/x.mot
+# Finite but out of every physical range, duplicate names, reversed ranges, impossible muscles.
+variant denormal_mass.osim "$M" 's|<mass>[^<]*</mass>|<mass>1e-320</mass>|g'
+variant huge_translation.osim "$M" '0,/<translation>-0.07 -0.066 0.083</s//<translation>1e300 -0.066 0.083</'
+variant huge_gravity.osim "$M" 's|<gravity>[^<]*</gravity>|<gravity>0 -1e300 0</gravity>|'
+variant huge_spline.osim "$M" '0,/<y>-0.0030 /s//<y>1e300 /'
+variant reversed_range.osim "$M" '0,/<range>[^<]*</s//<range>1 -1</'
+variant dup_joint.osim "$M" 's|<CustomJoint name="hip_l">|<CustomJoint name="hip_r">|'
+variant dup_marker.osim "$M" 's|<Marker name="LASI">|<Marker name="RASI">|'
+S0=$SRC/data/models/sprintsim_sprinter.osim
+variant muscle_fmax_neg.osim "$S0" '0,/<max_isometric_force>[^<]*</s//<max_isometric_force>-1</'
+variant muscle_lopt_zero.osim "$S0" '0,/<optimal_fiber_length>[^<]*</s//<optimal_fiber_length>0</'
+variant muscle_penn_90.osim "$S0" '0,/<pennation_angle_at_optimal>[^<]*</s//<pennation_angle_at_optimal>1.5707963267948966</'
+for f in denormal_mass huge_translation huge_gravity huge_spline reversed_range dup_joint dup_marker muscle_fmax_neg \
+  muscle_lopt_zero muscle_penn_90; do
+  expect "osim_$f" "$f.osim:" model-info "in/$f.osim"
+done
+expect osim_huge_translation_id "huge_translation.osim:" id --model in/huge_translation.osim --kinematics in/kin.mot --cutoff -1 --output out/h.sto
 expect osim_fifo "in/fifo: is not a regular file" model-info in/fifo
 expect osim_dev_zero "/dev/zero: is not a regular file" model-info /dev/zero
 expect osim_directory "in/folder: is a directory" model-info in/folder
@@ -111,7 +128,8 @@ cell units.trc "$T" 3 5 furlong
 variant not_trc.trc "$T" '1s/.*/PathFileTipe 4/'
 printf '\xEF\xBB\xBF' | cat - "$T" | LC_ALL=C sed '1s/PathFileType/PathFileTipe/' >in/bom_bad.trc
 printf '\xEF\xBB\xBF' | cat - "$T" | head -12 >in/bom_ok.trc
-for f in short_row long_row inf_cell word_cell nan_time back_time nan_rate zero_rate units not_trc; do
+cell huge_cell.trc "$T" 9 5 1e300
+for f in short_row long_row inf_cell huge_cell word_cell nan_time back_time nan_rate zero_rate units not_trc; do
   expect "trc_$f" "$f.trc:" ik --model "$M" --markers "in/$f.trc" --output "out/$f.mot"
 done
 cases=$((cases + 1))  # a BOM is skipped: this file reads (and IK runs on its 5 frames)
@@ -136,7 +154,8 @@ awk 'NR==10{sub(/\t[^\t]*$/, "")} {print}' "$K" >in/short_row.mot
 variant in_degrees.mot "$K" 's/^inDegrees=yes/inDegrees=maybe/'
 variant no_endheader.mot "$K" '/^endheader/d'
 variant first_label.mot "$K" 's/^time\t/tiem\t/'
-for f in nan_cell inf_cell overflow_cell word_cell back_time short_row in_degrees no_endheader first_label; do
+cell huge_cell.mot "$K" 10 3 1e300
+for f in nan_cell inf_cell overflow_cell huge_cell word_cell back_time short_row in_degrees no_endheader first_label; do
   expect "mot_$f" "$f.mot:" id --model "$M" --kinematics "in/$f.mot" --cutoff -1 --output "out/$f.sto"
 done
 expect mot_fifo "in/fifo: is not a regular file" id --model "$M" --kinematics in/fifo --cutoff -1 --output out/f.sto
@@ -148,6 +167,9 @@ variant missing_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>none.mot<|'
 variant malformed.xml in/loads.xml 's|</ExternalForce>|</ExternalFarce>|'
 variant nan_cutoff.xml in/loads.xml 's|<datafile>|<lowpass_cutoff_frequency_for_load_kinematics>nan</lowpass_cutoff_frequency_for_load_kinematics><datafile>|'
 expect grf_nan_cell "nan_grf.mot:20:3" id --model "$M" --kinematics "$K" --loads in/nan_grf.xml --cutoff -1 --output out/g.sto
+cell huge_grf.mot in/grf.mot 20 3 1e300
+variant huge_grf.xml in/loads.xml 's|<datafile>[^<]*<|<datafile>huge_grf.mot<|'
+expect grf_huge_cell "huge_grf.mot:20:3" id --model "$M" --kinematics "$K" --loads in/huge_grf.xml --cutoff -1 --output out/g.sto
 expect grf_fifo "in/fifo: is not a regular file" id --model "$M" --kinematics "$K" --loads in/fifo_grf.xml --cutoff -1 --output out/g.sto
 expect grf_directory "in/folder: is a directory" id --model "$M" --kinematics "$K" --loads in/dir_grf.xml --cutoff -1 --output out/g.sto
 expect grf_missing "none.mot: cannot open" id --model "$M" --kinematics "$K" --loads in/missing_grf.xml --cutoff -1 --output out/g.sto

@@ -65,6 +65,11 @@ TEST_CASE("contact pre-fit: within the bounds on the demo plate; removes most of
   INFO(problem::describe(fit));
   CHECK(fit.samples > 10);
   CHECK(fit.cost_after < fit.cost_before);
+  // Its vertical force hardly improves (a toy plate), so the fit is not kept: the start stays.
+  CHECK_FALSE(fit.kept);
+  for (size_t j = 0; j < fit.names.size(); ++j)
+    for (const auto& P : contact.parameters())
+      if (P.name == fit.names[j]) CHECK(P.value == fit.before[static_cast<Eigen::Index>(j)]);
   // The prior (position_prior, 10 mm) keeps the spheres within centimetres of the layout.
   for (size_t j = 0; j < fit.names.size(); ++j)
     if (fit.names[j] != "stiffness" && fit.names[j] != "dissipation")
@@ -94,4 +99,8 @@ TEST_CASE("contact pre-fit: within the bounds on the demo plate; removes most of
   CHECK(refit.force_rmsd_after.y() < 0.25 * refit.force_rmsd_before.y());
   CHECK(refit.vertical_percent_after < 5.0);
   CHECK(refit.cost_after < refit.cost_before);
+  CHECK(refit.kept);
+  for (size_t j = 0; j < refit.names.size(); ++j)
+    for (const auto& P : layout.parameters())
+      if (P.name == refit.names[j]) CHECK(P.value == refit.after[static_cast<Eigen::Index>(j)]);
 }

@@ -298,7 +298,8 @@ def test_contact_stiffness_and_dissipation_keys_set_the_start_and_bounds(tmp_pat
     the run's contact_layout.xml and the start of its solution hold them; bad values are errors
     with file:line:column, the merged value outside its bounds an error naming the key."""
     study = ROOT / "data" / "trials" / "max_velocity_1" / "study.toml"
-    base = ["trial.0.intervals=2", "solver.max_iterations=0"]
+    # Without the contact pre-fit, which would start from its fit to the plate instead.
+    base = ["trial.0.intervals=2", "solver.max_iterations=0", "contact.prefit=false"]
     sprintsim.run_study(study, "track", output=tmp_path / "a", report=False,
                         overrides=base + ["contact.dissipation={value = 0.1, upper = 0.5}", "contact.stiffness.lower=2e5"])
     layout = (tmp_path / "a" / "contact_layout.xml").read_text()
@@ -306,6 +307,14 @@ def test_contact_stiffness_and_dissipation_keys_set_the_start_and_bounds(tmp_pat
     assert "<stiffness><value>1000000</value><lower>200000</lower><upper>10000000</upper></stiffness>" in layout
     sol = (tmp_path / "a" / "solution.csv").read_text().splitlines()
     assert any(line.startswith("parameters[foot_contact.dissipation],") and float(line.split(",")[-1]) == pytest.approx(0.1) for line in sol)
+    # With the pre-fit (the default) the start moves, inside the bounds the keys set.
+    sprintsim.run_study(study, "track", output=tmp_path / "p", report=False,
+                        overrides=base[:2] + ["contact.dissipation={value = 0.1, upper = 0.5}", "contact.stiffness.lower=2e5"])
+    start = {line.split(",")[0]: float(line.split(",")[-1]) for line in (tmp_path / "p" / "solution.csv").read_text().splitlines()
+             if line.startswith("parameters[foot_contact.")}
+    assert 0.01 <= start["parameters[foot_contact.dissipation]"] <= 0.5
+    assert 2e5 <= start["parameters[foot_contact.stiffness]"] <= 1e7
+    assert start["parameters[foot_contact.dissipation]"] != pytest.approx(0.1)
     text = _bundled_study_text(study)
     bad = tmp_path / "bad.toml"
     for entry, message in [

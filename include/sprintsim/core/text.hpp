@@ -15,9 +15,17 @@ std::string lower(std::string s);
 /// Parse a double or throw InputError naming `context` (e.g. "file:line").
 double parse_double(const std::string& token, const std::string& context,
                     const std::string& what);
-/// parse_double that also refuses nan and inf (and overflow to inf): "found 'nan', expected a
-/// finite number".
+/// The largest magnitude a number read from a file or the command line may have. No quantity of
+/// a body, a motion, a force or a muscle in the units read (SI, degrees, millimetres) comes near
+/// it, and every product the computations form of such numbers stays far from overflow (a value
+/// of 1e300 is finite, but its square is not).
+constexpr double kMaxMagnitude = 1e9;
+/// parse_double that also refuses nan and inf (and overflow to inf), and magnitudes above
+/// kMaxMagnitude: "found 'nan', expected a finite number".
 double parse_finite(const std::string& token, const std::string& context, const std::string& what);
+/// Throws InputError "context: what: found 'token', expected a number of magnitude at most 1e9"
+/// when |v| > kMaxMagnitude (NaN passes: a data file's missing value).
+void check_magnitude(double v, const std::string& token, const std::string& context, const std::string& what);
 /// Parse whitespace-separated doubles; `expected` < 0 means any count.
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,
                                   const std::string& what, int expected = -1);

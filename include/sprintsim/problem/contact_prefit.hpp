@@ -30,6 +30,9 @@ struct ContactPrefitOptions {
   /// layout's position (heights towards it after their common shift). At fixed, noisy IK
   /// kinematics the centre of pressure alone would move spheres by centimetres to fit it.
   double position_prior = 0.01;
+  /// The fit is kept only when the vertical force's RMS difference after it is at most this
+  /// fraction of the one before (eq. 114c); otherwise the parameters go back to their start.
+  double keep_ratio = 0.7;
 };
 
 struct ContactPrefitResult {
@@ -41,11 +44,12 @@ struct ContactPrefitResult {
   double vertical_percent_before = 0, vertical_percent_after = 0;
   std::vector<std::string> names;           ///< the fitted parameters
   Eigen::VectorXd before, after;            ///< their values
+  bool kept = false;                        ///< the fit is in the contact (else its start is)
   bool fitted() const { return !names.empty() && samples > 0; }
 };
 
 /// Fits the parameters of `contact` marked calibrate (the others held) and writes the result
-/// into it. Trials without a stance inside their data, or no calibrated parameter: nothing
+/// into it when it is kept (ContactPrefitResult::kept; else the start stays). Trials without a stance inside their data, or no calibrated parameter: nothing
 /// changes (samples = 0 or names empty).
 ContactPrefitResult prefit_contact(const model::Multibody& model, effects::FootContact& contact,
                                    const std::vector<TrackedTrial>& trials, const ContactPrefitOptions& options = {});
