@@ -175,7 +175,8 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     const SolverStage& stage = stages[k];
     nlp::SolverOptions so = study.solver;
     for (const auto& [key, v] : stage.ipopt) so.ipopt[key] = v;
-    if (stage.max_iterations >= 0) so.max_iterations = stage.max_iterations;
+    // solver.max_iterations caps every stage (so `--set solver.max_iterations=N` limits a staged study too).
+    if (stage.max_iterations >= 0) so.max_iterations = std::min(stage.max_iterations, study.solver.max_iterations);
     if (!stage.mu_strategy.empty()) so.mu_strategy = stage.mu_strategy;
     if (!stage.hessian.empty()) {
       so.hessian = "exact";

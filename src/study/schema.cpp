@@ -387,7 +387,7 @@ static std::vector<Field> solver_fields() {
     string("solver.initial_guess", [](S s, T) -> std::string& { return s.options.initial_guess; }, {"paper", "consistent"},
            "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"),
     number("solver.tolerance", [](S s, T) -> double& { return s.solver.tolerance; }, kPositive, "Ipopt tol (the paper's)"),
-    integer("solver.max_iterations", [](S s, T) -> int& { return s.solver.max_iterations; }, kNonNegative, "Ipopt max_iter"),
+    integer("solver.max_iterations", [](S s, T) -> int& { return s.solver.max_iterations; }, kNonNegative, "Ipopt max_iter; also the cap of every [[solver.stage]]'s own max_iterations"),
     string("solver.hessian", [](S s, T) -> std::string& { return s.hessian; }, {"differenced", "gauss-newton", "limited-memory"},
            "\"differenced\" (forward differences of exact gradients), \"gauss-newton\" (objective only, no constraint "
            "curvature) or \"limited-memory\""),

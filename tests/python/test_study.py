@@ -358,6 +358,10 @@ def test_solver_stages_run_in_order_from_each_others_result(tmp_path):
     assert len(rows[1]) == 3 and len(rows[2]) == 2
     assert rows[2][0] == pytest.approx(rows[1][-1], rel=1e-3)
     assert not r["converged"]  # one iteration of the last stage cannot converge: marked so
+    # solver.max_iterations caps each stage's own limit.
+    sprintsim.run_study(staged, "track", output=tmp_path / "capped", report=False, overrides=["solver.max_iterations=1"])
+    capped = (tmp_path / "capped" / "solver_log.txt").read_text()
+    assert "stage 1 of 2: maximum iterations exceeded in 1 iterations" in capped, capped
     bad = tmp_path / "bad.toml"
     bad.write_text(text + '\n[[solver.stage]]\nhesian = "gauss-newton"\n')
     with pytest.raises(sprintsim.InputError, match=r"unknown key 'solver.stage\[0\].hesian' \(did you mean 'solver.stage\[0\].hessian'\?\)"):
