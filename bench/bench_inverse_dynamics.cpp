@@ -37,14 +37,16 @@ int main(int argc, char** argv) {
   volatile double sink = 0;
   const double t_id = time_us([&] { sink = sink + mb.calc_inverse_dynamics(q, v, a, L)[0]; }, repeats);
   const double t_id_simbody = time_us([&] { sink = sink + sb.calc_inverse_dynamics(q, v, a, L)[0]; }, repeats);
+  sink = sink + mb.calc_inverse_dynamics_derivatives(q, v, a, L).dtau_dq(0, 0);  // the thread's tape allocated once
   const double t_deriv = time_us([&] { sink = sink + mb.calc_inverse_dynamics_derivatives(q, v, a, L).dtau_dq(0, 0); },
-                                 std::max(1, repeats / 10));
+                                 std::max(1, repeats / 10), 5);
   const double t_mass = time_us([&] { sink = sink + mb.calc_mass_matrix(q)(0, 0); }, std::max(1, repeats / 10));
   const Eigen::VectorXd wts = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
   const double t_grad = time_us([&] { sink = sink + mb.calc_inverse_dynamics_gradient(q, v, a, wts, L).dtau_dq(0, 0); },
                                 repeats);
+  sink = sink + mb.calc_inverse_dynamics_hessian(q, v, a, wts, L)(0, 0);  // the thread's tape allocated once
   const double t_hess = time_us([&] { sink = sink + mb.calc_inverse_dynamics_hessian(q, v, a, wts, L)(0, 0); },
-                                std::max(1, repeats / 10));
+                                std::max(1, repeats / 10), 5);
   const double t_hess_ref = time_us(
       [&] { sink = sink + mb.calc_inverse_dynamics_hessian_reference(q, v, a, wts, L)(0, 0); },
       std::max(1, repeats / 50));
@@ -73,9 +75,9 @@ int main(int argc, char** argv) {
   std::printf("%-52s %10.1f us\n", "gradient of w'tau over (q,v,a,loads) (reverse mode)", t_grad);
   std::printf("ratio full derivative block / reverse gradient: %.1f\n", t_deriv / t_grad);
   std::printf("%-52s %10.1f us\n", "central differences of Simbody ID over (q,v,a)", t_fd);
-  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (forward-over-reverse)", t_hess);
+  std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (second-order adjoints)", t_hess);
   std::printf("%-52s %10.1f us\n", "Hessian of w'tau over (q,v,a) (hyper-dual reference)", t_hess_ref);
-  std::printf("ratio hyper-dual / forward-over-reverse Hessian: %.1f (max relative difference %.1e)\n",
+  std::printf("ratio hyper-dual / second-order adjoint Hessian: %.1f (max relative difference %.1e)\n",
               t_hess_ref / t_hess, hess_error);
   std::printf("ratio central differences / exact derivative block: %.1f\n", t_fd / t_deriv);
   return sink == 12345.0;

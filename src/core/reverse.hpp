@@ -43,6 +43,11 @@ public:
   /// Reverse sweep from node `output` (ū_output = 1): the adjoints of nodes
   /// 0..output, in `adjoint` (resized to output + 1; empty for a constant, −1).
   void calc_adjoints(int output, std::vector<S>& adjoint) const;
+  /// Forward (tangent) sweep, S = double: u̇ = Σ ∂u/∂p ṗ for every node, `lanes` directions at
+  /// once, the first `inputs` nodes (the inputs) seeded by `seed` (inputs × lanes, row-major);
+  /// `tangent` holds size() × lanes. One sweep gives the Jacobian of every recorded output
+  /// (Griewank & Walther ch. 3, vector forward mode).
+  void calc_tangents(int inputs, int lanes, const std::vector<double>& seed, std::vector<double>& tangent) const;
 
 private:
   std::vector<TapeNode<S>> nodes_;
@@ -103,6 +108,41 @@ void Tape<S>::calc_adjoints(int output, std::vector<S>& adjoint) const {
     for (int k = 0; k < 2; ++k)
       if (node.parent[k] >= 0) add_product(adjoint[static_cast<size_t>(node.parent[k])], node.partial[k], u);
   }
+}
+
+// The vector forward sweep, cloned for AVX2 where the processor has it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+inline void tangent_sweep(const TapeNode<double>* nodes, size_t count, size_t inputs, size_t L, const double* seed,
+                          double* tangent) {
+  for (size_t i = 0; i < count; ++i) {
+    double* t = tangent + i * L;
+    if (i < inputs) {
+      for (size_t l = 0; l < L; ++l) t[l] = seed[i * L + l];
+      continue;
+    }
+    const TapeNode<double>& n = nodes[i];
+    const double* t0 = tangent + static_cast<size_t>(n.parent[0]) * L;
+    const double d0 = n.partial[0];
+    if (n.parent[1] < 0) {
+      for (size_t l = 0; l < L; ++l) t[l] = d0 * t0[l];
+    } else {
+      const double* t1 = tangent + static_cast<size_t>(n.parent[1]) * L;
+      const double d1 = n.partial[1];
+      for (size_t l = 0; l < L; ++l) t[l] = d0 * t0[l] + d1 * t1[l];
+    }
+  }
+}
+
+template <class S>
+void Tape<S>::calc_tangents(int inputs, int lanes, const std::vector<double>& seed, std::vector<double>& tangent) const {
+  static_assert(std::is_same<S, double>::value, "calc_tangents runs on a Tape<double>");
+  const size_t L = static_cast<size_t>(lanes), ni = static_cast<size_t>(inputs);
+  if (seed.size() != ni * L) throw std::invalid_argument("Tape::calc_tangents: seed size differs from inputs x lanes");
+  if (nodes_.size() < ni) throw std::invalid_argument("Tape::calc_tangents: fewer nodes than inputs");
+  tangent.resize(nodes_.size() * L);
+  tangent_sweep(nodes_.data(), nodes_.size(), ni, L, seed.data(), tangent.data());
 }
 
 /// A new independent variable on the active tape.

@@ -46,7 +46,7 @@ std::vector<D> plain(const Eigen::VectorXd& x) {
 
 // Seed colouring for the Hessian (theory.md eq. 14c). Φ = Σ_b g_b(coordinates on
 // body b's path to ground), so H_ki ≠ 0 only when coordinates k and i move a
-// common body. Directions d < 2n are q_d (d < n) and v_{d−n}; directions whose
+// common body. Directions d < 3n are q_d (d < n), v_{d−n} and a_{d−2n}; directions whose
 // coordinates move disjoint body sets share a colour (a lane). Row k of a lane
 // holding i is H_ki alone when the bodies k moves are among those i moves;
 // otherwise, if i's are among k's, H_ki = H_ik is read from k's lane. A
@@ -84,15 +84,15 @@ Colouring make_colouring(const ModelSpec& spec) {
     for (int i = 0; i < n; ++i)
       if (!c.disjoint(k, i) && !c.moves_within(k, i) && !c.moves_within(i, k)) nested[static_cast<size_t>(k)] = 0;
   // Greedy, directions of coordinates that move most bodies first.
-  std::vector<int> order(static_cast<size_t>(2 * n));
-  for (int d = 0; d < 2 * n; ++d) order[static_cast<size_t>(d)] = d;
+  std::vector<int> order(static_cast<size_t>(3 * n));
+  for (int d = 0; d < 3 * n; ++d) order[static_cast<size_t>(d)] = d;
   auto reach = [&](int d) {
     int s = 0;
     for (char m : c.moved[static_cast<size_t>(d % n)]) s += m;
     return s;
   };
   std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return reach(x) > reach(y); });
-  c.colour.assign(static_cast<size_t>(2 * n), -1);
+  c.colour.assign(static_cast<size_t>(3 * n), -1);
   for (int d : order) {
     int chosen = -1;
     if (nested[static_cast<size_t>(d % n)])
@@ -112,6 +112,42 @@ Colouring make_colouring(const ModelSpec& spec) {
 }
 
 }  // namespace
+
+// The seeds and the recovery of every structurally non-zero H_ki from the compressed
+// G(row, colour) (eq. 14c), once per model. τ is linear in a and a, v do not meet in
+// it, so H_aa = H_av = 0.
+struct Multibody::HessianPlan {
+  struct Entry {
+    int row, col, src_row, src_colour;
+  };
+  int ncolours = 0;
+  std::vector<std::vector<int>> members;  // directions per colour
+  std::vector<Entry> entries;
+};
+
+std::shared_ptr<const Multibody::HessianPlan> Multibody::make_hessian_plan(const ModelSpec& spec) {
+  const int n = static_cast<int>(spec.coordinates.size()), nd = 3 * n;
+  const Colouring c = make_colouring(spec);
+  auto plan = std::make_shared<HessianPlan>();
+  plan->ncolours = static_cast<int>(c.members.size());
+  plan->members = c.members;
+  std::vector<std::vector<char>> within(static_cast<size_t>(n), std::vector<char>(static_cast<size_t>(n)));
+  for (int k = 0; k < n; ++k)
+    for (int i = 0; i < n; ++i) within[static_cast<size_t>(k)][static_cast<size_t>(i)] = c.moves_within(k, i);
+  for (int i = 0; i < nd; ++i) {
+    const int ci = c.colour[static_cast<size_t>(i)], bi = i % n;
+    const bool alone = c.members[static_cast<size_t>(ci)].size() == 1;
+    for (int k = 0; k < nd; ++k) {
+      const int bk = k % n;
+      if ((k >= 2 * n && i >= n) || (i >= 2 * n && k >= n)) continue;  // H_aa, H_av, H_va
+      if (alone || within[static_cast<size_t>(bk)][static_cast<size_t>(bi)])
+        plan->entries.push_back({k, i, k, ci});  // only i of its colour reaches row k
+      else if (within[static_cast<size_t>(bi)][static_cast<size_t>(bk)])
+        plan->entries.push_back({k, i, i, c.colour[static_cast<size_t>(k)]});  // H_ik from k's colour
+    }
+  }
+  return plan;
+}
 
 Eigen::VectorXd Multibody::calc_inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                  const Eigen::VectorXd& a,
@@ -196,23 +232,38 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   check_sizes(a, "a");
   const int n = nq();
   InverseDynamicsDerivatives out;
-  out.tau = calc_inverse_dynamics(q, v, a, loads);
+  // ∂τ/∂q and ∂τ/∂v (eq. 14): τ recorded once on a tape with q, v its inputs, then one vector
+  // forward sweep with the 2n unit directions as lanes; row r is τ_r's tangent.
+  using R = detail::Rev<double>;
+  static thread_local detail::Tape<double> tape;  // its storage is kept from call to call
+  static thread_local std::vector<double> seed, tangent;
+  const int nd = 2 * n;
+  tape.clear();
+  std::vector<int> tau_node(static_cast<size_t>(n));
+  out.tau.resize(n);
+  {
+    const detail::TapeScope<double> scope(tape);
+    std::vector<R> qr(static_cast<size_t>(n)), vr(static_cast<size_t>(n)), ar(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) qr[static_cast<size_t>(k)] = detail::make_input(q[k]);
+    for (int k = 0; k < n; ++k) vr[static_cast<size_t>(k)] = detail::make_input(v[k]);
+    for (int k = 0; k < n; ++k) ar[static_cast<size_t>(k)] = R(a[k]);
+    const auto pass = detail::forward_pass<R>(spec_, qr, vr, ar, true);
+    const auto tau = detail::backward_pass<R>(spec_, pass, spec_.gravity, convert_loads<R>(spec_, loads));
+    for (int r = 0; r < n; ++r) {
+      out.tau[r] = tau[static_cast<size_t>(r)].v;
+      tau_node[static_cast<size_t>(r)] = tau[static_cast<size_t>(r)].index;
+    }
+  }
+  seed.assign(static_cast<size_t>(nd) * nd, 0.0);
+  for (int k = 0; k < nd; ++k) seed[static_cast<size_t>(k) * nd + k] = 1.0;
+  tape.calc_tangents(nd, nd, seed, tangent);
   out.dtau_dq.resize(n, n);
   out.dtau_dv.resize(n, n);
-  const auto loads_d = convert_loads<D>(spec_, loads);
-  const auto qp = plain(q), vp = plain(v), ap = plain(a);
-  // ∂τ/∂q and ∂τ/∂v: dual numbers seeded kLanes directions at a time (eq. 14).
-  for (int block = 0; block < 2; ++block) {
-    const Eigen::VectorXd& x = block == 0 ? q : v;
-    Eigen::MatrixXd& J = block == 0 ? out.dtau_dq : out.dtau_dv;
-    for (int start = 0; start < n; start += kLanes) {
-      const int count = std::min(kLanes, n - start);
-      const auto xs = seeded(x, start, count);
-      const auto pass = block == 0 ? detail::forward_pass<D>(spec_, xs, vp, ap, true)
-                                   : detail::forward_pass<D>(spec_, qp, xs, ap, true);
-      const auto tau = detail::backward_pass<D>(spec_, pass, spec_.gravity, loads_d);
-      for (int i = 0; i < n; ++i)
-        for (int l = 0; l < count; ++l) J(i, start + l) = tau[i].d[l];
+  for (int r = 0; r < n; ++r) {
+    const int node = tau_node[static_cast<size_t>(r)];
+    for (int k = 0; k < n; ++k) {
+      out.dtau_dq(r, k) = node < 0 ? 0.0 : tangent[static_cast<size_t>(node) * nd + k];
+      out.dtau_dv(r, k) = node < 0 ? 0.0 : tangent[static_cast<size_t>(node) * nd + n + k];
     }
   }
   out.dtau_da = calc_mass_matrix(q);
@@ -244,10 +295,10 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
   return out;
 }
 
-// Forward-over-reverse (eq. 14b): Φ = Σ_r w_r τ_r recorded on a tape with
-// scalar Rev<Dual<8>>, the 8 lanes seeded with (q, v) directions; the reverse
-// sweep in dual arithmetic gives, in lane l of input k's adjoint, Σ_{i ∈ lane l} H_ki.
-// A lane holds several directions whose coordinates move disjoint sets of
+// Second-order adjoints (eqs. 14b, 14e): Φ = Σ_r w_r τ_r recorded once on a tape of
+// plain doubles with first and second partials; one tangent sweep and one reverse sweep
+// over it, every colour a lane, give in lane c of input k's adjoint tangent
+// Σ_{i ∈ colour c} H_ki. A colour holds directions whose coordinates move disjoint sets of
 // bodies (eq. 14c); the (a, q) block is ∂(M(q) w)/∂q, forward-mode duals.
 Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                          const Eigen::VectorXd& a, const Eigen::VectorXd& w,
@@ -256,69 +307,36 @@ Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& 
   check_sizes(v, "v");
   check_sizes(a, "a");
   check_sizes(w, "w");
-  const int n = nq(), nd = 2 * n;
-  const Colouring colouring = make_colouring(spec_);
-  const int ncolours = static_cast<int>(colouring.members.size());
-  // The tape is recorded ⌈colours/8⌉ times (4 on the 37-DOF model); 16 lanes were slower.
-  constexpr int kRevLanes = 8;
-  using DR = Dual<kRevLanes>;
-  using R = detail::Rev<DR>;
+  const int n = nq(), nd = 3 * n;
+  const HessianPlan& plan = *hessian_plan_;
+  const int L = plan.ncolours;
+  using R = detail::Rev2;
   const auto loads_r = convert_loads<R>(spec_, loads);
-  // G(k, c) = Σ_{i ∈ colour c} H_ki for the 2n (q, v) rows.
-  Eigen::MatrixXd G(nd, ncolours);
-  detail::Tape<DR> tape;
-  std::vector<DR> adjoint;
-  for (int first = 0; first < ncolours; first += kRevLanes) {
-    const int count = std::min(kRevLanes, ncolours - first);
-    tape.clear();
-    const detail::TapeScope<DR> scope(tape);
-    std::vector<DR> seed(static_cast<size_t>(nd));
-    for (int k = 0; k < nd; ++k) seed[static_cast<size_t>(k)] = DR(k < n ? q[k] : v[k - n]);
-    for (int l = 0; l < count; ++l)
-      for (int k : colouring.members[static_cast<size_t>(first + l)]) seed[static_cast<size_t>(k)].d[l] = 1.0;
+  // One tape per thread, kept: its arrays (a few MB on the 37-DOF model) are then not
+  // allocated and faulted in again on every call.
+  static thread_local detail::Tape2 tape;
+  static thread_local std::vector<double> seed, gradient, hv;
+  tape.clear();
+  seed.assign(static_cast<size_t>(nd) * L, 0.0);
+  for (int c = 0; c < L; ++c)
+    for (int k : plan.members[static_cast<size_t>(c)]) seed[static_cast<size_t>(k) * L + c] = 1.0;
+  {
+    const detail::Tape2Scope scope(tape);
     std::vector<R> qr(static_cast<size_t>(n)), vr(static_cast<size_t>(n)), ar(static_cast<size_t>(n));
-    for (int k = 0; k < n; ++k) {  // inputs first, so that tape index = direction index
-      qr[static_cast<size_t>(k)] = detail::make_input(seed[static_cast<size_t>(k)]);
-    }
-    for (int k = 0; k < n; ++k) {
-      vr[static_cast<size_t>(k)] = detail::make_input(seed[static_cast<size_t>(n + k)]);
-      ar[static_cast<size_t>(k)] = R(a[k]);  // τ is linear in a: a stays a constant here
-    }
+    // Inputs first, in the direction order q, v, a, so that tape index = direction index.
+    for (int k = 0; k < n; ++k) qr[static_cast<size_t>(k)] = detail::make_input2(q[k]);
+    for (int k = 0; k < n; ++k) vr[static_cast<size_t>(k)] = detail::make_input2(v[k]);
+    for (int k = 0; k < n; ++k) ar[static_cast<size_t>(k)] = detail::make_input2(a[k]);
     const auto pass = detail::forward_pass<R>(spec_, qr, vr, ar, true);
     const auto tau = detail::backward_pass<R>(spec_, pass, spec_.gravity, loads_r);
     R phi(0.0);
     for (int r = 0; r < n; ++r) phi += w[r] * tau[static_cast<size_t>(r)];
-    tape.calc_adjoints(phi.index, adjoint);
-    for (int k = 0; k < nd; ++k)
-      for (int l = 0; l < count; ++l)
-        G(k, first + l) = k < static_cast<int>(adjoint.size()) ? adjoint[static_cast<size_t>(k)].d[l] : 0.0;
+    tape.calc_second_order_adjoints(phi.index, nd, L, seed, gradient, hv);
   }
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3 * n, 3 * n);
-  for (int i = 0; i < nd; ++i) {
-    const int ci = colouring.colour[static_cast<size_t>(i)], bi = i % n;
-    const bool alone = colouring.members[static_cast<size_t>(ci)].size() == 1;
-    for (int k = 0; k < nd; ++k) {
-      const int bk = k % n;
-      if (alone || colouring.moves_within(bk, bi))
-        H(k, i) = G(k, ci);  // only i of its colour reaches row k
-      else if (colouring.moves_within(bi, bk))
-        H(k, i) = G(i, colouring.colour[static_cast<size_t>(k)]);  // by symmetry, from k's colour
-    }
-  }
-  H.topLeftCorner(nd, nd) = 0.5 * (H.topLeftCorner(nd, nd) + H.topLeftCorner(nd, nd).transpose()).eval();
-  // ∂²Φ/∂a∂q = ∂(M(q) w)/∂q, M w = τ(q, 0, w) without gravity and loads; H_aa = H_av = 0.
-  const auto zero = plain(Eigen::VectorXd::Zero(n)), wd = plain(w);
-  for (int start = 0; start < n; start += kLanes) {
-    const int count = std::min(kLanes, n - start);
-    const auto pass = detail::forward_pass<D>(spec_, seeded(q, start, count), zero, wd, true);
-    const auto Mw = detail::backward_pass<D>(spec_, pass, Eigen::Vector3d::Zero(), {});
-    for (int r = 0; r < n; ++r)
-      for (int l = 0; l < count; ++l) {
-        H(nd + r, start + l) = Mw[static_cast<size_t>(r)].d[l];
-        H(start + l, nd + r) = Mw[static_cast<size_t>(r)].d[l];
-      }
-  }
-  return H;
+  // G(k, c) = hv[k L + c] = Σ_{i ∈ colour c} H_ki.
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nd, nd);
+  for (const auto& e : plan.entries) H(e.row, e.col) = hv[static_cast<size_t>(e.src_row) * L + e.src_colour];
+  return 0.5 * (H + H.transpose());
 }
 
 // Reverse mode (eq. 14d): Φ = Σ_r w_r τ_r recorded on a tape with scalar Rev<double>, the

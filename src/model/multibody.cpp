@@ -23,6 +23,7 @@ Eigen::Matrix3d to_eigen(const detail::Mat3<double>& R) {
 
 Multibody::Multibody(ModelSpec spec) : spec_(std::move(spec)) {
   if (spec_.bodies.empty()) throw InputError(spec_.file + ": the model has no bodies");
+  hessian_plan_ = make_hessian_plan(spec_);
 }
 
 void Multibody::check_sizes(const Eigen::VectorXd& q, const char* what) const {

@@ -1,13 +1,15 @@
 #pragma once
 // The recursive multibody pass on function-based joints, templated on the
-// scalar (double, Dual<N> for exact derivatives, or the reverse-mode Rev<S>
-// for forward-over-reverse Hessians, eq. 14b). Everything is expressed
+// scalar (double, Dual<N> for exact derivatives, the reverse-mode Rev<S>
+// for forward-over-reverse Hessians, eq. 14b, or Rev2 for second-order
+// adjoints, eq. 14e). Everything is expressed
 // in ground; spatial quantities are referred to the ground origin
 // (docs/theory.md eqs. 5–12).
 #include <vector>
 
 #include "../core/dual.hpp"
 #include "../core/reverse.hpp"
+#include "../core/second_order.hpp"
 #include "sprintsim/model/model.hpp"
 
 namespace sprintsim::model::detail {
@@ -86,6 +88,12 @@ inline void eval_derivatives(const Function& f, const Rev<S>& x, int count, Rev<
   S inner[6];
   eval_derivatives(f, x.v, count + 1, inner);
   for (int k = 0; k < count; ++k) out[k] = make_node<S>(inner[k], x.index, inner[k + 1]);
+}
+/// The same on the second-order tape: f^(k)(x) a node with partials f^(k+1)(x), f^(k+2)(x).
+inline void eval_derivatives(const Function& f, const Rev2& x, int count, Rev2* out) {
+  double inner[5];
+  eval_derivatives(f, x.v, count + 2, inner);
+  for (int k = 0; k < count; ++k) out[k] = make_node2(inner[k], x.index, inner[k + 1], inner[k + 2]);
 }
 /// f, f', f'' at x (the three the kinematics use).
 template <class T>

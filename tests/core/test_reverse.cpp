@@ -1,12 +1,15 @@
-// The tape-based reverse-mode scalar (src/core/reverse.hpp): gradients with
-// Rev<double> and forward-over-reverse Hessian-vector products with
-// Rev<Dual<2>> of a small function, against its derivatives by hand.
+// The tape-based reverse-mode scalars: gradients with Rev<double> and
+// forward-over-reverse Hessian-vector products with Rev<Dual<2>>
+// (src/core/reverse.hpp), second-order adjoints with Rev2
+// (src/core/second_order.hpp), of a small function against its derivatives by
+// hand and against central differences.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <stdexcept>
 
 #include "../../src/core/reverse.hpp"
+#include "../../src/core/second_order.hpp"
 
 using sprintsim::detail::Dual;
 using sprintsim::detail::Rev;
@@ -107,4 +110,71 @@ TEST_CASE("constants record no nodes; a variable needs an active tape", "[unit]"
   }
   CHECK(Tape<double>::active() == nullptr);
   CHECK_THROWS_AS(sprintsim::detail::make_input(1.0), std::logic_error);
+}
+
+namespace {
+// ∇f and the Hessian-vector products along the lanes of `seed` (2 × lanes) by Rev2.
+void second_order(double x0, double y0, int lanes, const std::vector<double>& seed, std::vector<double>& gradient,
+                  std::vector<double>& hv) {
+  sprintsim::detail::Tape2 tape;
+  const sprintsim::detail::Tape2Scope scope(tape);
+  const auto x = sprintsim::detail::make_input2(x0), y = sprintsim::detail::make_input2(y0);
+  const auto r = f(x, y);
+  CHECK(r.v == Approx(f(x0, y0)).epsilon(1e-15));
+  tape.calc_second_order_adjoints(r.index, 2, lanes, seed, gradient, hv);
+}
+}  // namespace
+
+TEST_CASE("Rev2 gives the gradient and Hessian-vector products (second-order adjoints)", "[unit]") {
+  // Lanes: e_x, e_y, (1, −2); seed rows are the inputs x, y.
+  const std::vector<double> seed{1.0, 0.0, 1.0, 0.0, 1.0, -2.0};
+  std::vector<double> g, hv;
+  second_order(kX, kY, 3, seed, g, hv);
+  CHECK(g[0] == Approx(f_x).epsilon(1e-14));
+  CHECK(g[1] == Approx(f_y).epsilon(1e-14));
+  CHECK(hv[0] == Approx(f_xx).epsilon(1e-13));  // (H e_x)_x
+  CHECK(hv[1] == Approx(f_xy).epsilon(1e-13));  // (H e_y)_x
+  CHECK(hv[3] == Approx(f_xy).epsilon(1e-13));  // (H e_x)_y
+  CHECK(hv[4] == Approx(f_yy).epsilon(1e-13));
+  CHECK(hv[2] == Approx(f_xx - 2 * f_xy).epsilon(1e-13));
+  CHECK(hv[5] == Approx(f_xy - 2 * f_yy).epsilon(1e-13));
+  // The Hessian against central differences of the tape's own gradient.
+  const double h = 1e-6;
+  std::vector<double> gp, gm, unused;
+  for (int j = 0; j < 2; ++j) {
+    second_order(kX + (j == 0 ? h : 0), kY + (j == 1 ? h : 0), 3, seed, gp, unused);
+    second_order(kX - (j == 0 ? h : 0), kY - (j == 1 ? h : 0), 3, seed, gm, unused);
+    for (int k = 0; k < 2; ++k) CHECK((gp[k] - gm[k]) / (2 * h) == Approx(hv[3 * k + j]).epsilon(1e-7));
+  }
+}
+
+TEST_CASE("Rev2: constants fold, an input as the output, a tape is needed", "[unit]") {
+  sprintsim::detail::Tape2 tape;
+  {
+    const sprintsim::detail::Tape2Scope scope(tape);
+    const sprintsim::detail::Rev2 a(2.0), b(3.0);
+    const auto c = sin(a) * b + a / b - 1.0;
+    CHECK(tape.size() == 0);
+    CHECK(c.index == -1);
+    const auto x = sprintsim::detail::make_input2(0.5), y = sprintsim::detail::make_input2(0.25);
+    CHECK((x * 1.0).index == x.index);
+    CHECK((x + 0.0).index == x.index);
+    CHECK((x * 0.0).index == -1);
+    CHECK(tape.size() == 2);
+    std::vector<double> g, hv;
+    tape.calc_second_order_adjoints(y.index, 2, 1, {1.0, 0.0}, g, hv);  // f = y
+    CHECK(g == std::vector<double>{0.0, 1.0});
+    CHECK(hv == std::vector<double>{0.0, 0.0});
+    const auto z = x * x * y;  // coinciding parents: ∂²/∂x² = 2y, ∂²/∂x∂y = 2x
+    tape.calc_second_order_adjoints(z.index, 2, 2, {1.0, 0.0, 0.0, 1.0}, g, hv);
+    CHECK(g[0] == Approx(2 * 0.5 * 0.25));
+    CHECK(g[1] == Approx(0.25));
+    CHECK(hv[0] == Approx(2 * 0.25));
+    CHECK(hv[1] == Approx(2 * 0.5));
+    CHECK(hv[2] == Approx(2 * 0.5));
+    CHECK(hv[3] == Approx(0.0).margin(1e-15));
+    CHECK_THROWS_AS(tape.calc_second_order_adjoints(z.index, 2, 2, {1.0}, g, hv), std::invalid_argument);
+  }
+  CHECK(sprintsim::detail::Tape2::active() == nullptr);
+  CHECK_THROWS_AS(sprintsim::detail::make_input2(1.0), std::logic_error);
 }

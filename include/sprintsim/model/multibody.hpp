@@ -5,6 +5,7 @@
 /// and metres, and v = q̇ (every joint is a function-based joint with
 /// nq = nu). The equations are in docs/theory.md, section "Multibody".
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "sprintsim/model/model.hpp"
@@ -110,8 +111,11 @@ public:
       const std::vector<ExternalLoad>& loads = {}) const;
 
 private:
+  struct HessianPlan;  // the Hessian's seed colouring and recovery (inverse_dynamics.cpp)
+  static std::shared_ptr<const HessianPlan> make_hessian_plan(const ModelSpec& spec);
   void check_sizes(const Eigen::VectorXd& q, const char* what) const;
   ModelSpec spec_;
+  std::shared_ptr<const HessianPlan> hessian_plan_;
 };
 
 }  // namespace sprintsim::model
