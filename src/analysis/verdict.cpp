@@ -65,7 +65,10 @@ TrialVerdict judge_trial(const problem::TrackingProblem& P, const Eigen::VectorX
   if (stance) {
     VerdictCheck c{"vertical_grf", rmsd.vertical_grf_percent, L.vertical_grf_percent, true, ""};
     c.passed = rmsd.vertical_grf_percent < L.vertical_grf_percent;
-    c.detail = "vertical GRF " + fixed(c.value, 1) + " % RMSD (limit " + fixed(c.limit, 0) + " %)";
+    c.detail = std::isnan(c.value)
+                   ? "vertical GRF not compared: the measured force stays below 1 % of body weight at every mesh "
+                     "point (too few intervals for the stance)"
+                   : "vertical GRF " + fixed(c.value, 1) + " % RMSD (limit " + fixed(c.limit, 0) + " %)";
     v.checks.push_back(c);
     // Touchdown and take-off within a sample (the data's or the mesh's, whichever is coarser).
     const double h = (tr.tf - tr.t0) / tr.intervals, tol = std::max(h, data_dt) + 1e-9;

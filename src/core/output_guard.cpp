@@ -67,7 +67,8 @@ void check_replaceable(const std::string& path) {
 
 void check_path_component(const std::string& name, const std::string& what) {
   auto fail = [&](const std::string& why) {
-    throw InputError(what + ": '" + name + "' " + why + ", expected a plain file name (letters, digits, '_', '-', '.')");
+    throw InputError(what + ": " + text::quote_token(name) + " " + why +
+                     ", expected a plain file name (letters, digits, '_', '-', '.')");
   };
   // Outputs append suffixes ("_kinematics_experimental.mot") to the name; file names end at 255 bytes.
   constexpr size_t kMaxName = 128;

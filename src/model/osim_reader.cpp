@@ -531,8 +531,10 @@ struct Reader {
   // A muscle's parameters in their physical ranges (as OpenSim's Muscle requires them).
   void check_muscle(El* f, const Muscle& m) const {
     auto positive = [&](const char* tag, double v) {
-      if (!(v > 0)) fail(child(f, tag) ? child(f, tag) : f, "muscle '" + m.name + "' has <" + tag + "> " +
-                                                               text::format_number(v) + ", expected a value > 0");
+      if (v > 0) return;
+      if (El* e = child(f, tag))
+        fail(e, "muscle '" + m.name + "' has <" + tag + "> " + text::format_number(v) + ", expected a value > 0");
+      fail(f, "muscle '" + m.name + "' has no <" + tag + ">, expected a value > 0");
     };
     positive("max_isometric_force", m.max_isometric_force);
     positive("optimal_fiber_length", m.optimal_fiber_length);

@@ -178,6 +178,31 @@ void set_blas_threads(int n) {
 }
 }  // namespace
 
+namespace {
+// Ipopt's pass-through options: integers, then numbers, then strings, as the value reads.
+void set_ipopt_options(Ipopt::OptionsList& opt, const std::map<std::string, std::string>& options) {
+  using Ipopt::Index;
+  for (const auto& [k, v] : options) {
+    char* end = nullptr;
+    const long iv = std::strtol(v.c_str(), &end, 10);
+    bool ok;
+    if (end && *end == '\0' && !v.empty()) ok = opt.SetIntegerValue(k, static_cast<Index>(iv)) || opt.SetNumericValue(k, static_cast<double>(iv));
+    else {
+      const double dv = std::strtod(v.c_str(), &end);
+      ok = (end && *end == '\0' && !v.empty()) ? opt.SetNumericValue(k, dv) : opt.SetStringValue(k, v);
+    }
+    if (!ok) throw InputError("Ipopt option '" + k + "' = '" + v + "' was refused (unknown name or bad value)");
+  }
+}
+}  // namespace
+
+void check_ipopt_options(const std::map<std::string, std::string>& options) {
+  if (options.empty()) return;
+  // An application without console output: Ipopt's own "Tried to set Option" lines stay unprinted.
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
+  set_ipopt_options(*app->Options(), options);
+}
+
 SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
   set_blas_threads(o.blas_threads);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -191,17 +216,7 @@ SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
   if (o.hessian == "limited-memory" || !nlp.has_hessian()) opt.SetStringValue("hessian_approximation", "limited-memory");
   else if (o.hessian != "exact")
     throw InputError("solver option hessian = '" + o.hessian + "', expected 'exact' or 'limited-memory'");
-  for (const auto& [k, v] : o.ipopt) {
-    char* end = nullptr;
-    const long iv = std::strtol(v.c_str(), &end, 10);
-    bool ok;
-    if (end && *end == '\0' && !v.empty()) ok = opt.SetIntegerValue(k, static_cast<Index>(iv)) || opt.SetNumericValue(k, static_cast<double>(iv));
-    else {
-      const double dv = std::strtod(v.c_str(), &end);
-      ok = (end && *end == '\0' && !v.empty()) ? opt.SetNumericValue(k, dv) : opt.SetStringValue(k, v);
-    }
-    if (!ok) throw InputError("Ipopt option '" + k + "' = '" + v + "' was refused (unknown name or bad value)");
-  }
+  set_ipopt_options(opt, o.ipopt);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw InputError("Ipopt could not be initialised with these options");
   Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, o);
   const auto t0 = std::chrono::steady_clock::now();

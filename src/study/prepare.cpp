@@ -14,6 +14,7 @@
 #include "sprintsim/model/coordinate_groups.hpp"
 #include "sprintsim/model/model.hpp"
 #include "sprintsim/muscle/polynomial.hpp"
+#include "sprintsim/nlp/sparse_nlp.hpp"
 #include "sprintsim/preprocess/ik_tool.hpp"
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "sprintsim/preprocess/tracked_trial.hpp"
@@ -61,9 +62,7 @@ void add_trial(const Study& study, const StudyTrial& st, const model::Multibody&
     if (log) *log << "trial " << st.name << ": inverse kinematics of " << st.markers << " ...\n";
     preprocess::IkToolOptions io;
     for (const auto& [c, v] : st.ik_locks) {
-      const int ci = spec.find_coordinate(c);
-      if (ci < 0) throw InputError(study.file + ": trial '" + st.name + "': ik_locks names coordinate '" + c +
-                                   "', which " + study.model + " does not have");
+      const int ci = spec.find_coordinate(c);  // checked by check_against_model
       io.locks[c] = spec.coordinates[static_cast<size_t>(ci)].motion == model::MotionType::Translational ? v : v / kDeg;
     }
     const auto ik = preprocess::run_inverse_kinematics(mb, trial::read_trc(st.markers), io);
@@ -215,6 +214,59 @@ void apply_parameters(const std::string& file, const std::vector<effects::Effect
 
 }  // namespace
 
+/// What the study names in the model and the contact layout, checked before any trial is
+/// prepared, so that a misspelt key fails at once with one line and no preprocessing output.
+void check_against_model(const Study& study, StudyMode mode, const model::Multibody& mb) {
+  const auto& spec = mb.spec();
+  auto unknown_coordinate = [&](const std::string& where, const std::string& c) {
+    const std::string hint = text::nearest(c, spec.coordinate_names());
+    throw InputError(study.file + ": " + where + " names coordinate " + text::quote_token(c) + ", which " + study.model +
+                     " does not have" + (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)"));
+  };
+  for (const auto& [c, f] : study.options.coordinate_weights)
+    if (spec.find_coordinate(c) < 0) unknown_coordinate("weights.coordinates", c);
+  for (const auto& st : study.trials) {
+    if (!st.ik_locks.empty() && st.markers.empty())
+      throw InputError(study.file + ": trial '" + st.name + "': ik_locks holds coordinates in the inverse kinematics of "
+                       "a marker file, and this trial reads its kinematics from " + st.kinematics + " (give markers or "
+                       "remove ik_locks)");
+    for (const auto& [c, v] : st.ik_locks)
+      if (spec.find_coordinate(c) < 0) unknown_coordinate("trial '" + st.name + "': ik_locks", c);
+  }
+  auto ipopt = [&](const std::string& key, const std::map<std::string, std::string>& options) {
+    try {
+      nlp::check_ipopt_options(options);
+    } catch (const InputError& e) {
+      throw InputError(study.file + ": " + key + ": " + e.what());
+    }
+  };
+  ipopt("solver.ipopt", study.solver.ipopt);
+  for (const auto& f : study.warm_start) analysis::read_solution_csv(f);  // its format errors, before any trial
+  for (size_t k = 0; k < study.stages.size(); ++k) {
+    auto merged = study.solver.ipopt;
+    for (const auto& [name, value] : study.stages[k].ipopt) merged[name] = value;
+    ipopt("solver.stage[" + std::to_string(k) + "].ipopt", merged);
+  }
+  if (mode == StudyMode::Validate) return;
+  // contact.calibrate against the layout's parameters (the layout file read once here for its errors).
+  auto layout = study.contact_layout.empty() ? contact::default_foot_layout(study.trials.front().foot)
+                                             : contact::read_foot_layout(study.contact_layout);
+  if (study.contact_layout.empty()) {
+    auto& sp = layout.spheres;
+    sp.erase(std::remove_if(sp.begin(), sp.end(), [&](const auto& s) { return spec.find_body(s.body) < 0; }), sp.end());
+    if (sp.empty()) return;  // make_contact_layout says so
+  }
+  effects::FootContact contact(spec, layout);
+  for (const auto& c : study.contact_calibrate) {
+    if (c == "positions") continue;
+    try {
+      contact.set_calibrate(c, true);
+    } catch (const InputError& e) {
+      throw InputError(study.file + ": contact.calibrate: " + e.what());
+    }
+  }
+}
+
 PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions& ro, const std::string& out) {
   std::ostream* log = ro.progress;
   PreparedStudy ps;
@@ -226,6 +278,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   ps.model = std::make_unique<model::Multibody>(model::read_osim(study.model));
   const model::Multibody& mb = *ps.model;
   const auto& spec = mb.spec();
+  check_against_model(study, mode, mb);
   if (study.muscles) ps.muscles = make_muscles(study, mb, out, log);
   for (const auto& st : study.trials) {
     if (st.foot != study.trials.front().foot)
@@ -272,13 +325,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   }
   // The MTU polynomials hold inside the box they were fitted over (fit-polynomials' default
   // sampling ranges); the coordinates they use stay inside it.
-  problem::TrackingOptions options = study.options;
-  for (const auto& [c, f] : options.coordinate_weights)
-    if (spec.find_coordinate(c) < 0) {
-      const std::string hint = text::nearest(c, spec.coordinate_names());
-      throw InputError(study.file + ": weights.coordinates names coordinate '" + c + "', which " + study.model + " does not have" +
-                       (hint.empty() ? std::string() : " (did you mean '" + hint + "'?)"));
-    }
+  problem::TrackingOptions options = study.options;  // its coordinate names checked by check_against_model
   if (ps.muscles) {
     const auto box = preprocess::default_sampling_ranges(spec);
     for (const auto& p : ps.muscles->paths)

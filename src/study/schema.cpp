@@ -73,11 +73,20 @@ const Range kPositive{0, INFINITY, true};
 template <class T>
 using Ref = std::function<T&(Study&, StudyTrial&)>;
 
+/// Every number of a study within the magnitude the input files are held to (text::kMaxMagnitude):
+/// no physical setting of the method is larger, and larger ones overflow the objective.
+static_assert(text::kMaxMagnitude == 1e9, "the message below quotes the limit");
+void check_magnitude(const Reader& R, const toml::node& n, const std::string& where, double v) {
+  if (std::abs(v) > text::kMaxMagnitude)
+    R.fail(&n, "'" + where + "' = " + format_number(v) + ", expected a number of magnitude at most 1e9");
+}
+
 Field number(const char* key, Ref<double> ref, Range range, const char* doc, const char* note = nullptr) {
   return {key, doc,
           [ref, range](const Reader& R, const toml::node& n, const std::string& where, Study& s, StudyTrial& t) {
             const double v = R.as_number(n, where);
             if (!range.holds(v)) R.fail(&n, "'" + where + "' " + range.expected() + ", found " + format_number(v));
+            check_magnitude(R, n, where, v);
             ref(s, t) = v;
           },
           [ref](Study& s, StudyTrial& t) { return format_number(ref(s, t)); }, note};
@@ -147,6 +156,7 @@ Field number_table(const char* key, Ref<std::map<std::string, double>> ref, Rang
               const std::string kk = where + "." + std::string(k.str());
               const double x = R.as_number(v, kk);
               if (!range.holds(x)) R.fail(&v, "'" + kk + "' " + range.expected() + ", found " + format_number(x));
+              check_magnitude(R, v, kk, x);
               ref(s, t)[std::string(k.str())] = x;
             }
           },

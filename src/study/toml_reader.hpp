@@ -38,7 +38,7 @@ public:
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       const std::string hint = text::nearest(key, allowed);
       (void)v;
-      fail_at(k.source(), "unknown key '" + (section.empty() ? key : section + "." + key) + "'" +
+      fail_at(k.source(), "unknown key " + text::quote_token(section.empty() ? key : section + "." + key) +
                    (hint.empty() ? std::string() : " (did you mean '" + (section.empty() ? hint : section + "." + hint) + "'?)"));
     }
   }

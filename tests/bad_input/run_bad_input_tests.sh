@@ -292,6 +292,30 @@ expect study_margin_huge "bounds.margin' must be in [0, 10]" track in/in_run_fol
 expect check_directions_huge "--directions 1000000000, expected 1 to 1000" check-derivatives in/in_run_folder.toml --output out/dirs --directions 1000000000
 expect id_start_nan "--start" id --model "$M" --kinematics "$K" --cutoff -1 --output out/s.sto --start nan
 expect id_start_without_scan "--start and --end set the window of --scan-grf-offset" id --model "$M" --kinematics "$K" --cutoff -1 --output out/s.sto --start 0.1 --end 0.2
+# Names the study gives the model, the layout, Ipopt and the warm start are checked before any
+# trial is prepared: one stderr line, no preprocessing output first.
+study weights_unknown '[weights]' 'coordinates = { nosuch = 1 }'
+expect study_weights_coordinate_unknown "weights.coordinates names coordinate 'nosuch'" track in/weights_unknown.toml --no-report
+study weight_huge '[weights]' 'kinematics_grf = 1e308'
+expect study_weight_huge "expected a number of magnitude at most 1e9" track in/weight_huge.toml --no-report
+study locks_kinematics 'ik_locks = { hip_flexion_r = 1 }'
+expect study_ik_locks_without_markers "ik_locks holds coordinates in the inverse kinematics of a marker file" track in/locks_kinematics.toml --no-report
+study calibrate_unknown
+sed -i 's/^calibrate = \[\]$/calibrate = ["wheels"]/' in/calibrate_unknown.toml
+expect study_calibrate_unknown "contact.calibrate: effect 'foot_contact' has no parameter 'wheels'" track in/calibrate_unknown.toml --no-report
+study ipopt_unknown
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nipopt = { no_such_option = 1 }/' in/ipopt_unknown.toml
+expect study_ipopt_unknown "solver.ipopt: Ipopt option 'no_such_option' = '1' was refused" track in/ipopt_unknown.toml --no-report
+printf 'variable,time,value\nq_pelvis_tx,0.1,abc\n' >in/warm_bad.csv
+study warm_bad_format
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nwarm_start = "warm_bad.csv"/' in/warm_bad_format.toml
+expect study_warm_start_format "warm_bad.csv:2: column 'value': expected a number" track in/warm_bad_format.toml --no-report
+TRIAL_NAME=$(printf 'de\tmo') study name_tab
+expect study_name_control_character "contains a control character" track in/name_tab.toml --no-report
+study stage_typo
+printf '\n[[solver.stage]]\nhesian = "gauss-newton"\n' >>in/stage_typo.toml
+expect study_stage_unknown_key "unknown key 'solver.stage[0].hesian'" track in/stage_typo.toml --no-report
+
 mkdir -p in/badrun
 printf '{"converged": tru' >in/badrun/summary.json
 if [ -z "${BAD_INPUT_SKIP_REPORT:-}" ]; then

@@ -120,8 +120,10 @@ TEST_CASE("an input inside a folder a command fills is found by identity, at any
   CHECK_NOTHROW(check_outside_folder(out, "model (--model)", f.path, "synth"));
 }
 
-TEST_CASE("parse_finite refuses nan, inf and overflow; errors quote one short token", "[unit]") {
-  CHECK(text::parse_finite("1e308", "f:1", "x") == 1e308);
+TEST_CASE("parse_finite refuses nan, inf, overflow and magnitudes above 1e9; errors quote one short token", "[unit]") {
+  CHECK(text::parse_finite("-1e9", "f:1", "x") == -1e9);
+  CHECK_THROWS_WITH(text::parse_finite("1e308", "f:1", "x"),
+                    Catch::Contains("f:1: x: found '1e308', expected a number of magnitude at most 1e9"));
   for (const char* bad : {"nan", "NaN", "inf", "-Infinity", "1e999"})
     CHECK_THROWS_WITH(text::parse_finite(bad, "f.mot:3:2", "column 'x'"),
                       Catch::Contains("f.mot:3:2: column 'x': found '") && Catch::Contains("expected a finite number"));

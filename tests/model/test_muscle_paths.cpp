@@ -100,13 +100,22 @@ TEST_CASE("bad muscle input names the muscle and the field", "[unit]") {
   std::string bad = xml;
   bad.replace(bad.find("<optimal_fiber_length>0.1</optimal_fiber_length>"), 48,
               "<optimal_fiber_length>0</optimal_fiber_length>");
-  CHECK_THROWS_WITH(model::check_muscle_parameters(model::read_osim_string(bad, "m.osim")),
-                    Catch::Contains("muscle 'cond_r': optimal_fiber_length = 0, expected a positive value"));
+  // The reader refuses them, with the line (check_muscle_parameters is the guard for built specs).
+  CHECK_THROWS_WITH(model::read_osim_string(bad, "m.osim"),
+                    Catch::Contains("m.osim:") &&
+                        Catch::Contains("muscle 'cond_r' has <optimal_fiber_length> 0, expected a value > 0"));
   std::string missing = xml;
   const auto p = missing.find("<max_isometric_force>900</max_isometric_force>");
   missing.erase(p, std::string("<max_isometric_force>900</max_isometric_force>").size());
-  CHECK_THROWS_WITH(model::check_muscle_parameters(model::read_osim_string(missing, "m.osim")),
-                    Catch::Contains("muscle 'moving_r': max_isometric_force = 0"));
+  CHECK_THROWS_WITH(model::read_osim_string(missing, "m.osim"),
+                    Catch::Contains("muscle 'moving_r' has no <max_isometric_force>, expected a value > 0"));
+  {  // a spec built or changed in code
+    auto spec = model::read_osim_string(xml, "m.osim");
+    for (auto& m : spec.muscles)
+      if (m.name == "cond_r") m.optimal_fiber_length = 0;
+    CHECK_THROWS_WITH(model::check_muscle_parameters(spec),
+                      Catch::Contains("muscle 'cond_r': optimal_fiber_length = 0, expected a positive value"));
+  }
   std::string body = xml;
   body.replace(body.find("<socket_parent_frame>/bodyset/tibia_r</socket_parent_frame><location>0.06"), 38,
                "<socket_parent_frame>/bodyset/shin_r</socket_parent_frame>");

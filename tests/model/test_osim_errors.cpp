@@ -82,8 +82,9 @@ TEST_CASE("masses, inertias and default values must be finite and physical", "[u
   };
   for (const char* m : {"nan", "inf", "1e308", "-3", "0"})
     CHECK_THROWS_WITH(model::read_osim_string(with("<mass>11.0</mass>", std::string("<mass>") + m + "</mass>"), "m.osim"),
-                      Catch::Contains("m.osim:") && (Catch::Contains("expected a mass > 0") ||
-                                                     Catch::Contains("expected a finite number")));
+                      Catch::Contains("m.osim:") && (Catch::Contains("expected a mass in [1e-9, 1e6] kg") ||
+                                                     Catch::Contains("expected a finite number") ||
+                                                     Catch::Contains("magnitude at most 1e9")));
   const std::string inertia = "<inertia>0.1 0.09 0.06 0 0 0</inertia>";
   CHECK_THROWS_WITH(model::read_osim_string(with(inertia, "<inertia>-0.1 0.09 0.06 0 0 0</inertia>"), "m.osim"),
                     Catch::Contains("body 'pelvis' has inertia") && Catch::Contains("expected a positive definite"));

@@ -70,6 +70,10 @@ struct SolveResult {
   double elapsed_s = 0;
 };
 
+/// Throws InputError naming the first pass-through Ipopt option (SolverOptions::ipopt) that Ipopt
+/// refuses, before any solve; prints nothing.
+void check_ipopt_options(const std::map<std::string, std::string>& options);
+
 /// Solves with Ipopt. A numerical failure inside an evaluation (an exception)
 /// makes Ipopt back off; a logic error is kept and rethrown after the solve.
 SolveResult solve(const SparseNlp& nlp, const SolverOptions& options = {});
