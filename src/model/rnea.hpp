@@ -118,10 +118,12 @@ struct Pass {
 };
 
 /// Forward kinematics: poses, velocities, accelerations and motion columns.
-/// `with_motion` false skips velocities and accelerations.
+/// `with_motion` false skips velocities and accelerations. With `joints`, only the joints it
+/// marks are visited (a set closed under parents, e.g. the paths of a few bodies to ground);
+/// the other bodies keep a default state and their joints no columns.
 template <class T>
 Pass<T> forward_pass(const ModelSpec& spec, const std::vector<T>& q, const std::vector<T>& v,
-                     const std::vector<T>& a, bool with_motion) {
+                     const std::vector<T>& a, bool with_motion, const std::vector<char>* joints = nullptr) {
   Pass<T> out;
   const size_t nb = spec.bodies.size();
   out.bodies.resize(nb);
@@ -129,6 +131,7 @@ Pass<T> forward_pass(const ModelSpec& spec, const std::vector<T>& q, const std::
   BodyState<T> ground;
   ground.R = Mat3<T>::identity();
   for (size_t ji = 0; ji < spec.joints.size(); ++ji) {
+    if (joints && !(*joints)[ji]) continue;
     const Joint& j = spec.joints[ji];
     const BodyState<T>& P = j.parent == kGround ? ground : out.bodies[j.parent];
     BodyState<T>& B = out.bodies[j.child];

@@ -42,6 +42,15 @@ std::vector<StationKinematics> calc_stations_kinematics(const Multibody& model, 
   }
   std::sort(seeds.begin(), seeds.end());
   seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  // Only the joints on the stations' paths to ground are visited (the foot's chain, not the
+  // whole tree).
+  std::vector<char> on_path(spec.joints.size(), 0);
+  for (int b : bodies)
+    for (int body = b; body != kGround;) {
+      const int j = spec.bodies[static_cast<size_t>(body)].joint;
+      on_path[static_cast<size_t>(j)] = 1;
+      body = spec.joints[static_cast<size_t>(j)].parent;
+    }
 
   constexpr int L = 8;
   using D = Dual<L>;
@@ -62,7 +71,7 @@ std::vector<StationKinematics> calc_stations_kinematics(const Multibody& model, 
       std::vector<D> qs = qp, vs = vp;
       const int lanes = std::min(L, count - start);
       for (int l = 0; l < lanes; ++l) (block == 0 ? qs : vs)[static_cast<size_t>(seeds[static_cast<size_t>(start + l)])].d[l] = 1.0;
-      const auto pass = detail::forward_pass<D>(spec, qs, vs, ap, true);
+      const auto pass = detail::forward_pass<D>(spec, qs, vs, ap, true, &on_path);
       for (size_t i = 0; i < bodies.size(); ++i) {
         const auto& s = pass.bodies[static_cast<size_t>(bodies[i])];
         const Vec3<D> r = s.R * detail::to_vec<D>(points[i]);

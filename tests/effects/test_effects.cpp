@@ -44,6 +44,7 @@ TEST_CASE("station kinematics partials agree with central differences", "[deriva
   CHECK(test::relative_error(k.dv_dv, test::central_difference(vel_v, s.v)) < 1e-7);
   CHECK(test::relative_error(k.dw_dv, test::central_difference(w_v, s.v)) < 1e-7);
   CHECK((k.v - mb.calc_station_velocity(s.q, s.v, body, pB)).norm() < 1e-12);
+  CHECK((k.p - mb.calc_station_position(s.q, body, pB)).norm() < 1e-12);
 }
 
 TEST_CASE("several stations at once: the same kinematics and partials as one at a time, zero off their paths", "[derivative]") {
@@ -57,7 +58,9 @@ TEST_CASE("several stations at once: the same kinematics and partials as one at 
   REQUIRE(all.size() == 4);
   for (size_t i = 0; i < bodies.size(); ++i) {
     const auto one = mb.calc_station_kinematics(s.q, s.v, bodies[i], points[i]);
-    const auto& k = all[i];
+    const auto& k = all[i];  // (only the stations' paths visited) against the whole tree's pass:
+    CHECK((k.p - mb.calc_station_position(s.q, bodies[i], points[i])).norm() < 1e-12);
+    CHECK((k.v - mb.calc_station_velocity(s.q, s.v, bodies[i], points[i])).norm() < 1e-12);
     CHECK((k.p - one.p).norm() < 1e-12);
     CHECK((k.v - one.v).norm() < 1e-12);
     CHECK((k.w - one.w).norm() < 1e-12);
