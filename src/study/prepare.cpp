@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <tuple>
 #include <toml++/toml.h>
@@ -46,6 +47,23 @@ std::unique_ptr<muscle::MuscleSet> make_muscles(const Study& study, const model:
   }
   if (polys.empty()) throw InputError(study.model + ": the model has no muscles; set model.muscles = false");
   preprocess::bind_polynomials(polys, spec);
+  if (log) {  // the conversion a lab's muscle model goes through, said once
+    std::map<std::string, int> types;
+    for (const auto& p : polys)
+      for (const auto& m : spec.muscles)
+        if (m.name == p.muscle) ++types[m.type];
+    std::string from;
+    for (const auto& [t, k] : types) from += (from.empty() ? "" : ", ") + std::to_string(k) + " " + t;
+    const bool native = types.size() == 1 && types.begin()->first == "DeGrooteFregly2016Muscle";
+    *log << "muscles: " << polys.size() << " MTUs, De Groote et al. 2016"
+         << (native ? std::string(" (the model's own)") : " converted from the model's " + from +
+                                                              ": maximal isometric force, optimal fibre length, tendon "
+                                                              "slack length and pennation kept; activation dynamics, "
+                                                              "force-length-velocity curves and tendon De Groote's")
+         << "; maximal isometric force x " << text::format_number(study.strength_scale)
+         << ", maximal contraction velocity " << text::format_number(study.max_contraction_velocity)
+         << " optimal fibre lengths/s\n";
+  }
   return std::make_unique<muscle::MuscleSet>(
       preprocess::make_muscle_set(spec, std::move(polys), study.strength_scale, study.max_contraction_velocity, study.fiber_damping,
                       study.passive_zero_length));

@@ -178,3 +178,13 @@ file(WRITE ${WORK_DIR}/bad_params.toml "[foot_contakt]\nstiffness = 1e6\n")
 expect(2 "effect 'foot_contakt' is not in this study" validate study.toml --parameters bad_params.toml --output run_bp)
 file(WRITE ${WORK_DIR}/bad_params2.toml "[foot_contact]\nstifness = 1e6\n")
 expect(2 "stifness" validate study.toml --parameters bad_params2.toml --output run_bp2)
+# The muscle model a lab's file names is said in the log: the bundled sprinter's own De Groote
+# MTUs, and the same model with its muscles renamed Thelen2003Muscle, converted.
+set(MV1 ${SOURCE_DIR}/data/trials/max_velocity_1/study.toml)
+expect(1 "muscles: 92 MTUs, De Groote et al. 2016 (the model's own)" track ${MV1} --output mv1_own --no-report
+  --set solver.max_iterations=0 --set trial.0.intervals=2 --set contact.prefit=false)
+file(READ ${SOURCE_DIR}/data/models/sprintsim_sprinter.osim SPRINTER)
+string(REPLACE "DeGrooteFregly2016Muscle" "Thelen2003Muscle" SPRINTER "${SPRINTER}")
+file(WRITE ${WORK_DIR}/thelen.osim "${SPRINTER}")
+expect(1 "De Groote et al. 2016 converted from the model's 92 Thelen2003Muscle: maximal isometric force, optimal fibre length, tendon slack length and pennation kept" track ${MV1} --output mv1_thelen --no-report
+  --set solver.max_iterations=0 --set trial.0.intervals=2 --set contact.prefit=false --set model.file=${WORK_DIR}/thelen.osim)
