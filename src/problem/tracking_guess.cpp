@@ -16,6 +16,69 @@ using Eigen::Vector3d;
 using Eigen::VectorXd;
 using namespace detail_tracking;
 
+namespace {
+/// min ‖a‖² + ρ ‖A a − b‖² over lo ≤ a ≤ hi (eq. 115b): the primal active-set method for a
+/// bound-constrained convex quadratic (Nocedal & Wright, Numerical Optimization, 2nd ed., alg.
+/// 16.3): H = I + ρ AᵀA is positive definite; each pass minimises over the free variables, steps
+/// as far towards that minimiser as the bounds allow (fixing the one that blocks), or, at the
+/// minimiser, releases the bound whose multiplier has the wrong sign.
+VectorXd bounded_least_squares(const MatrixXd& A, const VectorXd& b, double lo, double hi, double rho) {
+  const Eigen::Index n = A.cols();
+  const MatrixXd H = MatrixXd::Identity(n, n) + rho * A.transpose() * A;
+  const VectorXd g = -rho * A.transpose() * b;
+  VectorXd a = VectorXd::Constant(n, std::clamp(0.1, lo, hi));
+  std::vector<int> state(static_cast<size_t>(n), 0);  // −1 held at lo, +1 at hi, 0 free
+  for (int pass = 0; pass < 10 * static_cast<int>(n) + 20; ++pass) {
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (state[static_cast<size_t>(i)] == 0) free.push_back(i);
+    // The minimiser x over the free variables, the others where they are held.
+    VectorXd x = a;
+    if (!free.empty()) {
+      const auto k = static_cast<Eigen::Index>(free.size());
+      MatrixXd Hf(k, k);
+      VectorXd rf(k);
+      VectorXd held = a;
+      for (Eigen::Index f : free) held[f] = 0;
+      const VectorXd Hheld = H * held;
+      for (Eigen::Index r = 0; r < k; ++r) {
+        rf[r] = -g[free[static_cast<size_t>(r)]] - Hheld[free[static_cast<size_t>(r)]];
+        for (Eigen::Index c = 0; c < k; ++c) Hf(r, c) = H(free[static_cast<size_t>(r)], free[static_cast<size_t>(c)]);
+      }
+      const VectorXd xf = Hf.llt().solve(rf);
+      for (Eigen::Index r = 0; r < k; ++r) x[free[static_cast<size_t>(r)]] = xf[r];
+    }
+    // Step towards x as far as the bounds allow.
+    double alpha = 1.0;
+    Eigen::Index blocking = -1;
+    for (Eigen::Index f : free) {
+      const double d = x[f] - a[f];
+      if (d < 0 && a[f] + d < lo && (lo - a[f]) / d < alpha) alpha = (lo - a[f]) / d, blocking = f;
+      if (d > 0 && a[f] + d > hi && (hi - a[f]) / d < alpha) alpha = (hi - a[f]) / d, blocking = f;
+    }
+    a += std::max(0.0, alpha) * (x - a);
+    if (blocking >= 0) {
+      a[blocking] = x[blocking] < a[blocking] ? lo : hi;
+      a[blocking] = std::clamp(a[blocking], lo, hi);
+      state[static_cast<size_t>(blocking)] = a[blocking] == lo ? -1 : 1;
+      continue;
+    }
+    // At the free minimiser: release the held bound with the most wrong-signed multiplier.
+    const VectorXd grad = H * a + g;
+    Eigen::Index release = -1;
+    double worst = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const int st = state[static_cast<size_t>(i)];
+      const double wrong = st < 0 ? -grad[i] : st > 0 ? grad[i] : 0.0;  // > 0: moving inwards lowers the objective
+      if (wrong > worst) worst = wrong, release = i;
+    }
+    if (release < 0) break;
+    state[static_cast<size_t>(release)] = 0;
+  }
+  return a;
+}
+}  // namespace
+
 void TrackingProblem::set_initial_guess(VectorXd x) {
   if (x.size() != 0 && x.size() != num_variables())
     throw std::invalid_argument("TrackingProblem::set_initial_guess: " + std::to_string(x.size()) + " values for " +
@@ -78,7 +141,7 @@ Eigen::VectorXd TrackingProblem::default_guess() const {
     const auto [e, j] = param_[static_cast<size_t>(k)];
     x[p0_ + k] = (e < 0 ? contact_.parameters() : effects_[static_cast<size_t>(e)]->parameters())[static_cast<size_t>(j)].value;
   }
-  if (o_.initial_guess == "consistent") {
+  if (o_.initial_guess == "consistent" || o_.initial_guess == "static-optimization") {
     apply_parameters(x);
     VectorXd xl, xu, gl, gu;
     bounds(xl, xu, gl, gu);
@@ -97,10 +160,61 @@ Eigen::VectorXd TrackingProblem::default_guess() const {
           }
       }
     }
+    if (o_.initial_guess == "static-optimization" && nm_ > 0) static_optimization_guess(x);
   } else if (o_.initial_guess != "paper") {
-    throw InputError("tracking: initial_guess '" + o_.initial_guess + "': expected \"paper\" or \"consistent\"");
+    throw InputError("tracking: initial_guess '" + o_.initial_guess +
+                     "': expected \"paper\", \"consistent\" or \"static-optimization\"");
   }
   return x;
+}
+
+
+
+/// Static optimisation of the data's joint moments (eq. 115): at each collocation point, the
+/// activations of least squared sum whose tendon forces, isometric at the data's pose and linear
+/// in a (F̃(a) = F̃(0) + a (F̃(1) − F̃(0))), make the tracked moments τ_mesh of the muscle-spanned
+/// coordinates; F̃ from the same line; their time derivatives by differences over the interval.
+void TrackingProblem::static_optimization_guess(VectorXd& x) const {
+  constexpr double kRho = 10.0;  // [1/(N m)²]: 1 N m of missing moment costs as much as ten MTUs at full activation
+  std::vector<int> rows;  // coordinates some MTU spans, outside the pelvis
+  for (int c = 0; c < n_; ++c) {
+    if (std::find(root_.begin(), root_.end(), c) != root_.end()) continue;
+    for (const auto& sp : spanned_)
+      if (std::find(sp.begin(), sp.end(), c) != sp.end()) {
+        rows.push_back(c);
+        break;
+      }
+  }
+  for (const auto& b : blocks_) {
+    std::vector<VectorXd> act(static_cast<size_t>(3 * b.N + 1)), force(act.size());
+    for (int p = 0; p <= 3 * b.N; ++p) {
+      const VectorXd q = x.segment(b.q0 + p * n_, n_), v = VectorXd::Zero(n_);
+      const VectorXd F0 = muscle::calc_isometric_tendon_force(*muscles_, q, 0.0);
+      const VectorXd F1 = muscle::calc_isometric_tendon_force(*muscles_, q, 1.0);
+      const auto m = muscle::evaluate_muscles(*muscles_, q, v, VectorXd::Constant(nm_, 0.1), F0, VectorXd::Zero(nm_));
+      const int i = std::min(static_cast<int>(std::lround(p / 3.0)), b.N);
+      MatrixXd A(static_cast<Eigen::Index>(rows.size()), nm_);
+      VectorXd rhs(static_cast<Eigen::Index>(rows.size()));
+      for (size_t r = 0; r < rows.size(); ++r) {
+        const int c = rows[r];
+        A.row(static_cast<Eigen::Index>(r)) = m.dtau_dF.row(c).cwiseProduct((F1 - F0).transpose());
+        rhs[static_cast<Eigen::Index>(r)] = b.tau_mesh(i, c) - m.dtau_dF.row(c).dot(F0);
+      }
+      const VectorXd a = bounded_least_squares(A, rhs, o_.activation_lower, o_.activation_upper, kRho);
+      act[static_cast<size_t>(p)] = a;
+      force[static_cast<size_t>(p)] = (F0 + a.cwiseProduct(F1 - F0)).cwiseMax(0.0).cwiseMin(o_.tendon_force_upper);
+      x.segment(b.act0 + p * nm_, nm_) = a;
+      x.segment(b.F0 + p * nm_, nm_) = force[static_cast<size_t>(p)];
+    }
+    for (int i = 0; i < b.N; ++i) {
+      const auto k0 = static_cast<size_t>(3 * i), k1 = static_cast<size_t>(3 * i + 3);
+      x.segment(b.da0 + i * nm_, nm_) =
+          ((act[k1] - act[k0]) / b.h).cwiseMax(-1.0 / o_.tau_deact).cwiseMin(1.0 / o_.tau_act);
+      x.segment(b.dF0 + i * nm_, nm_) = ((force[k1] - force[k0]) / b.h)
+                                            .cwiseMax(-o_.tendon_force_rate_bound)
+                                            .cwiseMin(o_.tendon_force_rate_bound);
+    }
+  }
 }
 
 }  // namespace sprintsim::problem

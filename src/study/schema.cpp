@@ -394,8 +394,9 @@ static std::vector<Field> solver_fields() {
   using S = Study&;
   using T = StudyTrial&;
   return {
-    string("solver.initial_guess", [](S s, T) -> std::string& { return s.options.initial_guess; }, {"paper", "consistent"},
-           "\"paper\" (u_GRF 0, F and a 0.1) or \"consistent\" (contact model's GRF, isometric F)"),
+    string("solver.initial_guess", [](S s, T) -> std::string& { return s.options.initial_guess; }, {"paper", "consistent", "static-optimization"},
+           "\"paper\" (u_GRF 0, F and a 0.1), \"consistent\" (contact model's GRF, isometric F) or "
+           "\"static-optimization\" (consistent, a and F from a static optimisation of the data's joint moments)"),
     number("solver.tolerance", [](S s, T) -> double& { return s.solver.tolerance; }, kPositive, "Ipopt tol (the paper's)"),
     integer("solver.max_iterations", [](S s, T) -> int& { return s.solver.max_iterations; }, kNonNegative, "Ipopt max_iter; also the cap of every [[solver.stage]]'s own max_iterations"),
     string("solver.hessian", [](S s, T) -> std::string& { return s.hessian; }, {"differenced", "gauss-newton", "limited-memory"},

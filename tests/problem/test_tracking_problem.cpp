@@ -8,6 +8,7 @@
 #include <random>
 
 
+#include "sprintsim/muscle/muscle_set.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
 #include "sprintsim/problem/tracking_problem.hpp"
 #include "sprintsim/synth/demo_trial.hpp"
@@ -478,4 +479,65 @@ TEST_CASE("tracking bounds: within the model's ranges and the coordinate limits 
   CHECK(xl[k0] > xl0[k0]);
   const int h = lim.layout().variable("q", "demo", 0, "ankle_angle_r");
   CHECK(xl[h] == xl0[h]);  // coordinates without limits are unchanged
+}
+
+TEST_CASE("static-optimization guess: the muscles' moments at the start closer to the data's, inside the bounds", "[unit]") {
+  Fixture f(4);
+  problem::TrackingOptions consistent, so;
+  consistent.initial_guess = "consistent";
+  so.initial_guess = "static-optimization";
+  const problem::TrackingProblem pc(f.mb, &f.muscles, f.contact(false), {}, {f.trial}, consistent);
+  const problem::TrackingProblem ps(f.mb, &f.muscles, f.contact(false), {}, {f.trial}, so);
+  const VectorXd xc = pc.initial_guess(), xs = ps.initial_guess();
+  VectorXd xl, xu, gl, gu;
+  ps.bounds(xl, xu, gl, gu);
+  CHECK(((xs - xl).minCoeff() >= -1e-12 && (xu - xs).minCoeff() >= -1e-12));
+  std::vector<int> spanned;  // the coordinates the MTUs span (none of the pelvis's), once each
+  for (const auto& path : f.muscles.paths)
+    for (const auto& c : path.coordinates)
+      if (c.rfind("pelvis_", 0) != 0) spanned.push_back(f.mb.spec().find_coordinate(c));
+  std::sort(spanned.begin(), spanned.end());
+  spanned.erase(std::unique(spanned.begin(), spanned.end()), spanned.end());
+  REQUIRE(!spanned.empty());
+  // The simulated moments at the start are the muscles' (reserves and torques start at zero).
+  auto moment_error = [&](const problem::TrackingProblem& p, const VectorXd& x) {
+    const auto s = p.solution(x, 0);
+    double e = 0;
+    for (int c : spanned) e += (s.joint_moments.col(c) - s.joint_moments_exp.col(c)).squaredNorm();
+    return std::sqrt(e);
+  };
+  const double ec = moment_error(pc, xc), es = moment_error(ps, xs);
+  INFO("consistent " << ec << " N m, static optimisation " << es << " N m");
+  CHECK(es < ec);  // two small MTUs cannot make the demo's moments: the error only shrinks
+  // At every mesh point the static optimisation's objective (eq. 115b) is below the consistent
+  // guess's and no small step of one activation lowers it.
+  const auto sc0 = pc.solution(xc, 0), ss0 = ps.solution(xs, 0);
+  const int nm = static_cast<int>(f.muscles.names.size());
+  for (Eigen::Index p = 0; p < ss0.time.size(); ++p) {  // the solution's rows are the mesh points
+    const VectorXd q = ss0.q.row(p).transpose(), zero = VectorXd::Zero(f.mb.nq());
+    const VectorXd F0 = muscle::calc_isometric_tendon_force(f.muscles, q, 0.0);
+    const VectorXd F1 = muscle::calc_isometric_tendon_force(f.muscles, q, 1.0);
+    const auto m = muscle::evaluate_muscles(f.muscles, q, zero, VectorXd::Constant(nm, 0.1), F0, VectorXd::Zero(nm));
+    auto J = [&](const VectorXd& a) {
+      double r = a.squaredNorm();
+      for (int c : spanned) {
+        const double d = m.dtau_dF.row(c).dot(F0 + a.cwiseProduct(F1 - F0)) - ss0.joint_moments_exp(p, c);
+        r += 10.0 * d * d;
+      }
+      return r;
+    };
+    const VectorXd a_so = ss0.activation.row(p).transpose(), a_c = sc0.activation.row(p).transpose();
+    CHECK(J(a_so) <= J(a_c) * (1 + 1e-12));
+    for (int k = 0; k < nm; ++k)
+      for (double step : {-1e-3, 1e-3}) {
+        VectorXd a = a_so;
+        a[k] = std::clamp(a[k] + step, so.activation_lower, so.activation_upper);
+        CHECK(J(a) >= J(a_so) - 1e-9 * std::max(1.0, J(a_so)));
+      }
+  }
+  // Only the muscle states differ; the kinematics and the GRF controls are the consistent guess's.
+  const auto sc = pc.solution(xc, 0), ss = ps.solution(xs, 0);
+  CHECK((sc.q - ss.q).norm() == 0.0);
+  CHECK((sc.grf_force - ss.grf_force).norm() == 0.0);
+  CHECK((sc.activation - ss.activation).norm() > 0.0);
 }

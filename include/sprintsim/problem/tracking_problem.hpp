@@ -83,7 +83,9 @@ struct TrackingOptions {
   double height = 1.80;           ///< [m], for the moment-row scaling BW × height
   /// Initial guess: "paper" (u_GRF = 0, F̃ᵀ = a = 0.1 as Falisse et al. 2019a) or
   /// "consistent" (a = 0.1, F̃ᵀ from the isometric equilibrium at the data's pose, u_GRF
-  /// = the contact model's force at the data's kinematics, clipped to its bounds).
+  /// = the contact model's force at the data's kinematics, clipped to its bounds) or
+  /// "static-optimization" ("consistent" with a and F̃ᵀ by static optimisation of the data's
+  /// joint moments at its pose, eq. 115).
   std::string initial_guess = "paper";
   /// Hessian of the Lagrangian: "differenced" (forward differences of the exact node
   /// gradients, the λ-weighted constraint curvature included, plus exact Gauss–Newton and
@@ -184,6 +186,7 @@ public:
 
 private:
   Eigen::VectorXd default_guess() const;
+  void static_optimization_guess(Eigen::VectorXd& x) const;
   Eigen::VectorXd warm_start_;
   struct TrialBlock {
     int N = 0;
