@@ -254,6 +254,8 @@ inline Rev2 exp(const Rev2& a) {
 }
 inline Rev2 log(const Rev2& a) { return make_node2(std::log(a.v), a.index, 1.0 / a.v, -1.0 / (a.v * a.v)); }
 inline Rev2 pow(const Rev2& a, double e) {
+  if (e == 0.0) return Rev2(1.0);
+  if (e == 1.0) return a;  // (no 0 · pow(0, −1) in the second partial at a = 0)
   return make_node2(std::pow(a.v, e), a.index, e * std::pow(a.v, e - 1.0), e * (e - 1.0) * std::pow(a.v, e - 2.0));
 }
 

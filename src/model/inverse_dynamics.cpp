@@ -299,7 +299,7 @@ InverseDynamicsDerivatives Multibody::calc_inverse_dynamics_derivatives(
 // plain doubles with first and second partials; one tangent sweep and one reverse sweep
 // over it, every colour a lane, give in lane c of input k's adjoint tangent
 // Σ_{i ∈ colour c} H_ki. A colour holds directions whose coordinates move disjoint sets of
-// bodies (eq. 14c); the (a, q) block is ∂(M(q) w)/∂q, forward-mode duals.
+// bodies (eq. 14c); q̈ are inputs too, so the (q̈, q) block ∂(M(q) w)/∂q comes from the same sweeps.
 Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                          const Eigen::VectorXd& a, const Eigen::VectorXd& w,
                                                          const std::vector<ExternalLoad>& loads) const {
@@ -312,7 +312,8 @@ Eigen::MatrixXd Multibody::calc_inverse_dynamics_hessian(const Eigen::VectorXd& 
   const int L = plan.ncolours;
   using R = detail::Rev2;
   const auto loads_r = convert_loads<R>(spec_, loads);
-  // One tape per thread, kept: its arrays (a few MB on the 37-DOF model) are then not
+  // One tape per thread, kept: its arrays (tape entries × lanes × 16 bytes, about 8 MB on the
+  // 37-DOF model) are then not
   // allocated and faulted in again on every call.
   static thread_local detail::Tape2 tape;
   static thread_local std::vector<double> seed, gradient, hv;

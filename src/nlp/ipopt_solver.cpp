@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/nlp/sparse_nlp.hpp"
@@ -186,7 +187,11 @@ void set_ipopt_options(Ipopt::OptionsList& opt, const std::map<std::string, std:
     char* end = nullptr;
     const long iv = std::strtol(v.c_str(), &end, 10);
     bool ok;
-    if (end && *end == '\0' && !v.empty()) ok = opt.SetIntegerValue(k, static_cast<Index>(iv)) || opt.SetNumericValue(k, static_cast<double>(iv));
+    if (end && *end == '\0' && !v.empty()) {
+      if (iv > std::numeric_limits<Index>::max() || iv < std::numeric_limits<Index>::min())
+        throw InputError("Ipopt option '" + k + "' = '" + v + "': an integer out of Ipopt's range");
+      ok = opt.SetIntegerValue(k, static_cast<Index>(iv)) || opt.SetNumericValue(k, static_cast<double>(iv));
+    }
     else {
       const double dv = std::strtod(v.c_str(), &end);
       ok = (end && *end == '\0' && !v.empty()) ? opt.SetNumericValue(k, dv) : opt.SetStringValue(k, v);

@@ -27,6 +27,7 @@ VectorXd bounded_least_squares(const MatrixXd& A, const VectorXd& b, double lo, 
   const MatrixXd H = MatrixXd::Identity(n, n) + rho * A.transpose() * A;
   const VectorXd g = -rho * A.transpose() * b;
   VectorXd a = VectorXd::Constant(n, std::clamp(0.1, lo, hi));
+  if (!(lo < hi)) return a;  // a box of one point
   std::vector<int> state(static_cast<size_t>(n), 0);  // −1 held at lo, +1 at hi, 0 free
   for (int pass = 0; pass < 10 * static_cast<int>(n) + 20; ++pass) {
     std::vector<Eigen::Index> free;
@@ -66,7 +67,7 @@ VectorXd bounded_least_squares(const MatrixXd& A, const VectorXd& b, double lo, 
     // At the free minimiser: release the held bound with the most wrong-signed multiplier.
     const VectorXd grad = H * a + g;
     Eigen::Index release = -1;
-    double worst = 0;
+    double worst = 1e-12 * std::max(1.0, grad.cwiseAbs().maxCoeff());  // rounding is no reason to release
     for (Eigen::Index i = 0; i < n; ++i) {
       const int st = state[static_cast<size_t>(i)];
       const double wrong = st < 0 ? -grad[i] : st > 0 ? grad[i] : 0.0;  // > 0: moving inwards lowers the objective
@@ -192,13 +193,16 @@ void TrackingProblem::static_optimization_guess(VectorXd& x) const {
       const VectorXd F0 = muscle::calc_isometric_tendon_force(*muscles_, q, 0.0);
       const VectorXd F1 = muscle::calc_isometric_tendon_force(*muscles_, q, 1.0);
       const auto m = muscle::evaluate_muscles(*muscles_, q, v, VectorXd::Constant(nm_, 0.1), F0, VectorXd::Zero(nm_));
-      const int i = std::min(static_cast<int>(std::lround(p / 3.0)), b.N);
+      // The data's moments at the point's time: between its interval's mesh points.
+      const int i = std::min(p / 3, b.N - 1);
+      const double frac = p == 3 * b.N ? 1.0 : rc_.tau[p - 3 * i];
       MatrixXd A(static_cast<Eigen::Index>(rows.size()), nm_);
       VectorXd rhs(static_cast<Eigen::Index>(rows.size()));
       for (size_t r = 0; r < rows.size(); ++r) {
         const int c = rows[r];
         A.row(static_cast<Eigen::Index>(r)) = m.dtau_dF.row(c).cwiseProduct((F1 - F0).transpose());
-        rhs[static_cast<Eigen::Index>(r)] = b.tau_mesh(i, c) - m.dtau_dF.row(c).dot(F0);
+        const double tau = (1 - frac) * b.tau_mesh(i, c) + frac * b.tau_mesh(i + 1, c);
+        rhs[static_cast<Eigen::Index>(r)] = tau - m.dtau_dF.row(c).dot(F0);
       }
       const VectorXd a = bounded_least_squares(A, rhs, o_.activation_lower, o_.activation_upper, kRho);
       act[static_cast<size_t>(p)] = a;

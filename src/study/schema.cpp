@@ -183,6 +183,7 @@ Field bounded(const char* key, Ref<contact::BoundedValue> ref, const char* doc, 
                 const std::string kk = where + "." + names[k];
                 *member[k] = R.as_number(*e, kk);
                 if (!(*member[k] >= 0)) R.fail(e, "'" + kk + "' must be >= 0, found " + format_number(*member[k]));
+                check_magnitude(R, *e, kk, *member[k]);
               }
             const double lo = std::isnan(o.lower) ? -INFINITY : o.lower, hi = std::isnan(o.upper) ? INFINITY : o.upper;
             if (lo > hi)
@@ -451,7 +452,12 @@ static std::vector<Field> solver_fields() {
                 st.max_iterations = R.as_integer(*m, w + ".max_iterations");
                 if (st.max_iterations < 0) R.fail(m, "'" + w + ".max_iterations' must be >= 0, found " + std::to_string(st.max_iterations));
               }
-              if (const auto* m = t.get("stop_at_infeasibility")) st.stop_at_infeasibility = R.as_number(*m, w + ".stop_at_infeasibility");
+              if (const auto* m = t.get("stop_at_infeasibility")) {
+                st.stop_at_infeasibility = R.as_number(*m, w + ".stop_at_infeasibility");
+                if (!(st.stop_at_infeasibility >= 0))
+                  R.fail(m, "'" + w + ".stop_at_infeasibility' must be >= 0, found " + format_number(st.stop_at_infeasibility));
+                check_magnitude(R, *m, w + ".stop_at_infeasibility", st.stop_at_infeasibility);
+              }
               if (const auto* m = t.get("mu_strategy")) {
                 st.mu_strategy = R.as_string(*m, w + ".mu_strategy");
                 if (st.mu_strategy != "adaptive" && st.mu_strategy != "monotone")

@@ -312,6 +312,12 @@ sed -i 's/^max_iterations = 0$/max_iterations = 0\nwarm_start = "warm_bad.csv"/'
 expect study_warm_start_format "warm_bad.csv:2: column 'value': expected a number" track in/warm_bad_format.toml --no-report
 TRIAL_NAME=$(printf 'de\tmo') study name_tab
 expect study_name_control_character "contains a control character" track in/name_tab.toml --no-report
+study stiffness_huge
+sed -i 's/^calibrate = \[\]$/calibrate = []\nstiffness = { value = 1e300, upper = 1e300 }/' in/stiffness_huge.toml
+expect study_contact_stiffness_huge "'contact.stiffness.value' = 1e+300, expected a number of magnitude at most 1e9" track in/stiffness_huge.toml --no-report
+study ipopt_int_wrap
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nipopt = { max_iter = 4294967297 }/' in/ipopt_int_wrap.toml
+expect study_ipopt_integer_range "an integer out of Ipopt's range" track in/ipopt_int_wrap.toml --no-report
 study stage_typo
 printf '\n[[solver.stage]]\nhesian = "gauss-newton"\n' >>in/stage_typo.toml
 expect study_stage_unknown_key "unknown key 'solver.stage[0].hesian'" track in/stage_typo.toml --no-report

@@ -68,8 +68,8 @@ public:
                      Eigen::MatrixXd* jacobian) const;
   /// ∇²_z (wᵀ τ(z)) for z = (q, v, a) (3 nq × 3 nq, symmetric), the loads held fixed (their
   /// points fixed in ground): the inverse dynamics' contribution to a Hessian of the
-  /// Lagrangian with multipliers w (forward-over-reverse through the recursive pass, (q, v)
-  /// directions coloured by the tree; eq. 14b).
+  /// Lagrangian with multipliers w (second-order adjoints over one recorded tape of the
+  /// recursive pass, the (q, v, a) directions coloured by the tree; eqs. 14b, 14e).
   Eigen::MatrixXd calc_inverse_dynamics_hessian(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                                 const Eigen::VectorXd& a, const Eigen::VectorXd& w,
                                                 const std::vector<ExternalLoad>& loads = {}) const;
@@ -104,8 +104,8 @@ public:
   Eigen::VectorXd calc_inverse_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                                         const Eigen::VectorXd& a,
                                         const std::vector<ExternalLoad>& loads = {}) const;
-  /// τ with ∂τ/∂q, ∂τ/∂v (forward-mode dual numbers through our recursive
-  /// Newton–Euler pass, exact to rounding), ∂τ/∂a = M(q) and ∂τ/∂loads.
+  /// τ with ∂τ/∂q, ∂τ/∂v (one vector forward sweep over a tape of our recursive
+  /// Newton–Euler pass, eq. 14, exact to rounding), ∂τ/∂a = M(q) and ∂τ/∂loads.
   InverseDynamicsDerivatives calc_inverse_dynamics_derivatives(
       const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a,
       const std::vector<ExternalLoad>& loads = {}) const;

@@ -81,12 +81,12 @@ struct TrackingOptions {
   double tau_act = 0.015, tau_deact = 0.060;
   double grf_bound_bw = 4.0;      ///< |u_GRF| per sphere ≤ this × body weight (vertical ≥ −0.05 BW)
   double height = 1.80;           ///< [m], for the moment-row scaling BW × height
-  /// Initial guess: "paper" (u_GRF = 0, F̃ᵀ = a = 0.1 as Falisse et al. 2019a) or
+  /// Initial guess (eq. 115): "paper" (u_GRF = 0, F̃ᵀ = a = 0.1 as Falisse et al. 2019a),
   /// "consistent" (a = 0.1, F̃ᵀ from the isometric equilibrium at the data's pose, u_GRF
   /// = the contact model's force at the data's kinematics, clipped to its bounds) or
   /// "static-optimization" ("consistent" with a and F̃ᵀ by static optimisation of the data's
   /// joint moments at its pose, eq. 115).
-  std::string initial_guess = "paper";
+  std::string initial_guess = "consistent";
   /// Hessian of the Lagrangian: "differenced" (forward differences of the exact node
   /// gradients, the λ-weighted constraint curvature included, plus exact Gauss–Newton and
   /// constant terms) or "gauss-newton" (only the objective's Gauss–Newton and constant terms:
