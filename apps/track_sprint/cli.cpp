@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace track_sprint {
@@ -24,12 +25,24 @@ const std::tuple<const char*, StudyMode, const char*> kStudyModes[3] = {
 namespace {
 
 /// An option of TYPE bound to a variable, most of them members of the library's option structs.
+/// A path or name given as an empty string ('--output ""') is refused: it names nothing.
+const CLI::Validator kNotEmpty([](std::string& s) { return s.empty() ? std::string("expected a value, found ''") : std::string(); },
+                               "");
+
+/// An option given once (a second --output is an error, not a silent choice of one of them);
+/// strings must not be empty.
 template <class V>
 CLI::Option* add(CLI::App* s, const char* name, V& v, const char* type, const std::string& what) {
-  return s->add_option(name, v, what)->type_name(type);
+  CLI::Option* o = s->add_option(name, v, what)->type_name(type);
+  if constexpr (std::is_same_v<V, std::string>) o->check(kNotEmpty);
+  return o->multi_option_policy(CLI::MultiOptionPolicy::Throw);
 }
 CLI::Option* many(CLI::App* s, const char* name, std::vector<std::string>& v, const char* type, const char* what) {
-  return add(s, name, v, type, what)->allow_extra_args(false);  // repeatable, one value each time
+  return s->add_option(name, v, what)->type_name(type)->check(kNotEmpty)->allow_extra_args(false);  // repeatable, one value each time
+}
+/// A flag takes no value ('--json=yes' is refused).
+CLI::Option* flag(CLI::App* s, const char* name, bool& v, const char* what) {
+  return s->add_flag(name, v, what)->disable_flag_override();
 }
 /// A number that must be finite where NaN would mean "not given" (the option's default).
 const CLI::Validator kFinite(
@@ -52,7 +65,7 @@ void add_data_commands(CLI::App& app, Cli& c) {
   c.model_info =
       app.add_subcommand("model-info", "Coordinates with ranges, bodies, total mass, muscles, markers, warnings.");
   add(c.model_info, "MODEL.osim", c.mi.model, "", "model file")->required();
-  c.model_info->add_flag("--json", c.mi.json, "One JSON object");
+  flag(c.model_info, "--json", c.mi.json, "One JSON object");
 
   c.ik_cmd = app.add_subcommand("ik", "Inverse kinematics per frame (weighted least squares of marker errors).");
   add(c.ik_cmd, "--model", c.ik.model, "MODEL.osim", "The model")->required();
@@ -63,7 +76,7 @@ void add_data_commands(CLI::App& app, Cli& c) {
   add(c.ik_cmd, "--marker-errors", c.ik.marker_errors, "ERRORS.sto", "Also writes the marker errors of each frame");
   add(c.ik_cmd, "--start", c.ik.tool.start_time, "T", "First time solved [s] (default: the file's first)");
   add(c.ik_cmd, "--end", c.ik.tool.end_time, "T", "Last time solved [s] (default: the file's last)");
-  c.ik_cmd->add_flag("--json", c.ik.json, "One JSON object");
+  flag(c.ik_cmd, "--json", c.ik.json, "One JSON object");
 
   c.id_cmd = app.add_subcommand("id", "Inverse dynamics; the kinematics are low-pass filtered and differentiated "
                                           "as OpenSim's ID tool does.");
@@ -78,7 +91,7 @@ void add_data_commands(CLI::App& app, Cli& c) {
       "kinematics (trial.grf_time_offset)");
   add(c.id_cmd, "--start", c.id.start, "T", "Start of the offset scan's window [s] (with --end)")->check(kFinite);
   add(c.id_cmd, "--end", c.id.end, "T", "End of the offset scan's window [s] (with --start)")->check(kFinite);
-  c.id_cmd->add_flag("--json", c.id.json, "One JSON object");
+  flag(c.id_cmd, "--json", c.id.json, "One JSON object");
 
   c.trial_info = app.add_subcommand(
       "trial-info", "Touchdown and take-off of every stance of each foot (vertical GRF threshold), the analysis\n"
@@ -89,7 +102,7 @@ void add_data_commands(CLI::App& app, Cli& c) {
   add(c.trial_info, "--foot", c.ti.foot, "r|l", "The foot whose first stance is the window")->capture_default_str();
   add(c.trial_info, "--threshold", c.ti.threshold, "N", "Vertical GRF of a contact [N]")->capture_default_str();
   add(c.trial_info, "--search-frames", c.ti.search_frames, "K", "GRF frames around the stance")->capture_default_str();
-  c.trial_info->add_flag("--json", c.ti.json, "One JSON object");
+  flag(c.trial_info, "--json", c.ti.json, "One JSON object");
 
   c.fit = app.add_subcommand(
       "fit-polynomials", "Fits an MTU length polynomial (moment arms = -dL/dq) to the exact path geometry of every\n"
@@ -114,9 +127,9 @@ void add_study_commands(CLI::App& app, Cli& c) {
     if (m == 2)
       add(c.study_cmd[m], "--parameters", c.st.run.parameters, "RUN/parameters.toml", "The calibration's")->required();
     add(c.study_cmd[m], "--output", c.st.run.output, "DIR", "The run folder (default: the study's output folder)");
-    c.study_cmd[m]->add_flag("--force", c.st.run.force, "Replace an existing run folder's files");
+    flag(c.study_cmd[m], "--force", c.st.run.force, "Replace an existing run folder's files");
     many(c.study_cmd[m], "--set", c.st.overrides, "KEY=VALUE", kSetStudy);
-    c.study_cmd[m]->add_flag("--no-report", c.st.no_report, "No report (Markdown and PNG figures) at the end");
+    flag(c.study_cmd[m], "--no-report", c.st.no_report, "No report (Markdown and PNG figures) at the end");
   }
 
   c.report = app.add_subcommand(
@@ -135,11 +148,11 @@ void add_study_commands(CLI::App& app, Cli& c) {
   add(c.check, "STUDY.toml", c.ck.study, "", "study file")->required();
   add(c.check, "--output", c.ck.check.output, "DIR", "IK results and polynomials (default: the study's output + _check)");
   many(c.check, "--set", c.ck.overrides, "KEY=VALUE", kSetStudy);
-  c.check->add_flag("--entries", c.ck.check.entries, "Entry by entry (small meshes: --set trial.0.intervals=2)");
+  flag(c.check, "--entries", c.ck.check.entries, "Entry by entry (small meshes: --set trial.0.intervals=2)");
   add(c.check, "--directions", c.ck.check.directions, "K", "Else along K random directions")->capture_default_str();
 
   c.keys = app.add_subcommand("study-keys", "Every study-file key with its default (docs/study.md).");
-  c.keys->add_flag("--markdown", c.markdown, "The Markdown table of docs/study.md");
+  flag(c.keys, "--markdown", c.markdown, "The Markdown table of docs/study.md");
 }
 
 void add_synth_commands(CLI::App& app, Cli& c) {
@@ -156,14 +169,14 @@ void add_synth_commands(CLI::App& app, Cli& c) {
   add(c.synth, "--polynomials", c.sy.synth.polynomials, "FILE", "The model's MTU polynomials (default: fitted)");
   add(c.synth, "--intervals", c.sy.synth.intervals, "N", "Truth mesh intervals")->capture_default_str();
   add(c.synth, "--tracking-intervals", c.sy.synth.tracking_intervals, "N", "The study files' mesh")->capture_default_str();
-  c.synth->add_flag("--force", c.sy.synth.force, "Replace an existing folder's files");
+  flag(c.synth, "--force", c.sy.synth.force, "Replace an existing folder's files");
   many(c.synth, "--set", c.sy.synth.overrides, "KEY=VALUE", "Overrides a key of the truth study (TOML value)");
 
   c.demo = app.add_subcommand("demo", "The quick-start job on the bundled model: model summary, a synthetic "
                                           "trial made here,\nIK on its markers and ID with its GRF.");
   add(c.demo, "--output", c.dm.output, "DIR", "The folder")->capture_default_str();
   add(c.demo, "--model", c.dm.model, "MODEL.osim", "The model (default: data/models/sprintsim_demo.osim)");
-  c.demo->add_flag("--force", c.dm.force, "Replace the folder's demo files");
+  flag(c.demo, "--force", c.dm.force, "Replace the folder's demo files");
 }
 
 int dispatch(const CLI::App& app, const Cli& c) {

@@ -66,14 +66,22 @@ std::map<std::string, double> coordinate_values(const model::ModelSpec& spec, co
 }
 
 // Ctrl-C (or SIGTERM) during a solve: stop at the next iteration and write the run folder from
-// the last iterate; a second signal ends the program at once (the default action).
+// the last iterate; a second signal ends the program at once (the default action), and so does
+// the first when no iteration comes within 60 s (preparation, a long factorisation).
 std::atomic<bool> g_interrupt{false};
+extern "C" void on_interrupt_timeout(int) {
+  static const char msg[] = "track_sprint: interrupted: no iteration within 60 s; quitting without the run folder\n";
+  [[maybe_unused]] const auto n = write(2, msg, sizeof msg - 1);
+  _exit(130);
+}
 extern "C" void on_interrupt(int sig) {
   g_interrupt.store(true);
   static const char msg[] =
       "\ntrack_sprint: interrupted: stopping at the next iteration to write the run folder (again to quit now)\n";
   [[maybe_unused]] const auto n = write(2, msg, sizeof msg - 1);
   std::signal(sig, SIG_DFL);
+  std::signal(SIGALRM, on_interrupt_timeout);
+  alarm(60);
 }
 
 class HelpFormatter : public CLI::Formatter {
@@ -142,6 +150,10 @@ std::string describe_parse_error(const CLI::App& app, const CLI::ParseError& e) 
   }
   if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.find(" missing") != std::string::npos)
     return c + ": option " + what.substr(0, what.find(':')) + " needs a value";
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.find("At Most 1 required") != std::string::npos)
+    return c + ": option " + what.substr(0, what.find(':')) + " given more than once, expected it once";
+  if (what.find("disallowed flag override") != std::string::npos)
+    return c + ": option --" + what.substr(0, what.find(' ')) + " takes no value (a flag: give it or leave it out)";
   if (dynamic_cast<const CLI::RequiredError*>(&e))
     for (const CLI::Option* o : sub.get_options())
       if (o->get_required() && o->count() == 0)
@@ -171,7 +183,7 @@ int ik(const IkArgs& a) {
   auto o = a.tool;
   o.locks = coordinate_values(mb.spec(), a.model, a.locks, "ik: --lock");
   if (!a.weights.empty()) o.weights = preprocess::read_marker_weights(a.weights, &o.weights_exclusive);
-  std::cerr << "ik: " << data.frames.size() << " frames, " << mb.nq() << " coordinates\n";
+  o.progress = &std::cerr;
   auto r = preprocess::run_inverse_kinematics(mb, data, o);
   const int frames = static_cast<int>(r.motion.time.size());
   if (r.frames_not_converged)
@@ -325,6 +337,7 @@ int run_study(const StudyArgs& a, study::StudyMode mode) {
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
   const auto r = study::run_study(s, mode, o);
+  alarm(0);  // the run folder is written
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   std::cout << r.summary_table;

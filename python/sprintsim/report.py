@@ -117,6 +117,10 @@ def main(argv=None):
         print(f"sprintsim.report: error: {a.run} is not a run folder (no summary.json)", file=sys.stderr)
         return 2
     out = a.output or os.path.join(a.run, "report")
+    if os.path.isdir(out) and os.path.samefile(out, a.run):
+        print(f"sprintsim.report: error: --output {out} is the run folder itself, expected a folder of the report's "
+              f"own (default RUN/report), so the run's files stay as the run wrote them", file=sys.stderr)
+        return 2
     if os.path.exists(out) and not os.path.isdir(out):
         print(f"sprintsim.report: error: --output {out} is a file, expected a folder", file=sys.stderr)
         return 2

@@ -26,6 +26,10 @@ void OutputGuard::add_input(const std::string& path, const std::string& what) {
 
 void OutputGuard::check_output(const std::string& output, const std::string& option) {
   if (output.empty()) return;
+  struct stat link {};
+  if (::lstat(output.c_str(), &link) == 0 && S_ISLNK(link.st_mode))
+    throw InputError(output + ": " + option + " is a symbolic link; refusing to replace it (the link or the file it "
+                     "points to may be another input), choose another " + option);
   FileId id;
   if (find_file_id(output, &id)) {
     for (const auto& in : inputs_)
@@ -46,11 +50,37 @@ void OutputGuard::check_output(const std::string& output, const std::string& opt
   const std::string name = output.substr(slash == std::string::npos ? 0 : slash + 1);
   FileId folder_id;
   const bool have_folder = find_file_id(folder, &folder_id);
+  check_writable_folder(folder, output, option);
   for (const auto& out : outputs_)
     if (out.path == output || (have_folder && out.folder_known && out.folder == folder_id && out.name == name))
       throw InputError(output + ": " + option + " is the same file as " + out.what + " " + out.path +
                        "; expected two different files");
   outputs_.push_back({FileId{}, output, option, folder_id, have_folder, name});
+}
+
+void check_writable_folder(const std::string& folder, const std::string& output, const std::string& option) {
+  struct stat st {};
+  if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw InputError(output + ": " + option + " names a file in " + folder +
+                     ", which is not a folder; expected an existing folder (create it first)");
+  // No write bit at all is read-only too, also for a user (root) whom access() lets write.
+  if (::access(folder.c_str(), W_OK) != 0 || (st.st_mode & 0222) == 0)
+    throw InputError(output + ": " + option + " names a file in the read-only folder " + folder +
+                     ", expected a folder you can write to");
+}
+
+void check_folder_writable(const std::string& dir, const std::string& what) {
+  // The folder itself, or the nearest existing folder it would be created in.
+  std::string at = dir.empty() ? "." : dir;
+  struct stat st {};
+  while (::stat(at.c_str(), &st) != 0) {
+    const auto slash = at.find_last_of('/', at.size() > 1 ? at.size() - 2 : 0);
+    at = slash == std::string::npos ? "." : slash == 0 ? "/" : at.substr(0, slash);
+  }
+  if (!S_ISDIR(st.st_mode)) throw InputError(dir + ": " + what + ": " + at + " is not a folder, expected a folder to write in");
+  if (::access(at.c_str(), W_OK) != 0 || (st.st_mode & 0222) == 0)
+    throw InputError(dir + ": " + what + ": " + (at == dir ? std::string("the folder") : "its folder " + at) +
+                     " is read-only, expected a folder you can write to");
 }
 
 void check_replaceable(const std::string& path) {

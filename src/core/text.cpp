@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
@@ -69,6 +70,10 @@ double parse_double(const std::string& token, const std::string& context,
                     const std::string& what) {
   const std::string t = trim(token);
   if (t.empty()) throw InputError(context + ": " + what + ": found an empty value, expected a number");
+  // Decimal notation only: strtod also reads C's hexadecimal floats ("0x1p4"), which no data file
+  // of this field holds.
+  if (t.find_first_of("xX") != std::string::npos)
+    throw InputError(context + ": " + what + ": found " + quote_token(t) + ", expected a decimal number");
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(t.c_str(), &end);
@@ -93,6 +98,20 @@ void check_magnitude(double v, const std::string& token, const std::string& cont
   if (std::abs(v) > kMaxMagnitude)
     throw InputError(context + ": " + what + ": found " + quote_token(trim(token)) +
                      ", expected a number of magnitude at most 1e9");
+}
+
+void check_time_step(double previous, double t, const std::string& context) {
+  std::ostringstream m;
+  m << std::setprecision(10) << context << ": time " << t;
+  if (!(t > previous)) {
+    m << " does not increase (previous row " << previous << "), expected strictly increasing time";
+    throw InputError(m.str());
+  }
+  if (t - previous < kMinTimeStep) {
+    m << " follows the previous row by " << std::setprecision(3) << t - previous
+      << " s, expected a step of at least 1e-06 s (a sampling rate of at most 1 MHz)";
+    throw InputError(m.str());
+  }
 }
 
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,

@@ -400,6 +400,9 @@ struct Reader {
         for (El* c = ta->FirstChildElement(); c; c = c->NextSiblingElement()) {
           const std::string t = c->Name();
           if (t == "function" || is_function_tag(t)) fe = c;
+          else if (c->Attribute("name") && std::string(c->Attribute("name")) == "function")
+            fail(c, "function type <" + t + "> is not supported here; expected Constant, LinearFunction, SimmSpline, "
+                    "NaturalCubicSpline, PolynomialFunction or MultiplierFunction");
         }
         axis.function = fe ? function(fe) : Function::constant(0.0);
         if (axis.coordinate < 0 && !axis.function.is_constant())
@@ -547,12 +550,26 @@ struct Reader {
     }
   }
 
+  static bool is_muscle_type(const std::string& t) {
+    for (const char* k : {"DeGrooteFregly2016Muscle", "Thelen2003Muscle", "Millard2012EquilibriumMuscle",
+                          "Millard2012AccelerationMuscle", "RigidTendonMuscle", "Schutte1993Muscle", "Delp1990Muscle"})
+      if (t == k || t == std::string(k) + "_Deprecated") return true;
+    return false;
+  }
+
   void read_forces(El* model) {
     for (El* f : objects(child(model, "ForceSet"))) {
       const std::string t = f->Name();
       const std::string n = name_of(f);
       const bool muscle = t.size() >= 6 && t.find("Muscle") != std::string::npos;
+      if (muscle && !is_muscle_type(t))
+        fail(f, "muscle type <" + t + "> is not supported; expected DeGrooteFregly2016Muscle, Thelen2003Muscle, "
+                "Millard2012EquilibriumMuscle, Millard2012AccelerationMuscle, RigidTendonMuscle, Schutte1993Muscle or "
+                "Delp1990Muscle (their parameters become De Groote et al. 2016 MTUs)");
       if (muscle) {
+        if (n.empty()) fail(f, "a <" + t + "> without a name, expected name=\"...\"");
+        for (const auto& other : spec.muscles)
+          if (other.name == n) fail(f, "muscle '" + n + "' is defined twice, expected unique names");
         Muscle m;
         m.name = n;
         m.type = t;

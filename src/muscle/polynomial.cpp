@@ -521,6 +521,17 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
   std::vector<MtuPolynomial> out;
   std::string line;
   int ln = 0;
+  // The format's first line names it and its version (as write_polynomials writes it).
+  const std::string header = "# sprintsim MTU length polynomials, version ";
+  std::getline(in, line);
+  ++ln;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (!text::starts_with(line, header))
+    throw InputError(where(path, 1) + ": not a polynomial file: expected the first line '" + header +
+                     "1' (as track_sprint fit-polynomials writes it)");
+  if (text::trim(line.substr(header.size())) != "1")
+    throw InputError(where(path, 1) + ": polynomial file version " + text::quote_token(text::trim(line.substr(header.size()))) +
+                     ", expected version 1");
   std::vector<std::string> tok;
   auto next = [&]() {
     while (std::getline(in, line)) {
@@ -558,7 +569,7 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
     p.samples = integer(tok[1], "samples", 0, 1000000000);
     need(muscle);
     expect("errors", 7);
-    const auto e = text::parse_doubles(line.substr(line.find("errors") + 6), where(path, ln), "errors", 6);
+    const auto e = text::parse_finite_doubles(line.substr(line.find("errors") + 6), where(path, ln), "errors", 6);
     p.length_rms = e[0];
     p.length_max = e[1];
     p.moment_arm_rms = e[2];
@@ -586,6 +597,11 @@ std::vector<MtuPolynomial> read_polynomials(const std::string& path) {
     need(cur.muscle);
     expect("coordinates", 1);
     cur.coordinates.assign(tok.begin() + 1, tok.end());
+    for (size_t j = 0; j < cur.coordinates.size(); ++j)
+      if (std::find(cur.coordinates.begin(), cur.coordinates.begin() + static_cast<long>(j), cur.coordinates[j]) !=
+          cur.coordinates.begin() + static_cast<long>(j))
+        throw InputError(where(path, ln) + ": coordinate " + text::quote_token(cur.coordinates[j]) + " is named twice for " +
+                         text::quote_token(cur.muscle) + ", expected each once");
     const auto n = static_cast<Eigen::Index>(cur.coordinates.size());
     need(cur.muscle);
     if (tok[0] == "switch") {

@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -199,10 +200,40 @@ void set_ipopt_options(Ipopt::OptionsList& opt, const std::map<std::string, std:
     if (!ok) throw InputError("Ipopt option '" + k + "' = '" + v + "' was refused (unknown name or bad value)");
   }
 }
+
+/// Values that need a library this Ipopt is not built with (HSL, Pardiso, WSMP, SPRAL): Ipopt
+/// accepts them when set and crashes or aborts when the solve loads them (Debian's Ipopt has
+/// MUMPS only, BUILD_NOTES.md).
+void check_available_values(const std::map<std::string, std::string>& options) {
+  const std::pair<const char*, std::vector<std::string>> kAvailable[] = {
+      {"linear_solver", {"mumps"}},
+      {"linear_system_scaling", {"none", "slack-based"}},
+      {"nlp_scaling_method", {"none", "user-scaling", "gradient-based"}},
+      {"dependency_detector", {"none", "mumps"}},
+  };
+  for (const auto& [k, allowed] : kAvailable)
+    if (const auto it = options.find(k); it != options.end() &&
+                                         std::find(allowed.begin(), allowed.end(), it->second) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "'" : ", '") + a + "'";
+      throw InputError(std::string("Ipopt option '") + k + "' = '" + it->second + "' needs a library this Ipopt is not " +
+                       "built with, expected " + list);
+    }
+}
 }  // namespace
 
 void check_ipopt_options(const std::map<std::string, std::string>& options) {
   if (options.empty()) return;
+  // Options that name files: the run folder's ipopt_log.txt is the log, and the study the options;
+  // a file Ipopt would write or read by itself escapes the output guard.
+  for (const char* k : {"output_file", "option_file_name", "hsllib", "pardisolib"})
+    if (options.count(k))
+      throw InputError(std::string("Ipopt option '") + k + "' names a file, which a study may not set (the log is the run "
+                       "folder's ipopt_log.txt; the options are the study's)");
+  check_available_values(options);
+  if (const auto it = options.find("derivative_test"); it != options.end() && it->second != "none")
+    throw InputError("Ipopt option 'derivative_test' = '" + it->second + "': Ipopt's checker differences every entry and "
+                     "takes hours on a tracking problem; use track_sprint check-derivatives");
   // An application without console output: Ipopt's own "Tried to set Option" lines stay unprinted.
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
   set_ipopt_options(*app->Options(), options);
@@ -221,6 +252,7 @@ SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
   if (o.hessian == "limited-memory" || !nlp.has_hessian()) opt.SetStringValue("hessian_approximation", "limited-memory");
   else if (o.hessian != "exact")
     throw InputError("solver option hessian = '" + o.hessian + "', expected 'exact' or 'limited-memory'");
+  check_available_values(o.ipopt);
   set_ipopt_options(opt, o.ipopt);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw InputError("Ipopt could not be initialised with these options");
   Ipopt::SmartPtr<Adapter> adapter = new Adapter(nlp, o);

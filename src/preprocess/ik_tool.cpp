@@ -107,6 +107,14 @@ IkToolResult run_inverse_kinematics(const model::Multibody& model, const trial::
   std::vector<Eigen::VectorXd> qs;
   std::vector<Eigen::Vector3d> errs;
   bool first = true;
+  int in_range = 0;
+  for (size_t f = 0; f < data.frames.size(); ++f) {
+    const double t = data.time[static_cast<Eigen::Index>(f)];
+    if (t >= o.start_time - 1e-9 && t <= o.end_time + 1e-9) ++in_range;
+  }
+  if (in_range == 0) throw InputError(data.file + ": no frames inside the requested time range");
+  if (o.progress)
+    *o.progress << "ik: " << in_range << " frames, " << model_idx.size() << " markers, " << model.nq() << " coordinates\n";
   for (size_t f = 0; f < data.frames.size(); ++f) {
     const double t = data.time[static_cast<Eigen::Index>(f)];
     if (t < o.start_time - 1e-9 || t > o.end_time + 1e-9) continue;

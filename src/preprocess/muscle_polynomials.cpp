@@ -1,6 +1,7 @@
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <iomanip>
 #include <optional>
@@ -105,7 +106,7 @@ std::optional<muscle::MtuPolynomial> fit_with_short_segment(const model::Multibo
   composite.segment_to = B.name;
   const double e2 = composite.segment_smoothing * composite.segment_smoothing;
   muscle::MtuPolynomial S;
-  for (int order = 2; order <= o.max_order; ++order) {
+  for (int order = std::min(2, o.max_order); order <= o.max_order; ++order) {  // order 1 when --max-order 1
     S = muscle::fit_polynomial(model.spec().muscles[static_cast<size_t>(m)].name, names, q, d2, g2, order);
     double el = 0, er = 0;
     for (Eigen::Index i = 0; i < s; ++i) {
@@ -350,6 +351,29 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 }  // namespace sprintsim::preprocess
 
 namespace sprintsim::preprocess {
+
+// A polynomial file holds one polynomial per muscle of the model, each of
+/// the model's coordinates, before anything is prepared or logged.
+void check_polynomials_cover(const std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec,
+                             const std::string& file) {
+  std::map<std::string, int> count;
+  for (const auto& p : polys) {
+    if (++count[p.muscle] > 1)
+      throw InputError(file + ": muscle " + text::quote_token(p.muscle) + " has two polynomials, expected one per muscle");
+    if (std::none_of(spec.muscles.begin(), spec.muscles.end(), [&](const auto& m) { return m.name == p.muscle; }))
+      throw InputError(file + ": a polynomial for muscle " + text::quote_token(p.muscle) + ", which model " + spec.file +
+                       " does not have");
+    for (const auto& c : p.coordinates)
+      if (spec.find_coordinate(c) < 0)
+        throw InputError(file + ": the polynomial of " + text::quote_token(p.muscle) + " uses coordinate " +
+                         text::quote_token(c) + ", which model " + spec.file + " does not have");
+  }
+  for (const auto& m : spec.muscles)
+    if (!count.count(m.name))
+      throw InputError(file + ": no polynomial for the model's muscle " + text::quote_token(m.name) + " (" +
+                       std::to_string(polys.size()) + " of its " + std::to_string(spec.muscles.size()) +
+                       " muscles have one), expected one per muscle of " + spec.file);
+}
 
 muscle::MuscleSet make_muscle_set(const model::ModelSpec& spec, std::vector<muscle::MtuPolynomial> polys,
                                   double strength_scale, double vmax, double fiber_damping,

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
 #include "sprintsim/model/model_info.hpp"
 #include "sprintsim/preprocess/id_tool.hpp"
 #include "sprintsim/preprocess/loads.hpp"
@@ -233,6 +234,16 @@ std::string trial_info(const std::string& loads_path, const std::string& kin_pat
   const Eigen::VectorXd mocap = have_kin ? kin.time : grf.time;
   std::string why;
   const auto cand = usable(stances, foot, grf, mocap, frames, have_kin ? kin_path : loads.datafile, &why);
+  if (cand.empty()) {
+    if (why.empty()) {  // no stance of that foot at all: say which feet the loads name
+      std::string feet;
+      for (const auto& fc : foot_channels(loads)) feet += (feet.empty() ? "" : ", ") + text::quote_token(fc.body);
+      why = loads.datafile + ": no stance of foot '" + foot + "' (vertical GRF >= " + fmt(threshold, 1) +
+            " N); the forces of " + loads_path + " are applied to " + (feet.empty() ? "no body" : feet) +
+            ", expected a body whose name ends in _" + foot;
+    }
+    throw InputError("no window for foot " + foot + ": " + why);
+  }
   std::ostringstream o;
   o << std::setprecision(6);
   const bool has_window = !cand.empty();

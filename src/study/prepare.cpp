@@ -46,6 +46,7 @@ std::unique_ptr<muscle::MuscleSet> make_muscles(const Study& study, const model:
     text::write_file_atomic(out + "/polynomials_report.txt", fit.report);
   }
   if (polys.empty()) throw InputError(study.model + ": the model has no muscles; set model.muscles = false");
+  if (!study.polynomials.empty()) preprocess::check_polynomials_cover(polys, spec, study.polynomials);
   preprocess::bind_polynomials(polys, spec);
   if (log) {  // the conversion a lab's muscle model goes through, said once
     std::map<std::string, int> types;
@@ -196,6 +197,8 @@ contact::FootLayout make_contact_layout(const Study& study, StudyMode mode, cons
 }
 
 /// validate: every parameter of the calibration's parameters.toml set on its effect.
+void apply_parameter_table(const std::string& file, const toml::table& pt, const std::vector<effects::Effect*>& all);
+
 void apply_parameters(const std::string& file, const std::vector<effects::Effect*>& all, std::ostream* log) {
   const std::string content = text::read_file(file, "calibration's parameters file");
   toml::table pt;
@@ -207,6 +210,44 @@ void apply_parameters(const std::string& file, const std::vector<effects::Effect
   // A calibration that did not converge marks its parameters file so (its first line).
   if (log && content.substr(0, content.find('\n')).find("NOT CONVERGED") != std::string::npos)
     *log << "warning: " << file << " comes from a calibration that did not converge\n";
+  apply_parameter_table(file, pt, all);
+}
+
+/// The calibration's parameters file of `validate`, checked before any trial is prepared: its
+/// TOML, its effects (those the study has) and every value a finite number; the names and
+/// ranges of the parameters are checked when they are applied (apply_parameters).
+void check_parameters_file(const std::string& file, const Study& study) {
+  const std::string content = text::read_file(file, "calibration's parameters file");
+  toml::table pt;
+  try {
+    pt = toml::parse(content, file);
+  } catch (const toml::parse_error& e) {
+    throw InputError(file + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  std::vector<std::string> names = {"foot_contact"};  // effects::FootContact::name(), and the others below
+  if (study.drag) names.push_back("aerodynamic_drag");
+  if (study.mtp_spring) names.push_back("mtp_spring");
+  for (auto&& [ename, node] : pt) {
+    const std::string en(ename.str());
+    const int line = static_cast<int>(node.source().begin.line);
+    if (std::find(names.begin(), names.end(), en) == names.end()) {
+      std::string has;
+      for (const auto& n : names) has += (has.empty() ? "" : ", ") + n;
+      throw InputError(file + ":" + std::to_string(line) + ": effect " + text::quote_token(en) +
+                       " is not in this study (it has: " + has + ")");
+    }
+    if (!node.is_table()) throw InputError(file + ":" + std::to_string(line) + ": '" + en + "' must be a table");
+    for (auto&& [pname, v] : *node.as_table()) {
+      const auto val = v.value<double>();
+      const std::string at = file + ":" + std::to_string(v.source().begin.line) + ": '" + en + "." + std::string(pname.str()) + "'";
+      if (!val) throw InputError(at + " must be a number");
+      if (!std::isfinite(*val) || std::abs(*val) > text::kMaxMagnitude)
+        throw InputError(at + " = " + text::format_number(*val) + ", expected a finite number of magnitude at most 1e9");
+    }
+  }
+}
+
+void apply_parameter_table(const std::string& file, const toml::table& pt, const std::vector<effects::Effect*>& all) {
   for (auto&& [ename, node] : pt) {
     effects::Effect* eff = nullptr;
     std::vector<std::string> en;
@@ -259,7 +300,27 @@ void check_against_model(const Study& study, StudyMode mode, const model::Multib
     }
   };
   ipopt("solver.ipopt", study.solver.ipopt);
-  for (const auto& f : study.warm_start) analysis::read_solution_csv(f);  // its format errors, before any trial
+  // The warm start's format errors, and whether it holds anything of this study, before any trial.
+  bool any_known = false;
+  for (const auto& f : study.warm_start) {
+    const auto sol = analysis::read_solution_csv(f);
+    for (const auto& [series, values] : sol.series) {
+      static const char* const kGroups[] = {"q[", "v[", "vdot[", "tendon_force[", "activation[", "tendon_force_rate[",
+                                            "activation_rate[", "reserve[", "torque[", "grf["};  // TrackingProblem's layout
+      if (std::none_of(std::begin(kGroups), std::end(kGroups), [&](const char* g) { return text::starts_with(series, g); }))
+        continue;
+      for (const auto& st : study.trials)
+        if (series.size() > st.name.size() && series.compare(series.size() - st.name.size() - 1, std::string::npos, "@" + st.name) == 0)
+          any_known = true;
+    }
+    if (!sol.fixed.empty()) any_known = true;  // parameters, matched by name when the problem exists
+  }
+  if (!study.warm_start.empty() && !any_known)
+    throw InputError(study.warm_start.front() + ": no series of this study's trials (" + [&] {
+      std::string names;
+      for (const auto& st : study.trials) names += (names.empty() ? "" : ", ") + text::quote_token(st.name);
+      return names;
+    }() + ") is in the warm-start solution, expected a solution.csv of a run of the same trials");
   for (size_t k = 0; k < study.stages.size(); ++k) {
     auto merged = study.solver.ipopt;
     for (const auto& [name, value] : study.stages[k].ipopt) merged[name] = value;
@@ -297,6 +358,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
   const model::Multibody& mb = *ps.model;
   const auto& spec = mb.spec();
   check_against_model(study, mode, mb);
+  if (mode == StudyMode::Validate) check_parameters_file(ro.parameters, study);
   if (study.muscles) ps.muscles = make_muscles(study, mb, out, log);
   for (const auto& st : study.trials) {
     if (st.foot != study.trials.front().foot)

@@ -28,6 +28,7 @@ bool exists(const std::string& p) {
 }
 
 void make_output_folder(const std::string& dir, bool force) {
+  check_folder_writable(dir, "the run folder");
   struct stat s {};
   if (stat(dir.c_str(), &s) == 0) {
     if (!S_ISDIR(s.st_mode)) throw InputError("output " + dir + " exists and is not a folder");

@@ -385,7 +385,7 @@ static std::vector<Field> bounds_fields() {
            "[1/s] |dF/dt| of normalised tendon force"),
     number("bounds.activation", [](S s, T) -> double& { return s.options.activation_lower; }, Range{0, 1, true, true},
            "lower bound of every activation, in (0, 1) (Falisse et al. 2019: 0.05)"),
-    number("bounds.grf_bw", [](S s, T) -> double& { return s.options.grf_bound_bw; }, Range{0, 100, true},
+    number("bounds.grf_bw", [](S s, T) -> double& { return s.options.grf_bound_bw; }, Range{0.01, 100},
            "[body weights] per sphere and component"),
   };
 }

@@ -36,6 +36,7 @@ DemoResult run_demo(const DemoOptions& options) {
   if (fs::exists(dir, ec) && !options.force)
     throw InputError(dir + ": output folder exists; pass --force to replace its demo files or choose --output");
   check_outside_folder(model_path, "model (--model)", dir, "demo");
+  check_folder_writable(dir, "output folder (--output)");
   if (!fs::exists(dir, ec) && !fs::create_directories(dir, ec))
     throw InputError(dir + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
   DemoResult r;

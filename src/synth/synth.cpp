@@ -11,6 +11,9 @@
 #include "sprintsim/core/error.hpp"
 #include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/model/model.hpp"
+#include "sprintsim/muscle/polynomial.hpp"
+#include "sprintsim/preprocess/muscle_polynomials.hpp"
+#include "sprintsim/study/study.hpp"
 #include "sprintsim/trial/emg.hpp"
 #include "sprintsim/trial/storage.hpp"
 #include "synth_internal.hpp"
@@ -37,6 +40,7 @@ fs::path make_output_folder(const SynthOptions& o) {
   // Even with --force no input is replaced: the model and polynomials must lie outside.
   check_outside_folder(o.model, "model (--model)", out.string(), "synth");
   check_outside_folder(o.polynomials, "polynomial file (--polynomials)", out.string(), "synth");
+  check_folder_writable(out.string(), "output folder (--output)");
   fs::create_directories(out / "truth");
   const fs::path probe = out / ".write_test";
   std::ofstream t(probe);
@@ -87,6 +91,14 @@ void write_lab_files(const fs::path& out, const model::ModelSpec& spec, const La
 SynthResult synth_trial(const SynthOptions& options, std::ostream* log) {
   SynthOptions o = options;
   check_options(o);
+  {  // the --set overrides and a polynomial file are checked before anything is made or logged
+    study::Study probe;
+    probe.trials.resize(1);
+    study::apply_overrides(probe, o.overrides);
+    if (!fs::exists(o.model)) throw InputError("synth: model file " + o.model + " does not exist");
+    if (!o.polynomials.empty())
+      preprocess::check_polynomials_cover(muscle::read_polynomials(o.polynomials), model::read_osim(o.model), o.polynomials);
+  }
   SprintPhase ph = sprint_phase(o.phase);
   const fs::path out = make_output_folder(o);
   SynthRandom random(o.seed);

@@ -41,8 +41,7 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
       r[c] = c ? text::parse_double(tok[c], ctx, "channel '" + t.labels[c - 1] + "'") : text::parse_finite(tok[c], ctx, "time");
       if (c) text::check_magnitude(r[c], tok[c], ctx, "channel '" + t.labels[c - 1] + "'");
     }
-    if (!rows.empty() && !(r[0] > rows.back()[0]))
-      throw InputError(ctx + ": time does not increase, expected strictly increasing time");
+    if (!rows.empty()) text::check_time_step(rows.back()[0], r[0], ctx);
     if (rows.empty()) t.first_data_line = ln;
     rows.push_back(std::move(r));
   }

@@ -32,6 +32,12 @@ ExternalLoadsSpec read_external_loads(const std::string& path) {
   if (!el) throw InputError(where(path, root ? root->GetLineNum() : 1) + ": no <ExternalLoads> element");
   ExternalLoadsSpec s;
   s.file = path;
+  for (const char* tag : {"datafile", "objects", "lowpass_cutoff_frequency_for_load_kinematics"}) {
+    const auto* first = el->FirstChildElement(tag);
+    if (first && first->NextSiblingElement(tag))
+      throw InputError(where(path, first->NextSiblingElement(tag)->GetLineNum()) + ": a second <" + tag +
+                       "> (the first is on line " + std::to_string(first->GetLineNum()) + "), expected one");
+  }
   const std::string df = text_of(el, "datafile");
   if (!df.empty()) s.datafile = df[0] == '/' ? df : folder_of(path) + df;
   const std::string cut = text_of(el, "lowpass_cutoff_frequency_for_load_kinematics");
@@ -59,6 +65,15 @@ ExternalLoadsSpec read_external_loads(const std::string& path) {
     if (e.body.empty() || e.force_identifier.empty() || e.point_identifier.empty())
       throw InputError(where(path, f->GetLineNum()) + ": ExternalForce '" + e.name +
                        "' needs <applied_to_body>, <force_identifier> and <point_identifier>");
+    for (const auto& other : s.forces) {
+      if (other.name == e.name)
+        throw InputError(where(path, e.line) + ": a second ExternalForce " + text::quote_token(e.name) + " (the first is on line " +
+                         std::to_string(other.line) + "), expected unique names");
+      if (other.force_identifier == e.force_identifier)
+        throw InputError(where(path, e.line) + ": ExternalForce " + text::quote_token(e.name) + " reads the force columns " +
+                         text::quote_token(e.force_identifier) + " that " + text::quote_token(other.name) + " on line " +
+                         std::to_string(other.line) + " reads too, expected each force once");
+    }
     s.forces.push_back(e);
   }
   if (s.forces.empty()) throw InputError(path + ": no <ExternalForce> in <objects>, expected at least one");

@@ -45,6 +45,7 @@ Table read_storage_string(const std::string& content, const std::string& file) {
   std::string line;
   int ln = 0;
   bool ended = false;
+  int degrees_line = 0;
   while (std::getline(in, line)) {
     ++ln;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -60,7 +61,11 @@ Table read_storage_string(const std::string& content, const std::string& file) {
       if (v != "yes" && v != "no")
         throw InputError(where(file, ln) + ": inDegrees=" + text::quote_token(text::trim(tl.substr(eq + 1))) +
                          ", expected yes or no");
+      if (degrees_line && t.in_degrees != (v == "yes"))
+        throw InputError(where(file, ln) + ": inDegrees=" + v + " contradicts inDegrees=" + (t.in_degrees ? "yes" : "no") +
+                         " on line " + std::to_string(degrees_line) + ", expected one inDegrees line");
       t.in_degrees = v == "yes";
+      degrees_line = ln;
     }
   }
   if (!ended) throw InputError(file + ": no 'endheader' line found, expected an OpenSim .mot/.sto header ending with one");
@@ -103,12 +108,7 @@ Table read_storage_string(const std::string& content, const std::string& file) {
                          ", expected a finite number (or NaN for a missing value)");
       text::check_magnitude(r[c], tok[c], cc, what);
     }
-    if (!rows.empty() && !(r[0] > rows.back()[0])) {
-      std::ostringstream m;
-      m << std::setprecision(10) << ctx << ": time " << r[0] << " does not increase (previous row " << rows.back()[0]
-        << "), expected strictly increasing time";
-      throw InputError(m.str());
-    }
+    if (!rows.empty()) text::check_time_step(rows.back()[0], r[0], ctx);
     if (rows.empty()) t.first_data_line = ln;
     rows.push_back(std::move(r));
   }

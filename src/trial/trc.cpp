@@ -33,6 +33,7 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
   const auto keys = text::split(lines[1], '\t');
   const auto vals = text::split(lines[2], '\t');
   double scale = 1.0;
+  long long header_frames = -1, header_markers = -1;  // NumFrames, NumMarkers (−1: not given)
   for (size_t i = 0; i < keys.size() && i < vals.size(); ++i) {
     const std::string k = text::trim(keys[i]);
     if (k == "DataRate") {
@@ -42,6 +43,12 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
                          ", expected a rate > 0 [Hz]");
     }
     if (k == "Units") d.units = text::trim(vals[i]);
+    if (k == "NumFrames" || k == "NumMarkers") {
+      const double n = text::parse_finite(vals[i], where(file, 3), k);
+      if (!(n >= 0 && n == std::floor(n)))
+        throw InputError(where(file, 3) + ": " + k + " " + text::quote_token(text::trim(vals[i])) + ", expected a count >= 0");
+      (k == "NumFrames" ? header_frames : header_markers) = static_cast<long long>(n);
+    }
   }
   if (d.units == "mm") scale = 1e-3;
   else if (d.units == "cm") scale = 1e-2;
@@ -52,8 +59,15 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
     throw InputError(where(file, 4) + ": expected 'Frame#<TAB>Time<TAB>marker names'");
   for (size_t i = 2; i < name_tok.size(); ++i) {
     const std::string n = text::trim(name_tok[i]);
-    if (!n.empty()) d.names.push_back(n);
+    if (n.empty()) continue;
+    if (d.find(n) >= 0)
+      throw InputError(where(file, 4) + ":" + std::to_string(i + 1) + ": marker " + text::quote_token(n) +
+                       " is named twice, expected unique marker names");
+    d.names.push_back(n);
   }
+  if (header_markers >= 0 && header_markers != static_cast<long long>(d.names.size()))
+    throw InputError(where(file, 3) + ": NumMarkers " + std::to_string(header_markers) + ", but line 4 names " +
+                     std::to_string(d.names.size()) + " markers, expected the same count");
   const size_t nm = d.names.size();
   std::vector<double> times;
   for (size_t li = 5; li < lines.size(); ++li) {
@@ -67,9 +81,7 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
                        std::to_string(ncell) + " (Frame#, Time and X Y Z of each of the " + std::to_string(nm) +
                        " markers; an empty cell is a gap)");
     const double t = text::parse_finite(tok[1], ctx + ":2", "Time");
-    if (!times.empty() && !(t > times.back()))
-      throw InputError(ctx + ": time " + text::quote_token(text::trim(tok[1])) +
-                       " does not increase, expected strictly increasing time");
+    if (!times.empty()) text::check_time_step(times.back(), t, ctx);
     Eigen::Matrix3Xd X(3, nm);
     for (size_t m = 0; m < nm; ++m) {
       for (int k = 0; k < 3; ++k) {
@@ -89,6 +101,9 @@ MarkerData read_trc_string(const std::string& content, const std::string& file) 
     d.frames.push_back(X);
   }
   if (times.empty()) throw InputError(file + ": no marker frames");
+  if (header_frames >= 0 && header_frames != static_cast<long long>(times.size()))
+    throw InputError(where(file, 3) + ": NumFrames " + std::to_string(header_frames) + ", but the file has " +
+                     std::to_string(times.size()) + " frames (truncated?), expected the same count");
   d.time = Eigen::Map<Eigen::VectorXd>(times.data(), static_cast<Eigen::Index>(times.size()));
   return d;
 }

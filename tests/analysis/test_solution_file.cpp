@@ -100,8 +100,21 @@ TEST_CASE("warm start: malformed or foreign solution files are named errors", "[
   CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/h.csv", "name,value\n")),
                     Catch::Contains("h.csv:1: expected the header 'variable,time,value'"));
   CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/v.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,abc\n")),
-                    Catch::Contains("v.csv:2: column 'value': expected a number, found 'abc'"));
+                    Catch::Contains("v.csv:2:3: column 'value': found 'abc', expected a number"));
   CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/o.csv", "variable,time,value\nq[knee_angle_r]@other.node0,0.1,1\n")),
                     Catch::Contains("no variable of this problem"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/f.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,1,7\n")),
+                    Catch::Contains("f.csv:2: a row of 4 comma-separated fields, expected 3"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/e.csv", "variable,time,value\n")),
+                    Catch::Contains("e.csv: no rows after the header"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/d.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,1\n"
+                                                                                    "q[knee_angle_r]@demo.node0,0.1,1\n")),
+                    Catch::Contains("d.csv:3: variable 'q[knee_angle_r]@demo.node0' appears again (first on line 2)"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/s.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,0.1,1\n"
+                                                                                    "q[knee_angle_r]@demo.node1,0.1,2\n")),
+                    Catch::Contains("s.csv:3: series 'q[knee_angle_r]@demo' has two values at time 0.1 (also line 2)"));
+  CHECK_THROWS_WITH(analysis::warm_start_guess(p, write("tracking_fixture/t.csv", "variable,time,value\nq[knee_angle_r]@demo.node0,-5,1\n"
+                                                                                    "q[knee_angle_r]@demo.node1,-4,2\n")),
+                    Catch::Contains("t.csv: its times (-5 to -4 s) lie outside the problem's window"));
 }
 

@@ -127,12 +127,12 @@ cell zero_rate.trc "$T" 3 1 0
 cell units.trc "$T" 3 5 furlong
 variant not_trc.trc "$T" '1s/.*/PathFileTipe 4/'
 printf '\xEF\xBB\xBF' | cat - "$T" | LC_ALL=C sed '1s/PathFileType/PathFileTipe/' >in/bom_bad.trc
-printf '\xEF\xBB\xBF' | cat - "$T" | head -12 >in/bom_ok.trc
+printf '\xEF\xBB\xBF' | cat - "$T" >in/bom_ok.trc
 cell huge_cell.trc "$T" 9 5 1e300
 for f in short_row long_row inf_cell huge_cell word_cell nan_time back_time nan_rate zero_rate units not_trc; do
   expect "trc_$f" "$f.trc:" ik --model "$M" --markers "in/$f.trc" --output "out/$f.mot"
 done
-cases=$((cases + 1))  # a BOM is skipped: this file reads (and IK runs on its 5 frames)
+cases=$((cases + 1))  # a BOM is skipped: this file reads (and IK runs on its frames)
 if timeout -k 5 "$TIMEOUT" "$TS" ik --model "$M" --markers in/bom_ok.trc --output out/bom_ok.mot >out/bom_ok.stdout 2>&1; then
   passed=$((passed + 1))
 else
@@ -186,7 +186,7 @@ expect guard_errors_is_model "output would overwrite an input" ik --model "$M" -
 expect guard_output_dotdot "output would overwrite an input" ik --model "$M" --markers "$T" --output in/../in/./markers.trc
 expect guard_output_absolute "output would overwrite an input" id --model "$M" --kinematics in/kin.mot --cutoff -1 --output "$W/in/kin.mot"
 ln -s kin.mot in/kin_link.mot
-expect guard_output_link "output would overwrite an input" id --model "$M" --kinematics "$K" --cutoff -1 --output in/kin_link.mot
+expect guard_output_link "in/kin_link.mot: --output is a symbolic link" id --model "$M" --kinematics "$K" --cutoff -1 --output in/kin_link.mot
 expect guard_id_output_is_grf "output would overwrite an input" id --model "$M" --kinematics "$K" --loads in/loads.xml --cutoff -1 --output in/grf.mot
 expect guard_same_outputs "same file as --output" ik --model "$M" --markers "$T" --output out/same.mot --marker-errors out/./same.mot
 expect guard_fit_output_is_model "output would overwrite an input" fit-polynomials --model "$M" --output "$W/in/model.osim"
@@ -309,7 +309,7 @@ expect study_ipopt_unknown "solver.ipopt: Ipopt option 'no_such_option' = '1' wa
 printf 'variable,time,value\nq_pelvis_tx,0.1,abc\n' >in/warm_bad.csv
 study warm_bad_format
 sed -i 's/^max_iterations = 0$/max_iterations = 0\nwarm_start = "warm_bad.csv"/' in/warm_bad_format.toml
-expect study_warm_start_format "warm_bad.csv:2: column 'value': expected a number" track in/warm_bad_format.toml --no-report
+expect study_warm_start_format "warm_bad.csv:2:3: column 'value': found 'abc', expected a number" track in/warm_bad_format.toml --no-report
 TRIAL_NAME=$(printf 'de\tmo') study name_tab
 expect study_name_control_character "contains a control character" track in/name_tab.toml --no-report
 study stiffness_huge
@@ -337,7 +337,7 @@ poly() {  # poly NAME BODY: in/NAME.txt and in/NAME.toml naming it
   study "$1"
   sed -i "s|^muscles = false|polynomials = \"$1.txt\"|" "in/$1.toml"
 }
-P='muscle m\ncoordinates hip_flexion_r\norder 1\nsamples 10\nerrors 0 0 0 0 0 0\nterms 2\n'
+P='# sprintsim MTU length polynomials, version 1\nmuscle m\ncoordinates hip_flexion_r\norder 1\nsamples 10\nerrors 0 0 0 0 0 0\nterms 2\n'
 poly poly_terms "${P/terms 2/terms -5}0 0.1\n1 0.2\nend\n"
 poly poly_exponent "${P}0 0.1\n1e9 0.2\nend\n"
 poly poly_nan "${P}0 nan\n1 0.2\nend\n"
@@ -346,6 +346,78 @@ poly poly_truncated "${P}0 0.1\n"
 for f in poly_terms poly_exponent poly_nan poly_keyword poly_truncated; do
   expect "$f" "$f.txt:" track "in/$f.toml" --no-report
 done
+
+# ---- cases from the fuzz corpus (tests/bad_input/fuzz) ----------------------------------------
+cell tiny_step.trc "$T" 8 2 1e-9
+cell numframes.trc "$T" 3 3 5000
+variant dup_label.trc "$T" '4s/\tLASI\t/\tRASI\t/'
+for f in tiny_step numframes dup_label; do expect "trc_$f" "$f.trc:" ik --model "$M" --markers "in/$f.trc" --output "out/$f.mot"; done
+expect trc_tiny_step_message "follows the previous row by 1e-09 s, expected a step of at least 1e-06 s" ik --model "$M" --markers in/tiny_step.trc --output out/ts.mot
+sed 's/^inDegrees=yes/inDegrees=yes\ninDegrees=no/' in/kin.mot >in/indeg_twice.mot
+expect mot_indegrees_twice "indeg_twice.mot:" id --model "$M" --kinematics in/indeg_twice.mot --cutoff 6 --output out/i.sto
+python3 - <<'P'
+s = open('in/loads.xml').read()
+i = s.index('<ExternalForce'); j = s.index('</ExternalForce>') + len('</ExternalForce>')
+open('in/dup_force.xml', 'w').write(s[:j] + s[i:j] + s[j:])
+open('in/two_datafiles.xml', 'w').write(s.replace('</datafile>', '</datafile><datafile>grf.mot</datafile>'))
+P
+expect xml_dup_force "dup_force.xml:" id --model "$M" --kinematics in/kin.mot --loads in/dup_force.xml --cutoff 6 --output out/d.sto
+expect xml_two_datafiles "two_datafiles.xml:" id --model "$M" --kinematics in/kin.mot --loads in/two_datafiles.xml --cutoff 6 --output out/d.sto
+expect trialinfo_foot_without_stance "no stance of foot 'l'" trial-info --loads in/loads.xml --foot l
+sed 's|calcn_r|nobody|' in/loads.xml >in/nobody.xml
+expect trialinfo_body_no_foot "applied to 'nobody', expected a body whose name ends in _r" trial-info --loads in/nobody.xml
+variant unknown_function.osim "$M" '0,/<Constant name="function">\(.*\)<\/Constant>/s//<MysteryFunction name="function">\1<\/MysteryFunction>/'
+variant mass_hex.osim "$M" '0,/<mass>[^<]*</s//<mass>0x1p4</'
+variant muscle_dup.osim "$S0" '0,/<DeGrooteFregly2016Muscle name="gem_r">/s//<DeGrooteFregly2016Muscle name="glut_med1_r">/'
+variant muscle_no_name.osim "$S0" '0,/<DeGrooteFregly2016Muscle name="gem_r">/s//<DeGrooteFregly2016Muscle name="">/'
+variant muscle_type.osim "$S0" '0,/<DeGrooteFregly2016Muscle name="gem_r">/s//<FooMuscle name="gem_r">/; 0,/<\/DeGrooteFregly2016Muscle>/s//<\/FooMuscle>/'
+for f in unknown_function mass_hex muscle_dup muscle_no_name muscle_type; do expect "osim_$f" "$f.osim:" model-info "in/$f.osim"; done
+expect cli_flag_value "--json takes no value" model-info "$M" --json=yes
+expect cli_option_twice "--output given more than once" ik --model "$M" --markers "$T" --output out/a.mot --output out/b.mot
+expect cli_empty_output "--output: expected a value, found ''" ik --model "$M" --markers "$T" --output ""
+ln -sfn kin.mot in/kin_link.mot
+expect guard_output_symlink "in/kin_link.mot: --marker-errors is a symbolic link" ik --model "$M" --markers "$T" --output out/a.mot --marker-errors in/kin_link.mot
+expect guard_output_no_folder "--output names a file in out/none, which is not a folder" ik --model "$M" --markers "$T" --output out/none/a.mot
+mkdir -p in/readonly && chmod 555 in/readonly
+expect guard_output_readonly_folder "read-only folder in/readonly" ik --model "$M" --markers "$T" --output in/readonly/a.mot
+expect guard_synth_readonly_folder "readonly is read-only" synth --phase max-velocity --output in/readonly/sub --model "$M"
+printf 'NOPE 1\n' >in/w_unknown.txt
+expect ik_weights_unknown "marker weights name marker 'NOPE'" ik --model "$M" --markers "$T" --output out/a.mot --weights in/w_unknown.txt
+expect ik_no_frames "no frames inside the requested time range" ik --model "$M" --markers "$T" --output out/a.mot --start 100
+study ipopt_output_file
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nipopt = { output_file = "kin.mot" }/' in/ipopt_output_file.toml
+expect study_ipopt_output_file "Ipopt option 'output_file' names a file" track in/ipopt_output_file.toml --no-report
+for opt in 'linear_solver = "ma57"' 'nlp_scaling_method = "equilibration-based"' 'linear_system_scaling = "mc19"' \
+  'derivative_test = "second-order"'; do
+  n=ipopt_$(printf '%s' "$opt" | cut -d' ' -f1)
+  study "$n"
+  sed -i "s/^max_iterations = 0$/max_iterations = 0\nipopt = { $opt }/" "in/$n.toml"
+  expect "study_$n" "solver.ipopt: Ipopt option '$(printf '%s' "$opt" | cut -d' ' -f1)'" track "in/$n.toml" --no-report
+done
+study grf_bw_tiny '[bounds]' 'grf_bw = 1e-300'
+expect study_grf_bound_tiny "bounds.grf_bw" track in/grf_bw_tiny.toml --no-report
+warm() {  # warm NAME CSV-BODY NEEDLE: a study warm-started from in/NAME.csv
+  printf 'variable,time,value\n%b' "$2" >"in/$1.csv"
+  study "$1"
+  sed -i "s/^max_iterations = 0$/max_iterations = 0\nwarm_start = \"$1.csv\"/" "in/$1.toml"
+  expect "study_$1" "$3" track "in/$1.toml" --no-report
+}
+warm warm_long 'q[pelvis_tx]@demo.node0,0.1,1,7\n' "warm_long.csv:2: a row of 4 comma-separated fields, expected 3"
+warm warm_dup 'q[pelvis_tx]@demo.node0,0.1,1\nq[pelvis_tx]@demo.node0,0.1,1\n' "warm_dup.csv:3: variable 'q[pelvis_tx]@demo.node0' appears again"
+warm warm_same_time 'q[pelvis_tx]@demo.node0,0.1,1\nq[pelvis_tx]@demo.node1,0.1,2\n' "warm_same_time.csv:3: series 'q[pelvis_tx]@demo' has two values at time 0.1"
+warm warm_empty '' "warm_empty.csv: no rows after the header"
+warm warm_foreign 'zz_q[pelvis_tx]@demo.node0,0.1,1\n' "warm_foreign.csv: no series of this study's trials ('demo')"
+warm warm_huge 'q[pelvis_tx]@demo.node0,0.1,1e308\n' "warm_huge.csv:2:3: column 'value': found '1e308'"
+printf '[foot_contact]\nstiffness = nan\n' >in/params_nan.toml
+study validate_base
+expect validate_parameters_nan "params_nan.toml:2: 'foot_contact.stiffness' = nan" validate in/validate_base.toml --parameters in/params_nan.toml --no-report
+printf '[contact]\nstiffness = 1\n' >in/params_effect.toml
+expect validate_parameters_effect "params_effect.toml:1: effect 'contact' is not in this study" validate in/validate_base.toml --parameters in/params_effect.toml --no-report
+expect synth_set_unknown "override 'no.such=1': unknown key" synth --phase max-velocity --output out/synth_set --model "$M" --set no.such=1
+expect synth_polynomials_missing "in/none.txt: cannot open the polynomial file" synth --phase max-velocity --output out/synth_poly --model "$M" --polynomials in/none.txt
+if [ -z "${BAD_INPUT_SKIP_REPORT:-}" ]; then
+  expect report_output_is_run "is the run folder itself" report in/badrun --output in/badrun
+fi
 
 echo "bad_input: $passed of $cases cases passed"
 if [ "${#failures[@]}" -gt 0 ]; then

@@ -38,12 +38,18 @@ TEST_CASE("the output guard knows an input by identity, not by spelling", "[unit
   ::symlink("in.trc", (d.path + "/link.trc").c_str());
   char cwd[4096];
   REQUIRE(::getcwd(cwd, sizeof cwd));
-  for (const std::string& out : {d.path + "/../" + d.path + "/./in.trc", std::string(cwd) + "/" + in,
-                                 d.path + "/link.trc"}) {
+  for (const std::string& out : {d.path + "/../" + d.path + "/./in.trc", std::string(cwd) + "/" + in}) {
     OutputGuard g;
     g.add_input(in, "--markers");
     CHECK_THROWS_WITH(g.check_output(out, "--output"), Catch::Contains("output would overwrite an input file") &&
                                                            Catch::Contains("--markers"));
+  }
+  {  // a symbolic link is never replaced, whatever it points to
+    OutputGuard g;
+    g.add_input(in, "--markers");
+    CHECK_THROWS_WITH(g.check_output(d.path + "/link.trc", "--output"), Catch::Contains("link.trc: --output is a symbolic link"));
+    CHECK_THROWS_WITH(g.check_output(d.path + "/no_folder/x.mot", "--output"),
+                      Catch::Contains("x.mot: --output names a file in " + d.path + "/no_folder, which is not a folder"));
   }
   OutputGuard g;
   g.add_input(in, "--markers");

@@ -79,10 +79,27 @@ TEST_CASE("a polynomial fit recovers a polynomial and round-trips through its fi
   CHECK(back[0].exponents == p.exponents);
   {
     std::ofstream f("poly_bad.txt");
-    f << "muscle m1\ncoordinates a b\norder 1\nsamples 3\nerrors 0 0 0 0 0 0\nterms 3\n0 0 1.0\n0 1\n";
+    f << "# sprintsim MTU length polynomials, version 1\n"
+         "muscle m1\ncoordinates a b\norder 1\nsamples 3\nerrors 0 0 0 0 0 0\nterms 3\n0 0 1.0\n0 1\n";
   }
   CHECK_THROWS_WITH(muscle::read_polynomials("poly_bad.txt"),
-                    Catch::Contains("poly_bad.txt:8: term of m1 has 2 fields, expected 3"));
+                    Catch::Contains("poly_bad.txt:9: term of m1 has 2 fields, expected 3"));
+  auto bad = [](const std::string& content) {
+    std::ofstream("poly_bad.txt") << content;
+    return "poly_bad.txt";
+  };
+  const std::string head = "# sprintsim MTU length polynomials, version 1\n";
+  const std::string body = "muscle m1\ncoordinates a b\norder 1\nsamples 3\nerrors 0 0 0 0 0 0\nterms 1\n0 0 1.0\nend\n";
+  CHECK(muscle::read_polynomials(bad(head + body)).size() == 1);
+  CHECK_THROWS_WITH(muscle::read_polynomials(bad(body)), Catch::Contains("poly_bad.txt:1: not a polynomial file"));
+  CHECK_THROWS_WITH(muscle::read_polynomials(bad("# sprintsim MTU length polynomials, version 2\n" + body)),
+                    Catch::Contains("poly_bad.txt:1: polynomial file version '2', expected version 1"));
+  std::string twice = body;
+  twice.replace(twice.find("coordinates a b"), 15, "coordinates a a");
+  CHECK_THROWS_WITH(muscle::read_polynomials(bad(head + twice)), Catch::Contains("poly_bad.txt:3: coordinate 'a' is named twice"));
+  std::string nan_errors = body;
+  nan_errors.replace(nan_errors.find("errors 0"), 8, "errors nan");
+  CHECK_THROWS_WITH(muscle::read_polynomials(bad(head + nan_errors)), Catch::Contains("poly_bad.txt:6: errors: found 'nan'"));
   std::remove("poly_rt.txt");
   std::remove("poly_bad.txt");
 }

@@ -111,6 +111,10 @@ TEST_CASE("a non-finite cell or an unknown inDegrees is refused with file, line 
   m = mot;
   m.replace(m.find("inDegrees=yes"), 13, "inDegrees=no");
   CHECK_FALSE(trial::read_storage_string(m, "k.mot").in_degrees);
+  m = mot;
+  m.replace(m.find("inDegrees=yes"), 13, "inDegrees=yes\ninDegrees=no");
+  CHECK_THROWS_WITH(trial::read_storage_string(m, "k.mot"),
+                    Catch::Contains("k.mot:6: inDegrees=no contradicts inDegrees=yes on line 5, expected one inDegrees line"));
 }
 
 namespace {
@@ -148,4 +152,21 @@ TEST_CASE(".trc rows must have a cell per coordinate; inf and a bad rate are ref
   s = trc;
   s.replace(s.find("100\t100"), 3, "-1");
   CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("expected a rate > 0"));
+}
+
+TEST_CASE(".trc headers must agree with the data; marker names are unique; time steps are at least 1 µs", "[unit]") {
+  const std::string trc(kTrc);
+  std::string s = trc;
+  s.replace(s.find("	2	2	mm"), 7, "	3	2	mm");  // NumFrames 3, two rows: a truncated file
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:3: NumFrames 3, but the file has 2 frames"));
+  s = trc;
+  s.replace(s.find("	2	2	mm"), 7, "	2	3	mm");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:3: NumMarkers 3, but line 4 names 2 markers"));
+  s = trc;
+  s.replace(s.find("	B	"), 3, "	A	");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"), Catch::Contains("m.trc:4:6: marker 'A' is named twice"));
+  s = trc;
+  s.replace(s.find("2	0.01	"), 7, "2	1e-9	");
+  CHECK_THROWS_WITH(trial::read_trc_string(s, "m.trc"),
+                    Catch::Contains("m.trc:8: time 1e-09 follows the previous row by 1e-09 s, expected a step of at least 1e-06 s"));
 }

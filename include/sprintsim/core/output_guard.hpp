@@ -45,6 +45,14 @@ class OutputGuard {
 /// FIFO or device) that this process may write (access(W_OK)) and that has a write permission bit
 /// (so a read-only file is kept even for root). A path that does not exist passes.
 void check_replaceable(const std::string& path);
+/// Throws InputError unless `dir`, or the nearest existing folder it would be created in, is a
+/// folder this process may write with a write permission bit (read-only kept even for root).
+/// `what` names it: "output folder (--output)".
+///
+/// Throws InputError naming `output` and `option` unless `folder` is an existing folder this
+/// process may write and that has a write permission bit (read-only kept even for root).
+void check_folder_writable(const std::string& dir, const std::string& what);
+void check_writable_folder(const std::string& folder, const std::string& output, const std::string& option);
 
 /// Throws InputError unless `name` is usable as one file or folder name inside an output folder:
 /// not empty, no '/' or '\\', not "." or "..", no "..", no control characters. `what` names it

@@ -26,6 +26,13 @@ double parse_finite(const std::string& token, const std::string& context, const 
 /// Throws InputError "context: what: found 'token', expected a number of magnitude at most 1e9"
 /// when |v| > kMaxMagnitude (NaN passes: a data file's missing value).
 void check_magnitude(double v, const std::string& token, const std::string& context, const std::string& what);
+/// The shortest sampling interval a data file may have [s]: 1 µs (no motion-capture system,
+/// force plate or EMG amplifier samples faster than 1 MHz; shorter steps are a corrupted time
+/// column and turn every finite difference of the data into overflow).
+constexpr double kMinTimeStep = 1e-6;
+/// Throws InputError "context: time t does not increase ..." unless t > previous, and
+/// "... follows the previous row by d s, expected at least 1e-06 s" unless t - previous >= kMinTimeStep.
+void check_time_step(double previous, double t, const std::string& context);
 /// Parse whitespace-separated doubles; `expected` < 0 means any count.
 std::vector<double> parse_doubles(const std::string& s, const std::string& context,
                                   const std::string& what, int expected = -1);

@@ -7,6 +7,8 @@
 
 #include "sprintsim/model/multibody.hpp"
 #include "sprintsim/trial/storage.hpp"
+#include <ostream>
+
 #include "sprintsim/trial/trc.hpp"
 
 namespace sprintsim::preprocess {
@@ -16,6 +18,8 @@ struct IkToolOptions {
   std::map<std::string, double> weights;  ///< marker → weight; absent = 1
   bool weights_exclusive = false;         ///< only the markers named in weights
   double start_time = -1e30, end_time = 1e30;
+  /// One line when the inputs are checked and the frames start: "ik: K frames, M markers, N coordinates".
+  std::ostream* progress = nullptr;
 };
 
 struct IkToolResult {

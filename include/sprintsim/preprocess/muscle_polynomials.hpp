@@ -47,6 +47,11 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
 /// a coordinate the model lacks).
 void bind_polynomials(std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec);
 
+/// InputError naming `file` unless the polynomials read from it hold exactly one per muscle of
+/// the model, each on the model's coordinates (a muscle left out would silently leave the model).
+void check_polynomials_cover(const std::vector<muscle::MtuPolynomial>& polys, const model::ModelSpec& spec,
+                             const std::string& file);
+
 }  // namespace sprintsim::preprocess
 
 #include "sprintsim/muscle/muscle_set.hpp"

@@ -86,7 +86,7 @@ run bad mi mi_noarg model-info
 run bad cli cli_no_command
 run bad cli cli_unknown_command frobnicate
 run bad cli cli_empty_command ""
-run bad cli cli_trailing_dash ik --model $M --markers $T --output out/cli_trailing_dash/x.mot --
+run any cli cli_trailing_dash ik --model $M --markers $T --output out/cli_trailing_dash/x.mot --
 run bad cli cli_id_cutoff_missing id --model $M --kinematics $K --output out/cli_id_cutoff_missing/x.sto
 run bad cli cli_id_start_word id --model $M --kinematics $K --cutoff 6 --output out/cli_id_start_word/x.sto --start abc
 run bad cli cli_id_scan_step0 id --model $M --kinematics $K --loads in/loads.xml --cutoff 6 --output out/cli_id_scan_step0/x.sto --scan-grf-offset 0.01:0

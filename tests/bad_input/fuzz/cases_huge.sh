@@ -13,7 +13,7 @@ v h_gravity_1e300.osim $M 's|<gravity>[^<]*<|<gravity>0 -1e300 0<|'; idm h_gravi
 v h_linear_1e300.osim $M '0,/<coefficients> 1 0</s//<coefficients> 1e300 0</'; idm h_linear_1e300; ikm h_linear_1e300
 v h_masscenter_1e300.osim $M '0,/<mass_center>[^<]*</s//<mass_center>1e300 0 0</'; idm h_masscenter_1e300
 # GRF huge and markers huge
-awk 'BEGIN{FS=OFS="\t"} NR>=8{$6=$6*1e300} {print}' in/grf.mot >in/h_cop.mot; sed 's|<datafile>[^<]*<|<datafile>h_cop.mot<|' in/loads.xml >in/h_cop.xml
+awk 'BEGIN{FS=OFS="\t"} NR>=8{$5=$5*1e300} {print}' in/grf.mot >in/h_cop.mot; sed 's|<datafile>[^<]*<|<datafile>h_cop.mot<|' in/loads.xml >in/h_cop.xml
 run bad mot grf_h_cop_1e300 id --model $M --kinematics $K --loads in/h_cop.xml --cutoff 6 --output out/grf_h_cop_1e300/id.sto
 awk 'BEGIN{FS=OFS="\t"} NR>=8{$3=$3+1e300} {print}' in/grf.mot >in/h_fx.mot; sed 's|<datafile>[^<]*<|<datafile>h_fx.mot<|' in/loads.xml >in/h_fx.xml
 run bad mot grf_h_fx_1e300 id --model $M --kinematics $K --loads in/h_fx.xml --cutoff 6 --output out/grf_h_fx_1e300/id.sto

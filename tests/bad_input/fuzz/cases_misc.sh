@@ -52,7 +52,7 @@ w warm_fifo_path fifo
 python3 -c "
 L=open('in/sol.csv').read().split('\n'); L.insert(5,L[4]); open('in/sol_dup.csv','w').write('\n'.join(L))"; w warm_dup_row sol_dup.csv
 # ---------- polynomial files (muscle-driven sprinter study) ----------
-pmk() { # pmk NAME ; study with sprinter + polynomials in/NAME.txt
+pmk() { # pmk NAME [MODE] ; study with sprinter + polynomials in/NAME.txt
 cat >in/p_$1.toml <<T
 [model]
 file = "sprinter.osim"
@@ -70,9 +70,9 @@ loads = "sloads.xml"
 intervals = 2
 search_frames = 120
 T
-run bad poly poly_$1 track in/p_$1.toml --no-report
+run "${2:-bad}" poly poly_$1 track in/p_$1.toml --no-report
 }
-cp in/poly.txt in/pl_ok.txt; pmk pl_ok
+cp in/poly.txt in/pl_ok.txt; pmk pl_ok any  # the unedited file: exit 1 (no iterations), never 2
 python3 - <<'P'
 import re
 W='in/'
@@ -104,4 +104,5 @@ out('pl_crlf', s.replace('\n','\r\n'))
 out('pl_coords_empty', s.replace('coordinates hip_flexion_r hip_adduction_r hip_rotation_r','coordinates',1))
 out('pl_coords_dup', s.replace('coordinates hip_flexion_r hip_adduction_r hip_rotation_r','coordinates hip_flexion_r hip_flexion_r hip_rotation_r',1))
 P
-for f in pl_missing_muscle pl_dup_muscle pl_unknown_muscle pl_unknown_coord pl_terms_lie_big pl_terms_lie_small pl_terms_huge pl_order_neg pl_exponent_neg pl_exponent_frac pl_coef_inf pl_coef_huge pl_coef_missing pl_errors_nan pl_no_header pl_bad_version pl_switch_bad pl_switch_unknown pl_segment_neg pl_segment_range pl_empty pl_only_comments pl_crlf pl_coords_empty pl_coords_dup; do pmk $f; done
+for f in pl_missing_muscle pl_dup_muscle pl_unknown_muscle pl_unknown_coord pl_terms_lie_big pl_terms_lie_small pl_terms_huge pl_order_neg pl_exponent_neg pl_exponent_frac pl_coef_inf pl_coef_huge pl_coef_missing pl_errors_nan pl_no_header pl_bad_version pl_switch_bad pl_switch_unknown pl_segment_neg pl_segment_range pl_empty pl_only_comments pl_coords_empty pl_coords_dup; do pmk $f; done
+pmk pl_crlf any  # Windows line ends are the same file

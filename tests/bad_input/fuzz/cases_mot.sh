@@ -49,7 +49,7 @@ awk 'BEGIN{FS=OFS="\t"} NR>=8{$3=$3*1e300} {print}' $G >in/g_huge.mot; g g_huge
 awk 'BEGIN{FS=OFS="\t"} NR>=8 && NR%2{$1=$1} NR>=8 && NR%2==0{next} {print}' $G >in/g_half.mot; g g_half any
 sed 's/^nRows=601/nRows=2/' $G >in/g_nrows.mot; g g_nrows any
 # ExternalLoads XML
-xl() { run "${3:-bad}" xml "xml_$1" id --model $M --kinematics $K --loads in/$1.xml --cutoff 6 --output "out/xml_$1/id.sto"; }
+xl() { run "${2:-bad}" xml "xml_$1" id --model $M --kinematics $K --loads in/$1.xml --cutoff 6 --output "out/xml_$1/id.sto"; }
 sed 's|<datafile>[^<]*</datafile>||' $X >in/x_no_datafile.xml; xl x_no_datafile
 sed 's|<datafile>[^<]*<|<datafile><|' $X >in/x_empty_datafile.xml; xl x_empty_datafile
 sed 's|<datafile>[^<]*<|<datafile>.<|' $X >in/x_dot_datafile.xml; xl x_dot_datafile
@@ -61,7 +61,7 @@ sed 's|ground_force_r_v<|ground_force_q_v<|' $X >in/x_wrong_force_id.xml; xl x_w
 sed 's|ground_force_r_p<|nope_p<|' $X >in/x_wrong_point_id.xml; xl x_wrong_point_id
 sed 's|ground_torque_r_<|nope_t<|' $X >in/x_wrong_torque_id.xml; xl x_wrong_torque_id
 sed 's|<force_expressed_in_body>ground|<force_expressed_in_body>moon|' $X >in/x_expr_missing.xml; xl x_expr_missing
-sed 's|<ExternalForce name="RightGRF">.*</ExternalForce>||' $X >in/x_no_forces.xml; xl x_no_forces any
+python3 -c "import re,sys; s=open('$X').read(); open('in/x_no_forces.xml','w').write(re.sub(r'<ExternalForce name=\"RightGRF\">.*?</ExternalForce>', '', s, flags=re.S))"; xl x_no_forces
 python3 - <<'P'
 s=open('in/loads.xml').read()
 i=s.index('<ExternalForce'); j=s.index('</ExternalForce>')+len('</ExternalForce>')

@@ -3,7 +3,7 @@
 cd "$W"; M=in/model.osim; K=in/kin.mot; T=in/markers.trc
 ln -f in/kin.mot in/kin_hard.mot
 run bad out out_id_hardlink id --model $M --kinematics $K --cutoff 6 --output in/kin_hard.mot
-run bad out out_ik_output_is_model_hardlink ik --model $M --markers $T --output in/model_hard.osim; ln -f in/model.osim in/model_hard.osim
+ln -f in/model.osim in/model_hard.osim; run bad out out_ik_output_is_model_hardlink ik --model $M --markers $T --output in/model_hard.osim
 run bad out out_ik_output_model_hardlink2 ik --model $M --markers $T --output in/model_hard.osim
 ln -sfn ../in/kin.mot in/kin_rel_link.mot
 run bad out out_id_marker_errors_link ik --model $M --markers $T --output out/out_id_marker_errors_link/a.mot --marker-errors in/kin_rel_link.mot

@@ -57,14 +57,15 @@ mk markers_path 's|^kinematics = "kin.mot"|markers = "markers.trc"|'; t2 any mar
 mk markers_with_locks 's|^kinematics = "kin.mot"|markers = "markers.trc"\nik_locks = { nosuch = 3 }|'; t2 bad markers_with_locks
 mk stance_foot_l 's|^intervals = 4|intervals = 4\nfoot = "l"|'; t2 bad stance_foot_l
 mk unicode_key '' '[weights]\n"wéights" = 1'; t2 bad unicode_key
-mk name_unicode 's/^name = "demo"/name = "démo✓"/'; t2 bad name_unicode
+mk name_unicode 's/^name = "demo"/name = "démo✓"/'; t2 any name_unicode  # a Unicode name is a valid name
 mk emg_garbage 's|^intervals = 4|intervals = 4\nemg = ["kin.mot"]|'; t2 bad emg_garbage
 printf 'time,TA\n0,1\n0,2\n' >in/emg_duptime.csv; mk emg_duptime 's|^intervals = 4|intervals = 4\nemg = ["emg_duptime.csv"]|'; t2 bad emg_duptime
 printf 'time,TA\n0,nan\n1,2\n' >in/emg_nan.csv; mk emg_nan 's|^intervals = 4|intervals = 4\nemg = ["emg_nan.csv"]|'; t2 bad emg_nan
 # --set odd values
 for s in 'solver.max_iterations=' 'solver.max_iterations=abc' 'solver.max_iterations=1e3' 'nosuch.key=1' '=1' 'solver' 'trial.intervals=5' 'trial[0].intervals=nan' 'model.height=inf' 'model.height="1.8"' 'solver.ipopt={tol=1}' 'solver.hessian=exact' 'output.folder=/proc/self' 'model.file=/dev/null' 'weights.coordinates.nosuch=1' 'solver.max_iterations=0=0' 'contact.calibrate=[' 'solver.tolerance=-0.0'; do
   n=set_$(printf '%s' "$s" | tr -c 'a-zA-Z0-9' '_' | cut -c1-40)
-  mk $n ''; t2 bad $n --set "$s"
+  mode=bad; [ "$s" = 'solver.ipopt={tol=1}' ] && mode=any  # tol = 1 is a valid (loose) Ipopt tolerance
+  mk $n ''; t2 $mode $n --set "$s"
 done
 mk set_twice ''; t2 any set_twice --set solver.max_iterations=0 --set solver.max_iterations=1
 mk output_opt_file ''; t2 bad output_opt_file --output in/kin.mot

@@ -16,7 +16,7 @@ cell t_frame_dup.trc $T 9 1 2; ik t_frame_dup any
 cell t_time_dup.trc $T 9 2 0.005; ik t_time_dup
 cell t_time_inf.trc $T 9 2 inf; ik t_time_inf
 cell t_cell_NaN.trc $T 9 5 NaN; ik t_cell_NaN any
-cell t_cell_nanq.trc $T 9 5 nan\(ind\); ik t_cell_nanq
+cell t_cell_nanq.trc $T 9 5 nan\(ind\); ik t_cell_nanq any  # nan(ind) is how MSVC prints NaN: a gap
 cell t_cell_1e999.trc $T 9 5 1e999; ik t_cell_1e999
 cell t_cell_hexfloat.trc $T 9 5 0x1p3; ik t_cell_hexfloat any
 cell t_cell_comma.trc $T 9 5 1,5; ik t_cell_comma

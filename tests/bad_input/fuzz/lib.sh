@@ -27,8 +27,9 @@ run() {
   elif [ "$rc" -ge 128 ]; then why="crashed($rc)"
   elif [ "$rc" -eq 3 ]; then why="internal-error(3)"
   elif [ "$mode" = bad ] && [ "$rc" -ne 2 ]; then why="exit $rc, expected 2"
-  elif [ "$rc" -eq 2 ] && [ "$lines" -ne 1 ]; then why="$lines stderr lines"
-  elif [ "$rc" -eq 2 ] && [ "$bytes" -gt 600 ]; then why="stderr $bytes bytes (echo?)"
+  elif [ "$rc" -eq 2 ] && { [ "$(grep -c ': error: ' "$o/.stderr")" -ne 1 ] || ! tail -n 1 "$o/.stderr" | grep -qE '^(track_sprint|sprintsim\.report): error: '; }; then
+    why="not one error line, the last ($lines stderr lines)"
+  elif [ "$rc" -eq 2 ] && [ "$(tail -n 1 "$o/.stderr" | wc -c)" -gt 600 ]; then why="error line of $(tail -n 1 "$o/.stderr" | wc -c) bytes (echo?)"
   fi
   if [ "$before" != "$after" ]; then
     local chg
