@@ -60,6 +60,7 @@ std::map<std::string, double> coordinate_values(const model::ModelSpec& spec, co
       throw InputError(option + " names coordinate '" + name + "', which " + model_path + " does not have" +
                        (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
     }
+    if (out.count(name)) throw InputError(option + " names coordinate '" + name + "' twice, expected each once");
     out[name] = spec.coordinates[c].motion == model::MotionType::Translational ? v : v * M_PI / 180.0;
   }
   return out;
@@ -236,6 +237,9 @@ int id(const IdArgs& a) {
   const bool have_loads = !a.loads.empty();
   const auto tau =
       preprocess::run_inverse_dynamics(mb, k, have_loads ? &loads : nullptr, have_loads ? &grf : nullptr, o);
+  if (!tau.data.allFinite())  // no NaN reaches a result file, whatever the data did to the ID
+    throw InputError(a.kinematics + ": the inverse dynamics of these data is not finite (missing values in the "
+                     "kinematics or GRF inside the window?); nothing written");
   trial::write_storage(a.output, tau);
   preprocess::GrfOffsetScan scan;
   if (a.scan_grf_offset.empty() && (!std::isnan(a.start) || !std::isnan(a.end)))
@@ -313,7 +317,14 @@ int fit_polynomials(const FitPolynomialsArgs& a) {
   const auto pose = coordinate_values(mb.spec(), a.model, a.poses, "fit-polynomials: --pose");
   std::cerr << "fit-polynomials: sampling " << a.fit.samples + a.fit.validation_samples << " poses of "
             << mb.spec().muscles.size() << " muscles...\n";
-  const auto r = preprocess::fit_muscle_polynomials(mb, a.fit);
+  const auto r = [&] {
+    try {
+      return preprocess::fit_muscle_polynomials(mb, a.fit);
+    } catch (const InputError& e) {  // a muscle path the fit cannot use: name the model
+      if (std::string(e.what()).find(a.model) != std::string::npos) throw;
+      throw InputError(a.model + ": " + e.what());
+    }
+  }();
   muscle::write_polynomials(a.output, r.polynomials);
   if (!a.report.empty()) text::write_file_atomic(a.report, r.report);
   std::cout << r.report << "written: " << a.output << "\n";

@@ -10,6 +10,7 @@
 
 #include "cli.hpp"
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
 
 namespace cmd = track_sprint;
 
@@ -39,10 +40,10 @@ int main(int argc, char** argv) {
     }
     return cmd::dispatch(app, c);
   } catch (const sprintsim::InputError& e) {
-    std::cerr << "track_sprint: error: " << e.what() << "\n";
+    std::cerr << "track_sprint: error: " << sprintsim::text::error_line(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "track_sprint: internal error: " << e.what() << "\n";
+    std::cerr << "track_sprint: internal error: " << sprintsim::text::error_line(e.what()) << "\n";
     return 3;
   }
 }

@@ -108,34 +108,81 @@ def make_report(folder, output=None):
     return md
 
 
+def _one_line(text):
+    """An error message as one readable line (control characters as '?', long words cut), as
+    track_sprint prints its own (core/text.hpp error_line)."""
+    words = []
+    for w in "".join(c if c.isprintable() else "?" for c in str(text)).split(" "):
+        words.append(w if len(w) <= 100 else w[:30] + "..." + w[-60:])
+    line = " ".join(words)
+    return line if len(line) <= 560 else line[:560] + "..."
+
+
+def _check_run_folder(run, out):
+    """Bad input before any file is read: a summary.json of the right shape with finite numbers,
+    trial names that stay inside the folder, only regular files (a FIFO would block), and a
+    writable report folder (its permission bits, also for root). Raises ReportInputError."""
+    summary_path = os.path.join(run, "summary.json")
+    for name in sorted(os.listdir(run)):
+        path = os.path.join(run, name)
+        if not os.path.isdir(path) and not os.path.isfile(path):
+            raise ReportInputError(f"{path}: is not a regular file (a FIFO, socket or device); expected a run folder's file")
+
+    def no_constant(c):
+        raise ReportInputError(f"{summary_path}: the number {c}; expected finite numbers")
+
+    with open(summary_path, encoding="utf-8") as f:
+        summary = json.load(f, parse_constant=no_constant)
+    if not isinstance(summary, dict) or not isinstance(summary.get("trials"), dict) or not summary["trials"]:
+        raise ReportInputError(f"{summary_path}: expected an object whose 'trials' maps each trial name to its results")
+    for name, info in summary["trials"].items():
+        if (not name or "/" in name or "\\" in name or ".." in name or name == "."
+                or any(not c.isprintable() for c in name)):
+            raise ReportInputError(f"{summary_path}: trial name '{_one_line(name)[:40]}' would leave the run folder; "
+                                   "expected a plain file name")
+        if not isinstance(info, dict):
+            raise ReportInputError(f"{summary_path}: trial '{name}': expected an object of its results")
+    at = out
+    while not os.path.exists(at):
+        at = os.path.dirname(os.path.abspath(at))
+    mode = os.stat(at).st_mode
+    if not os.access(at, os.W_OK) or not (mode & 0o222):
+        raise ReportInputError(f"{out}: the report folder {'is' if at == out else 'would be made in ' + at + ', which is'} "
+                               "read-only; expected a folder you can write to (--output)")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m sprintsim.report", description=__doc__.split("\n\n")[0])
     p.add_argument("run", help="run folder written by track_sprint track/calibrate/validate")
     p.add_argument("--output", help="report folder (default RUN/report)")
     a = p.parse_args(argv)
-    if not os.path.exists(os.path.join(a.run, "summary.json")):
-        print(f"sprintsim.report: error: {a.run} is not a run folder (no summary.json)", file=sys.stderr)
+
+    def fail(message):
+        print(f"sprintsim.report: error: {_one_line(message)}", file=sys.stderr)
         return 2
+
+    if not os.path.isfile(os.path.join(a.run, "summary.json")):
+        return fail(f"{a.run} is not a run folder (no summary.json)")
     out = a.output or os.path.join(a.run, "report")
     if os.path.isdir(out) and os.path.samefile(out, a.run):
-        print(f"sprintsim.report: error: --output {out} is the run folder itself, expected a folder of the report's "
-              f"own (default RUN/report), so the run's files stay as the run wrote them", file=sys.stderr)
-        return 2
+        return fail(f"--output {out} is the run folder itself, expected a folder of the report's own (default "
+                    "RUN/report), so the run's files stay as the run wrote them")
     if os.path.exists(out) and not os.path.isdir(out):
-        print(f"sprintsim.report: error: --output {out} is a file, expected a folder", file=sys.stderr)
-        return 2
+        return fail(f"--output {out} is a file, expected a folder")
     try:
+        _check_run_folder(a.run, out)
         md = make_report(a.run, a.output)
     except ReportInputError as e:
-        print(f"sprintsim.report: error: {e}", file=sys.stderr)
-        return 2
+        return fail(str(e))
     except json.JSONDecodeError as e:  # a damaged summary.json: one line, its place
-        print(f"sprintsim.report: error: {os.path.join(a.run, 'summary.json')}:{e.lineno}:{e.colno}: {e.msg}",
-              file=sys.stderr)
-        return 2
+        return fail(f"{os.path.join(a.run, 'summary.json')}:{e.lineno}:{e.colno}: {e.msg}")
     except (OSError, ValueError) as e:  # the bound readers' InputError is a ValueError
-        print(f"sprintsim.report: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", file=sys.stderr)
-        return 2
+        message = str(e).splitlines()[0] if str(e) else type(e).__name__
+        return fail(message if a.run in message else f"{a.run}: {message}")
+    except (KeyError, TypeError, IndexError, AttributeError, RecursionError, SyntaxError) as e:
+        # A run folder whose files have the wrong shape (hand-edited, truncated, another tool's).
+        return fail(f"{a.run}: a damaged run folder ({type(e).__name__}: {e}); expected one written by "
+                    "track_sprint track, calibrate or validate")
     print(md)
     print(os.path.join(os.path.dirname(md), "report.html"))
     return 0

@@ -79,6 +79,11 @@ def read_solution(folder):
             i = int(np.flatnonzero(bad.to_numpy())[0])
             raise ReportInputError(f"{path}:{i + 2}: {column} '{raw[column].iloc[i]}' of {raw['variable'].iloc[i]}; "
                                    "expected a number")
+        inf = np.isinf(number.to_numpy(dtype=float))
+        if inf.any():
+            i = int(np.flatnonzero(inf)[0])
+            raise ReportInputError(f"{path}:{i + 2}: {column} '{raw[column].iloc[i]}' of {raw['variable'].iloc[i]}; "
+                                   "expected a finite number")
         out[column] = number
     return out
 

@@ -66,6 +66,41 @@ std::string quote_token(const std::string& token) {
   return "'" + t + (token.size() > kMax ? "...'" : "'");
 }
 
+namespace {
+/// s cut to at most n bytes, backing off so no UTF-8 character is split.
+std::string cut_utf8(const std::string& s, size_t n) {
+  if (s.size() <= n) return s;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n);
+}
+}  // namespace
+
+std::string error_line(const std::string& message) {
+  constexpr size_t kWord = 100, kHead = 30, kTail = 60, kLine = 560;
+  std::string out, word;
+  auto tail_utf8 = [](const std::string& w, size_t n) {  // the last n bytes, from a character's start
+    size_t k = w.size() - n;
+    while (k < w.size() && (static_cast<unsigned char>(w[k]) & 0xC0) == 0x80) ++k;
+    return w.substr(k);
+  };
+  auto flush = [&] {  // a long word keeps its start and its end (a path's file name and line)
+    out += word.size() > kWord ? cut_utf8(word, kHead) + "..." + tail_utf8(word, kTail) : word;
+    word.clear();
+  };
+  for (char c : message) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F) c = '?';
+    if (c == ' ') {
+      flush();
+      out += ' ';
+    } else {
+      word += c;
+    }
+  }
+  flush();
+  return out.size() > kLine ? cut_utf8(out, kLine) + "..." : out;
+}
+
 double parse_double(const std::string& token, const std::string& context,
                     const std::string& what) {
   const std::string t = trim(token);

@@ -719,6 +719,12 @@ ModelSpec read_osim_string(const std::string& content, const std::string& file) 
       continue;
     }
     if (Reader::name_of(b) == "ground") continue;  // 3.x ground body
+    // A whole-body model has tens of bodies; the derivative structures grow with the cube of
+    // the tree's size, so a limit keeps a malformed or generated file from running for hours.
+    constexpr size_t kMaxBodies = 500;
+    if (r.spec.bodies.size() == kMaxBodies)
+      throw InputError(where(file, b->GetLineNum()) + ": more than " + std::to_string(kMaxBodies) +
+                       " bodies, expected a musculoskeletal model (tens of bodies)");
     r.spec.bodies.push_back(r.read_body(b, v4, r.spec.warnings));
     body_elems.push_back(b);
   }

@@ -53,6 +53,8 @@ std::map<std::string, double> read_marker_weights(const std::string& path, bool*
     if (v < 0)
       throw InputError(where(path, ln) + ": weight " + text::quote_token(tok[1]) + " of marker " +
                        text::quote_token(tok[0]) + ", expected >= 0");
+    if (w.count(tok[0]))
+      throw InputError(where(path, ln) + ": marker " + text::quote_token(tok[0]) + " is given a weight twice, expected once");
     w[tok[0]] = v;
   }
   return w;

@@ -292,12 +292,11 @@ PolynomialFitResult fit_muscle_polynomials(const model::Multibody& model, const 
     Eigen::MatrixXd q, r, qv, rv;
     Eigen::VectorXd l, lv;
     muscle::MtuPolynomial best;
-    if (use.empty()) {
-      best.muscle = spec.muscles[m].name;
-      best.order = 0;
-      best.exponents = Eigen::MatrixXi::Zero(1, 0);
-      best.coefficients = Eigen::VectorXd::Constant(1, Lt[0][m]);
-    } else {
+    if (use.empty())  // the tracking problem's MTUs act through their moment arms
+      throw InputError(spec.file + ": muscle '" + spec.muscles[m].name + "': its length changes with no coordinate "
+                       "(moment arms below " + text::format_number(o.span_threshold) + " m in every sampled pose; "
+                       "coinciding path points?), expected a muscle that spans a joint");
+    {
       local(Qt, Lt, Rt, q, l, r);
       local(Qv, Lv, Rv, qv, lv, rv);
       auto search = [&](const Eigen::MatrixXd& qq, const Eigen::VectorXd& ll, const Eigen::MatrixXd& rr) {

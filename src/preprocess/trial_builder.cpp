@@ -208,6 +208,13 @@ Trial make_trial(const model::Multibody& model, const std::string& kin_path, con
     for (auto& e : envs) ptrs.push_back(&e);
     trial::normalise_emg(ptrs);
     const trial::Table& e = envs.front();
+    // The envelopes are interpolated at the trial's times: the first file must cover the window
+    // (held values beyond its ends would be tracked as EMG).
+    const double t0 = T.time[0], t1 = T.time[T.time.size() - 1];
+    if (e.time.size() < 2 || e.time[0] > t0 + 1e-6 || e.time[e.time.size() - 1] < t1 - 1e-6)
+      throw InputError(o.emg_files.front() + ": its times (" + fmt(e.time[0], 3) + "–" + fmt(e.time[e.time.size() - 1], 3) +
+                       " s) do not cover the trial's window (" + fmt(t0, 3) + "–" + fmt(t1, 3) +
+                       " s), expected EMG recorded with the trial");
     T.emg.name = "EMG envelopes (normalised)";
     T.emg.labels = e.labels;
     T.emg.time = T.time;

@@ -266,7 +266,11 @@ void apply_parameter_table(const std::string& file, const toml::table& pt, const
     for (auto&& [pname, v] : *node.as_table()) {
       auto val = v.value<double>();
       if (!val) throw InputError(file + ": '" + std::string(ename.str()) + "." + std::string(pname.str()) + "' must be a number");
-      eff->set_value(std::string(pname.str()), *val);
+      try {
+        eff->set_value(std::string(pname.str()), *val);
+      } catch (const InputError& e) {
+        throw InputError(file + ":" + std::to_string(v.source().begin.line) + ": " + e.what());
+      }
     }
   }
 }
@@ -374,7 +378,11 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     d.height = study.height;
     d.wind = study.drag_wind;
     d.drag_coefficient = study.drag_coefficient;
-    drag = std::make_shared<effects::AerodynamicDrag>(mb, d);
+    try {
+      drag = std::make_shared<effects::AerodynamicDrag>(mb, d);
+    } catch (const InputError& e) {
+      throw InputError(study.file + ": effects.drag: " + e.what());
+    }
     effects.push_back(drag);
   }
   if (study.mtp_spring) {  // the MTP joints found from the model's tree (model/coordinate_groups.hpp)

@@ -40,6 +40,10 @@ const toml::table* table_of(const Reader& R, const toml::table& t, const std::st
 }
 
 void apply_override(toml::table& root, const std::string& ov, const std::string& file) {
+  for (char c : ov)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      throw InputError("override " + text::quote_token(ov) + ": holds a control character (a line break?), expected one "
+                       "KEY=VALUE per --set");
   const auto eq = ov.find('=');
   if (eq == std::string::npos || eq == 0)
     throw InputError("override '" + ov + "': expected KEY=VALUE (e.g. solver.max_iterations=50)");

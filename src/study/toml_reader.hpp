@@ -81,6 +81,7 @@ public:
     for (const auto& e : *n->as_array()) {
       if (!e.is_string()) fail(&e, "'" + where + "' must hold strings, found " + type_name(e));
       out.push_back(*e.value<std::string>());
+      check_plain(e, where, out.back());
     }
     return out;
   }
@@ -103,7 +104,16 @@ public:
   }
   std::string as_string(const toml::node& n, const std::string& where) const {
     if (!n.is_string()) fail(&n, "'" + where + "' must be a string, found " + type_name(n));
-    return *n.value<std::string>();
+    std::string v = *n.value<std::string>();
+    check_plain(n, where, v);
+    return v;
+  }
+  /// Names, paths and choices hold no control characters (a NUL ended a path early; a line
+  /// break split a name in every message and file).
+  void check_plain(const toml::node& n, const std::string& where, const std::string& v) const {
+    for (char c : v)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+        fail(&n, "'" + where + "' holds a control character (a line break, tab or NUL), expected plain text");
   }
   std::vector<std::string> as_strings(const toml::node& n, const std::string& where) const {
     if (!n.is_array()) fail(&n, "'" + where + "' must be an array of strings, found " + type_name(n));

@@ -26,6 +26,11 @@ namespace {
 void check_options(const SynthOptions& o) {
   if (o.output.empty()) throw InputError("synth: no output folder given (--output DIR)");
   if (o.intervals < 3 * 2) throw InputError("synth: the truth mesh needs at least 6 intervals, found " + std::to_string(o.intervals));
+  // The study key trial.intervals' range (study/schema.cpp): the truth study and the tracking
+  // studies synth writes must be ones track reads.
+  if (o.intervals > 2000) throw InputError("synth: --intervals " + std::to_string(o.intervals) + ", expected at most 2000");
+  if (o.tracking_intervals < 1 || o.tracking_intervals > 2000)
+    throw InputError("synth: --tracking-intervals " + std::to_string(o.tracking_intervals) + ", expected 1 to 2000");
   if (o.tracking_intervals * 3 > o.intervals)
     throw InputError("synth: the truth mesh (" + std::to_string(o.intervals) +
                      " intervals) must be at least 3 times the tracking mesh (" + std::to_string(o.tracking_intervals) + ")");

@@ -30,6 +30,15 @@ Table read_emg_csv_string(const std::string& content, const std::string& file) {
       if (text::lower(tok[0]) != "time")
         throw InputError(where(file, ln) + ": first column is " + text::quote_token(tok[0]) + ", expected 'time'");
       t.labels.assign(tok.begin() + 1, tok.end());
+      if (t.labels.empty()) throw InputError(where(file, ln) + ": only a time column, expected at least one EMG channel");
+      for (size_t c = 0; c < t.labels.size(); ++c) {
+        if (t.labels[c].empty())
+          throw InputError(where(file, ln) + ": column " + std::to_string(c + 2) + " has no name, expected a channel name");
+        for (size_t d = 0; d < c; ++d)
+          if (t.labels[d] == t.labels[c])
+            throw InputError(where(file, ln) + ": channel " + text::quote_token(t.labels[c]) + " is named twice (columns " +
+                             std::to_string(d + 2) + " and " + std::to_string(c + 2) + "), expected unique names");
+      }
       ncol = tok.size();
       continue;
     }

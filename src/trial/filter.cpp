@@ -5,6 +5,7 @@
 #include <string>
 
 #include "sprintsim/core/error.hpp"
+#include "sprintsim/core/text.hpp"
 
 namespace sprintsim::trial {
 
@@ -18,6 +19,11 @@ std::vector<Biquad> butterworth(int order, double fc, double fs, bool high) {
   if (!(fc > 0) || !(fc < fs / 2))
     throw InputError(std::string(kind) + " cut-off " + std::to_string(fc) + " Hz, expected 0 < fc < " +
                      std::to_string(fs / 2) + " Hz (half the sampling rate)");
+  // Below 1e-4 of the sampling rate the sections' coefficients lose every digit (the gain ω_a²
+  // underflows against K²) and the filtered data become NaN.
+  if (fc < 1e-4 * fs)
+    throw InputError(std::string(kind) + " cut-off " + text::format_number(fc) + " Hz, expected at least 1e-4 of the " +
+                     "sampling rate (" + text::format_number(1e-4 * fs) + " Hz)");
   const double K = 2.0 * fs;
   const double wa = K * std::tan(M_PI * fc / fs);  // pre-warped analog cut-off (eq. 20)
   std::vector<Biquad> sos;

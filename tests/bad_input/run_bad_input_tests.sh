@@ -311,7 +311,7 @@ study warm_bad_format
 sed -i 's/^max_iterations = 0$/max_iterations = 0\nwarm_start = "warm_bad.csv"/' in/warm_bad_format.toml
 expect study_warm_start_format "warm_bad.csv:2:3: column 'value': found 'abc', expected a number" track in/warm_bad_format.toml --no-report
 TRIAL_NAME=$(printf 'de\tmo') study name_tab
-expect study_name_control_character "contains a control character" track in/name_tab.toml --no-report
+expect study_name_control_character "holds a control character" track in/name_tab.toml --no-report
 study stiffness_huge
 sed -i 's/^calibrate = \[\]$/calibrate = []\nstiffness = { value = 1e300, upper = 1e300 }/' in/stiffness_huge.toml
 expect study_contact_stiffness_huge "'contact.stiffness.value' = 1e+300, expected a number of magnitude at most 1e9" track in/stiffness_huge.toml --no-report
@@ -417,7 +417,34 @@ expect synth_set_unknown "override 'no.such=1': unknown key" synth --phase max-v
 expect synth_polynomials_missing "in/none.txt: cannot open the polynomial file" synth --phase max-velocity --output out/synth_poly --model "$M" --polynomials in/none.txt
 if [ -z "${BAD_INPUT_SKIP_REPORT:-}" ]; then
   expect report_output_is_run "is the run folder itself" report in/badrun --output in/badrun
+  mkdir -p in/run_array in/run_nan in/run_escape in/run_fifo
+  printf '[1, 2, 3]' >in/run_array/summary.json
+  expect report_summary_shape "run_array/summary.json: expected an object whose 'trials'" report in/run_array --output out/ra
+  printf '{"converged": true, "objective": NaN, "trials": {"demo": {}}}' >in/run_nan/summary.json
+  expect report_summary_nan "run_nan/summary.json: the number NaN" report in/run_nan --output out/rn
+  printf '{"converged": true, "trials": {"../../victim/x": {}}}' >in/run_escape/summary.json
+  expect report_trial_escape "would leave the run folder" report in/run_escape --output out/re
+  printf '{"converged": true, "trials": {"demo": {}}}' >in/run_fifo/summary.json
+  mkfifo in/run_fifo/solution.csv
+  expect report_fifo "run_fifo/solution.csv: is not a regular file" report in/run_fifo --output out/rf
 fi
+# Names with a line break or thousands of characters: still one line, at most 600 bytes.
+variant newline_name.osim "$M" '0,/<Body name="torso">/s//<Body name="tor\&#10;so">/'
+expect osim_newline_in_name "newline_name.osim:" model-info in/newline_name.osim
+LONG=$(head -c 5000 /dev/zero | tr '\0' 'b')
+variant long_ref.osim "$M" "0,/<socket_parent>\/bodyset\/pelvis<\/socket_parent>/s//<socket_parent>\/bodyset\/$LONG<\/socket_parent>/"
+expect osim_long_name "long_ref.osim:" model-info in/long_ref.osim
+expect cli_long_option "unknown option" model-info "$M" "--$LONG"
+expect id_cutoff_tiny "expected at least 1e-4 of the sampling rate" id --model "$M" --kinematics in/kin.mot --cutoff 1e-300 --output out/c.sto
+expect synth_intervals_huge "--intervals 1000000000, expected at most 2000" synth --phase max-velocity --output out/sy_huge --model "$M" --intervals 1000000000
+expect study_set_line_break "holds a control character" track in/validate_base.toml --no-report --set $'solver.max_iterations=0\nmodel.file="x.osim"'
+study kin_nul
+sed -i 's|^kinematics = "kin.mot"|kinematics = "kin.mot\\u0000evil"|' in/kin_nul.toml
+expect study_string_nul "holds a control character" track in/kin_nul.toml --no-report
+printf 'time,TA,TA\n0,1,2\n0.5,1,2\n' >in/emg_dup.csv
+study emg_dup 'emg = ["emg_dup.csv"]'
+expect study_emg_duplicate_channel "emg_dup.csv:1: channel 'TA' is named twice" track in/emg_dup.toml --no-report
+expect ik_lock_twice "names coordinate 'lumbar_bending' twice" ik --model "$M" --markers "$T" --output out/l.mot --lock lumbar_bending=1 --lock lumbar_bending=2
 
 echo "bad_input: $passed of $cases cases passed"
 if [ "${#failures[@]}" -gt 0 ]; then

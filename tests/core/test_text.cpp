@@ -32,3 +32,17 @@ TEST_CASE("format_number writes numbers as people do", "[unit]") {
   for (const double v : {1.0 / 3, 2.0 / 250 + 0.4, -9.80665, 1e-300})  // read back exactly
     CHECK(std::strtod(sprintsim::text::format_number(v).c_str(), nullptr) == v);
 }
+
+TEST_CASE("an error message is one readable line: no control characters, long words and lines cut", "[unit]") {
+  CHECK(text::error_line("in/a.xml:3: body 'no\nbody' missing") == "in/a.xml:3: body 'no?body' missing");
+  const std::string path = "/tmp/" + std::string(300, 'd') + "/kin.mot:12:";
+  const std::string line = text::error_line(path + " column 'x': found 'abc'");
+  CHECK(line.find("kin.mot:12:") != std::string::npos);  // a long path keeps its file name and line
+  CHECK(line.find("column 'x': found 'abc'") != std::string::npos);
+  CHECK(line.size() < 200);
+  std::string many;
+  for (int k = 0; k < 200; ++k) many += "word ";
+  CHECK(text::error_line(many).size() <= 563);
+  const std::string accents(200, 'a');
+  CHECK(text::error_line("x " + std::string(120, 'a') + "\xC3\xA9" + accents).find("...") != std::string::npos);
+}

@@ -91,6 +91,10 @@ TEST_CASE("EMG envelope: a burst gives a high envelope only where it is active",
   const std::string csv = "time,VL\n0,1\n0.001,x\n";
   CHECK_THROWS_WITH(trial::read_emg_csv_string(csv, "e.csv"), Catch::Contains("e.csv:3: channel 'VL': found 'x'"));
   CHECK_THROWS_WITH(trial::read_emg_csv_string("t,VL\n", "h.csv"), Catch::Contains("h.csv:1: first column is 't'"));
+  CHECK_THROWS_WITH(trial::read_emg_csv_string("time,VL,VL\n0,1,2\n", "d.csv"),
+                    Catch::Contains("d.csv:1: channel 'VL' is named twice (columns 2 and 3)"));
+  CHECK_THROWS_WITH(trial::read_emg_csv_string("time,,VL\n0,1,2\n", "n.csv"), Catch::Contains("n.csv:1: column 2 has no name"));
+  CHECK_THROWS_WITH(trial::read_emg_csv_string("time\n0\n", "o.csv"), Catch::Contains("o.csv:1: only a time column"));
 }
 
 TEST_CASE("high-pass Butterworth: zero DC gain, -3 dB at the cut-off", "[unit]") {

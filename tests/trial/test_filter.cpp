@@ -28,6 +28,9 @@ TEST_CASE("Butterworth low-pass: unit DC gain, -3 dB at the cut-off, maximally f
     CHECK(gain(sos, 60.0, 1000.0) == Approx(1.0 / std::sqrt(1.0 + std::pow(r, 2 * order))).epsilon(1e-9));
   }
   CHECK_THROWS_WITH(trial::butterworth_lowpass(4, 600.0, 1000.0), Catch::Contains("half the sampling rate"));
+  // Far below the rate the sections lose every digit and the data would become NaN.
+  CHECK_THROWS_WITH(trial::butterworth_lowpass(4, 1e-300, 1000.0), Catch::Contains("expected at least 1e-4 of the sampling rate"));
+  CHECK_NOTHROW(trial::butterworth_lowpass(4, 0.2, 1000.0));
 }
 
 TEST_CASE("filtfilt keeps slow signals and has no phase lag", "[unit]") {

@@ -43,6 +43,13 @@ std::vector<double> parse_finite_doubles(const std::string& s, const std::string
 /// '?', in single quotes ("'1.2.3'"), so an error never echoes a file's contents.
 std::string quote_token(const std::string& token);
 
+/// An error message as one line a user can read: control characters (a newline in a name) as
+/// '?', every word longer than 100 bytes cut to its first 30, "..." and its last 60 (a path keeps
+/// its file name and line), the whole at most 560
+/// bytes, never cut inside a UTF-8 character. A name or path of a bad input can be arbitrarily
+/// long; the message's structure (file:line: what, found, expected) stays.
+std::string error_line(const std::string& message);
+
 /// The largest file read_file accepts [bytes]: 2 GiB.
 constexpr std::uint64_t kMaxInputFileBytes = std::uint64_t{2} << 30;
 /// The whole file, or InputError "<path>: cannot open the <what>". Only a regular file of at
