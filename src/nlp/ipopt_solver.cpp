@@ -231,6 +231,9 @@ void check_ipopt_options(const std::map<std::string, std::string>& options) {
       throw InputError(std::string("Ipopt option '") + k + "' names a file, which a study may not set (the log is the run "
                        "folder's ipopt_log.txt; the options are the study's)");
   check_available_values(options);
+  if (options.count("print_options_documentation"))
+    throw InputError("Ipopt option 'print_options_documentation' prints Ipopt's manual into the run's log, which a study "
+                     "may not set (see Ipopt's documentation)");
   if (const auto it = options.find("derivative_test"); it != options.end() && it->second != "none")
     throw InputError("Ipopt option 'derivative_test' = '" + it->second + "': Ipopt's checker differences every entry and "
                      "takes hours on a tracking problem; use track_sprint check-derivatives");

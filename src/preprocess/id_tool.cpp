@@ -76,6 +76,13 @@ trial::Table run_inverse_dynamics(const model::Multibody& model, const trial::Ta
                        "inverse dynamics applies the GRF over the kinematics' time span");
     }
   }
+  if (grf && grf->time.size() > 1) {  // times in seconds: a force plate samples at tens of hertz or more
+    const Eigen::Index m = grf->time.size();
+    const double rate = static_cast<double>(m - 1) / (grf->time[m - 1] - grf->time[0]);
+    if (rate < 10)
+      throw InputError(grf->file + ": sampled at " + std::to_string(rate) + " Hz on average, expected at least 10 Hz "
+                       "(times in seconds, not milliseconds or frames)");
+  }
   const ProcessedKinematics pk = process_kinematics(spec, kinematics, options);
   std::vector<ResolvedForce> forces;
   if (loads && grf) {

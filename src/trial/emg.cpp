@@ -87,7 +87,13 @@ double uniform_rate(const Table& t, double tol) {
       throw InputError(m.str());
     }
   }
-  return static_cast<double>(n - 1) / (t.time[n - 1] - t.time[0]);
+  const double rate = static_cast<double>(n - 1) / (t.time[n - 1] - t.time[0]);
+  // Motion capture, force plates and EMG sample at tens of hertz or more; a slower record is one
+  // whose times are not in seconds (milliseconds, frame numbers).
+  if (rate < 10)
+    throw InputError(t.file + ": sampled at " + text::format_number(rate) + " Hz, expected at least 10 Hz (times in "
+                     "seconds, not milliseconds or frames)");
+  return rate;
 }
 
 Table emg_envelope(const Table& raw, const EmgOptions& o) {

@@ -444,6 +444,12 @@ expect study_string_nul "holds a control character" track in/kin_nul.toml --no-r
 printf 'time,TA,TA\n0,1,2\n0.5,1,2\n' >in/emg_dup.csv
 study emg_dup 'emg = ["emg_dup.csv"]'
 expect study_emg_duplicate_channel "emg_dup.csv:1: channel 'TA' is named twice" track in/emg_dup.toml --no-report
+awk 'BEGIN{FS=OFS="\t"} NR>=8{$1=$1*1000} {print}' in/grf.mot >in/grf_ms.mot
+sed 's|<datafile>[^<]*<|<datafile>grf_ms.mot<|' in/loads.xml >in/loads_ms.xml
+expect id_grf_milliseconds "grf_ms.mot: sampled at" id --model "$M" --kinematics in/kin.mot --loads in/loads_ms.xml --cutoff 6 --output out/ms.sto
+study ipopt_manual
+sed -i 's/^max_iterations = 0$/max_iterations = 0\nipopt = { print_options_documentation = "yes" }/' in/ipopt_manual.toml
+expect study_ipopt_manual "Ipopt option 'print_options_documentation'" track in/ipopt_manual.toml --no-report
 expect ik_lock_twice "names coordinate 'lumbar_bending' twice" ik --model "$M" --markers "$T" --output out/l.mot --lock lumbar_bending=1 --lock lumbar_bending=2
 
 echo "bad_input: $passed of $cases cases passed"

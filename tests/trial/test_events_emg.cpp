@@ -65,6 +65,10 @@ TEST_CASE("non-uniform sampling is refused with the row", "[unit]") {
   t.time.resize(5);
   t.time << 0, 0.001, 0.002, 0.0035, 0.0045;
   CHECK_THROWS_WITH(trial::uniform_rate(t), Catch::Contains("emg.csv:5: time step") && Catch::Contains("expected uniform sampling"));
+  t.time << 0, 1, 2, 3, 4;  // 1 Hz: times in milliseconds read as seconds, or frame numbers
+  CHECK_THROWS_WITH(trial::uniform_rate(t), Catch::Contains("emg.csv: sampled at 1 Hz, expected at least 10 Hz"));
+  t.time << 0, 0.1, 0.2, 0.3, 0.4;
+  CHECK(trial::uniform_rate(t) == Approx(10));
 }
 
 TEST_CASE("EMG envelope: a burst gives a high envelope only where it is active", "[unit]") {
