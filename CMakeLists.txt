@@ -108,6 +108,10 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/problem/torque_tracking.cpp
   src/problem/tracking_problem.cpp
   src/problem/contact_prefit.cpp
+  src/diagnosis/candidates.cpp
+  src/diagnosis/sensitivity.cpp
+  src/diagnosis/where.cpp
+  src/diagnosis/diagnose.cpp
   src/problem/tracking_structure.cpp
   src/problem/tracking_bounds.cpp
   src/problem/tracking_guess.cpp

@@ -41,6 +41,7 @@ add_executable(sprintsim_unit_tests
   contact/test_drag_layout.cpp
   effects/test_effects.cpp
   study/test_schema.cpp
+  diagnosis/test_diagnosis.cpp
   test_dependency_rule.cpp
   support/test_main.cpp)
 target_link_libraries(sprintsim_unit_tests PRIVATE sprintsim_test_support)

@@ -83,6 +83,7 @@ TEST_CASE("every area includes only the areas its arrows allow", "[unit]") {
       {"analysis", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess"}},
       {"study", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess", "analysis"}},
       {"synth", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess", "analysis", "study"}},
+      {"diagnosis", {"core", "model", "muscle", "contact", "effects", "trial", "nlp", "problem", "preprocess", "analysis", "study"}},
   };
   std::vector<std::string> files;
   for (const char* d : {"src", "include"}) list(sprintsim::test::source_path(d), files);

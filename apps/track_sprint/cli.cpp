@@ -132,6 +132,22 @@ void add_study_commands(CLI::App& app, Cli& c) {
     flag(c.study_cmd[m], "--no-report", c.st.no_report, "No report (Markdown and PNG figures) at the end");
   }
 
+  c.diagnose = app.add_subcommand(
+      "diagnose", "Where the track of a one-trial study misses its data (channel x phase), which candidate\n"
+                  "effect explains it (predicted from the baseline's KKT point, confirmed by re-solving), and\n"
+                  "how far the gap shrinks (docs/diagnosis.md). Writes DIR/diagnosis.json, DIR/diagnosis.md,\n"
+                  "DIR/baseline and DIR/resolves/*. Exit 0 when the baseline converged, 1 otherwise.");
+  add(c.diagnose, "STUDY.toml", c.dg.study, "", "study file")->required();
+  add(c.diagnose, "--output", c.dg.options.output, "DIR", "The diagnosis folder")->required();
+  add(c.diagnose, "--baseline", c.dg.options.baseline, "RUN", "A run folder of this study to start the baseline from");
+  add(c.diagnose, "--candidates", c.dg.candidates, "NAME,...", "Only these candidates (default: all)")->delimiter(',');
+  add(c.diagnose, "--confirm", c.dg.options.confirm, "K", "Re-solve at least the top K")->capture_default_str();
+  add(c.diagnose, "--resolves", c.dg.options.resolves, "K", "Re-solves per confirmed candidate")->capture_default_str();
+  add(c.diagnose, "--null-threshold", c.dg.options.null_threshold, "F",
+      "Accept an effect whose objective decrease is at least F x the baseline's")->capture_default_str();
+  flag(c.diagnose, "--force", c.dg.options.force, "Replace an existing diagnosis folder's files");
+  many(c.diagnose, "--set", c.dg.overrides, "KEY=VALUE", kSetStudy);
+
   c.report = app.add_subcommand(
       "report", "The run folder's report: Markdown with PNG figures of experimental versus simulated\ncoordinates, GRF "
                 "and joint moments (stance shaded), EMG envelopes versus activations, the\ncontact sphere layout, and "
@@ -189,6 +205,7 @@ int dispatch(const CLI::App& app, const Cli& c) {
   for (int m = 0; m < 3; ++m)
     if (*c.study_cmd[m]) return cmd::run_study(c.st, std::get<1>(kStudyModes[m]));
   if (*c.report) return cmd::report(c.rp);
+  if (*c.diagnose) return cmd::diagnose(c.dg);
   if (*c.check) return cmd::check_derivatives(c.ck);
   if (*c.keys) return cmd::study_keys(c.markdown);
   if (*c.synth) return cmd::synth(c.sy);

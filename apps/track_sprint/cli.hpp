@@ -17,13 +17,15 @@ struct Cli {
   TrialInfoArgs ti;
   FitPolynomialsArgs fp;
   StudyArgs st;
+  DiagnoseArgs dg;
   ReportArgs rp;
   CheckArgs ck;
   SynthArgs sy;
   sprintsim::synth::DemoOptions dm;
   bool markdown = false;
   CLI::App *help = nullptr, *model_info = nullptr, *ik_cmd = nullptr, *id_cmd = nullptr, *trial_info = nullptr,
-           *fit = nullptr, *report = nullptr, *check = nullptr, *keys = nullptr, *synth = nullptr, *demo = nullptr;
+           *fit = nullptr, *report = nullptr, *check = nullptr, *keys = nullptr, *synth = nullptr, *demo = nullptr,
+           *diagnose = nullptr;
   CLI::App* study_cmd[3] = {nullptr, nullptr, nullptr};
 };
 

@@ -367,6 +367,31 @@ int run_study(const StudyArgs& a, study::StudyMode mode) {
   return r.interrupted ? 130 : r.tracks_data ? 0 : 1;
 }
 
+int diagnose(const DiagnoseArgs& a) {
+  const auto s = study::read_study(a.study, a.overrides);
+  auto o = a.options;
+  o.candidates = a.candidates;
+  if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10)
+    throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
+  if (!(o.null_threshold >= 0 && o.null_threshold < 1))
+    throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
+  o.progress = &std::cerr;
+  o.interrupt = &g_interrupt;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  const auto r = diagnosis::diagnose(s, o);
+  alarm(0);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  std::cout << "diagnosis: " << r.verdict << "\n";
+  for (const auto& c : r.candidates)
+    std::cout << "  " << c.rank << ". " << c.effect << "." << c.parameter << ": predicted decrease " << c.prediction.decrease
+              << (c.resolved ? ", estimate " + std::to_string(c.estimate) + " " + c.unit : std::string())
+              << (c.accepted ? " (accepted)" : "") << "\n";
+  std::cout << "details: " << o.output << "/diagnosis.md\n";
+  return r.baseline_converged ? 0 : 1;
+}
+
 int report(const ReportArgs& a) {
   const auto r = study::run_report(a.run, a.output);
   if (!r.started) throw InputError(r.message);

@@ -12,6 +12,7 @@
 #include "sprintsim/preprocess/ik_tool.hpp"
 #include "sprintsim/preprocess/muscle_polynomials.hpp"
 #include "sprintsim/study/check_study.hpp"
+#include "sprintsim/diagnosis/diagnosis.hpp"
 #include "sprintsim/study/study.hpp"
 #include "sprintsim/synth/demo_run.hpp"
 #include "sprintsim/synth/synth.hpp"
@@ -73,6 +74,15 @@ struct StudyArgs {
   bool no_report = false;
 };
 int run_study(const StudyArgs& args, sprintsim::study::StudyMode mode);
+
+/// diagnose: the gap diagnosis of a one-trial study.
+struct DiagnoseArgs {
+  std::string study;
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE
+  std::vector<std::string> candidates;  ///< --candidates NAME,...
+  sprintsim::diagnosis::DiagnoseOptions options;
+};
+int diagnose(const DiagnoseArgs& args);
 
 struct ReportArgs {
   std::string run, output;

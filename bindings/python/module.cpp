@@ -14,6 +14,7 @@
 #include "sprintsim/model/muscle_paths.hpp"
 #include "sprintsim/preprocess/id_tool.hpp"
 #include "sprintsim/preprocess/ik_tool.hpp"
+#include "sprintsim/diagnosis/diagnosis.hpp"
 #include "sprintsim/study/study.hpp"
 #include "sprintsim/synth/synth.hpp"
 #include "sprintsim/preprocess/trial_builder.hpp"
@@ -179,6 +180,26 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("study"), py::arg("mode") = "track", py::arg("output") = "", py::arg("force") = false,
       py::arg("parameters") = "", py::arg("overrides") = std::vector<std::string>{});
+  m.def(
+      "diagnose",
+      [](const std::string& study, const std::string& output, const std::string& baseline,
+         const std::vector<std::string>& candidates, int confirm, int resolves, double null_threshold, bool force,
+         const std::vector<std::string>& overrides) {
+        const auto st = sprintsim::study::read_study(study, overrides);
+        sprintsim::diagnosis::DiagnoseOptions o;
+        o.output = output;
+        o.baseline = baseline;
+        o.candidates = candidates;
+        o.confirm = confirm;
+        o.resolves = resolves;
+        o.null_threshold = null_threshold;
+        o.force = force;
+        const auto r = sprintsim::diagnosis::diagnose(st, o);
+        return r.verdict;
+      },
+      py::arg("study"), py::arg("output"), py::arg("baseline") = "", py::arg("candidates") = std::vector<std::string>{},
+      py::arg("confirm") = 3, py::arg("resolves") = 2, py::arg("null_threshold") = 0.02, py::arg("force") = false,
+      py::arg("overrides") = std::vector<std::string>{});
   m.def(
       "synth",
       [](const std::string& phase, const std::string& output, std::uint64_t seed, const std::string& model,

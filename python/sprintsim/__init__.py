@@ -12,6 +12,7 @@ from ._core import trial_info as _trial_info  # noqa: E402
 from ._core import drag_force, muscle_curves, smooth_contact, write_default_foot_layout  # noqa: E402
 from ._core import run_study as _run_study  # noqa: E402
 from ._core import synth as _synth  # noqa: E402
+from ._core import diagnose as _diagnose  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -53,6 +54,24 @@ def run_study(study, mode="track", output="", force=False, parameters="", overri
 
         r["report"] = make_report(r["output"])
     return r
+
+
+def diagnose(study, output, baseline="", candidates=(), confirm=3, resolves=2, null_threshold=0.02, force=False,
+             overrides=()):
+    """The gap diagnosis of a one-trial study, as `track_sprint diagnose` (docs/diagnosis.md). Returns
+    diagnosis.json as a dict, with two pandas DataFrames added: "candidates_table" (one row per
+    candidate, by rank) and "where_table" (channel x phase: RMSD and relative RMSD)."""
+    import json
+    import pathlib
+
+    import pandas as pd
+
+    _diagnose(str(study), str(output), str(baseline), list(candidates), int(confirm), int(resolves),
+              float(null_threshold), bool(force), list(overrides))
+    d = json.loads((pathlib.Path(output) / "diagnosis.json").read_text())
+    d["candidates_table"] = pd.DataFrame(d.get("candidates", []))
+    d["where_table"] = pd.DataFrame(d.get("where", []))
+    return d
 
 
 def bundled_path(*parts):

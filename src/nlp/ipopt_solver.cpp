@@ -131,10 +131,12 @@ public:
     info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     return o_.progress(info);
   }
-  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index m,
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_L, const Number* z_U, Index m,
                          const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     result.x = Eigen::Map<const Eigen::VectorXd>(x, n);
+    result.z_lower = Eigen::Map<const Eigen::VectorXd>(z_L, n);
+    result.z_upper = Eigen::Map<const Eigen::VectorXd>(z_U, n);
     result.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
     result.objective = obj;
     result.converged = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
@@ -178,6 +180,11 @@ void set_blas_threads(int n) {
   using SetThreads = void (*)(int);
   if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(n);
 }
+
+// SCOTCH 7 (MUMPS' ordering 3) orders with several threads unless SCOTCH_PTHREAD_NUMBER says
+// otherwise, and then its ordering, and with it every iterate, changes from run to run. With one
+// thread it repeats itself (docs/benchmarks.md). A value the user set is kept.
+void set_scotch_single_threaded() { setenv("SCOTCH_PTHREAD_NUMBER", "1", 0); }
 }  // namespace
 
 namespace {
@@ -244,6 +251,7 @@ void check_ipopt_options(const std::map<std::string, std::string>& options) {
 
 SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
   set_blas_threads(o.blas_threads);
+  set_scotch_single_threaded();
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   auto& opt = *app->Options();
   opt.SetNumericValue("tol", o.tolerance);

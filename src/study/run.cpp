@@ -251,6 +251,8 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   rr.output = out;
   rr.max_pelvis_residual_bw = results.max_pelvis_residual_bw;
   rr.tracks_data = res.converged && results.tracks_data;
+  rr.solve = res;
+  rr.tracked = ps.tracked;
   rr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::ostringstream summary;
   summary << (res.converged ? "converged" : "NOT CONVERGED") << " (" << res.status << ") in " << res.iterations

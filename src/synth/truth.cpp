@@ -124,6 +124,9 @@ study::Study truth_study(const SynthOptions& o, const TruthInputs& in, int truth
   st.solver.max_iterations = 300;
   st.hessian = "gauss-newton";
   st.solver.print_level = 5;
+  // The bundled trials were solved with MUMPS' AMD ordering; kept, so that they regenerate bit
+  // for bit (scripts/make_trials.sh --check).
+  st.solver.ipopt["mumps_pivot_order"] = "0";
   study::apply_overrides(st, {});  // the solver and problem settings that follow from the keys
   st.text = "# The truth solve of a synthetic trial (written by track_sprint synth).\n" + study::format_study(st);
   return st;
@@ -153,7 +156,7 @@ TruthSolve solve_truth(const model::Multibody& mb, const SynthOptions& o, const 
   ov.push_back("solver.warm_start=" + toml_string(ro.output));
   ov.push_back("solver.max_iterations=400");
   ov.push_back("solver.mu_strategy=\"monotone\"");
-  ov.push_back("solver.ipopt={mu_init = 1e-4, bound_push = 1e-8, bound_frac = 1e-8}");
+  ov.push_back("solver.ipopt={mu_init = 1e-4, bound_push = 1e-8, bound_frac = 1e-8, mumps_pivot_order = 0}");
   if (o.muscles && fs::exists(r.polynomials)) ov.push_back("model.polynomials=" + toml_string(r.polynomials));
   ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());  // the user's --set win
   ro.output = (out / "truth" / "stage2").string();

@@ -451,6 +451,11 @@ study ipopt_manual
 sed -i 's/^max_iterations = 0$/max_iterations = 0\nipopt = { print_options_documentation = "yes" }/' in/ipopt_manual.toml
 expect study_ipopt_manual "Ipopt option 'print_options_documentation'" track in/ipopt_manual.toml --no-report
 expect ik_lock_twice "names coordinate 'lumbar_bending' twice" ik --model "$M" --markers "$T" --output out/l.mot --lock lumbar_bending=1 --lock lumbar_bending=2
+# diagnose: its own options and names, checked before the baseline is solved.
+expect diagnose_unknown_candidate "--candidates: 'nosuch' is not a candidate of this study" diagnose in/validate_base.toml --output out/dg --candidates drag.drag_area,nosuch
+expect diagnose_resolves_zero "--resolves in [1, 10]" diagnose in/validate_base.toml --output out/dg --resolves 0
+expect diagnose_threshold_nan "--null-threshold must be in [0, 1)" diagnose in/validate_base.toml --output out/dg --null-threshold nan
+expect diagnose_output_is_a_file "the diagnosis folder: in/kin.mot is not a folder" diagnose in/validate_base.toml --output in/kin.mot
 
 echo "bad_input: $passed of $cases cases passed"
 if [ "${#failures[@]}" -gt 0 ]; then

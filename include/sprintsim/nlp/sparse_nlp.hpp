@@ -53,7 +53,7 @@ struct SolverOptions {
   int max_iterations = 3000;
   int print_level = 0;
   int blas_threads = 1;                  ///< OpenBLAS threads during the solve (≤ 0: leave as is)
-  int mumps_pivot_order = 0;             ///< AMD (docs/benchmarks.md: QAMD, 6, was 4× slower on 10 intervals, 10× on 30; SCOTCH, 3, is faster on 30 but not reproducible run to run)
+  int mumps_pivot_order = 3;             ///< SCOTCH, single-threaded so that runs repeat (docs/benchmarks.md: a third of AMD's factorisation time at 20 intervals; QAMD, 6, 4-10x slower than AMD)
   /// Any other Ipopt option, passed through as given ("name" → value; numbers
   /// are recognised and set as such).
   std::map<std::string, std::string> ipopt;
@@ -63,6 +63,7 @@ struct SolverOptions {
 
 struct SolveResult {
   Eigen::VectorXd x, lambda;   ///< solution and constraint multipliers
+  Eigen::VectorXd z_lower, z_upper;  ///< the bounds' multipliers (≥ 0), Ipopt's z_L and z_U
   double objective = 0;
   int iterations = 0;
   bool converged = false;

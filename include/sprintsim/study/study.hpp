@@ -144,6 +144,11 @@ struct RunResult {
   /// The verdict (analysis/verdict.hpp): converged and every trial within the limits of its
   /// checks (vertical GRF, touchdown and take-off, lower-limb angles, contact bounds, activations).
   bool tracks_data = false;
+  /// Ipopt's result on the scaled NLP (nlp::ScaledNlp::from_bounds of the problem): the iterate,
+  /// the constraint and bound multipliers, for the sensitivities of the gap diagnosis.
+  nlp::SolveResult solve;
+  /// Each trial as the problem tracked it (window, mesh, events, the data on it).
+  std::vector<problem::TrackedTrial> tracked;
 };
 
 /// Everything a study builds before the solve (model, muscles, processed trials, the NLP).

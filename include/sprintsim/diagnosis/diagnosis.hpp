@@ -1,0 +1,150 @@
+#pragma once
+/// The sim-to-real gap diagnosis (docs/diagnosis.md, docs/theory.md section 16): where a tracked
+/// simulation misses its data (channel × phase), which candidate unmodelled effect explains it
+/// (the sensitivity of the optimal objective to each effect's parameter at the baseline's KKT
+/// point, then re-solves with the effect set), and how far the gap shrinks with it.
+#include <functional>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "sprintsim/nlp/sparse_nlp.hpp"
+#include "sprintsim/study/study.hpp"
+
+namespace sprintsim::diagnosis {
+
+/// One candidate effect: a scalar a study can set, at its null value in the baseline (the
+/// baseline study's own value), with a plausible range. `apply` writes a value into a study.
+struct Candidate {
+  std::string name;  ///< as in every output, e.g. "drag.drag_area"
+  std::string unit;
+  double null_value = 0, lower = 0, upper = 0;
+  double step = 0;  ///< the central-difference step in p of its prediction
+  std::function<void(study::Study&, double)> apply;
+};
+
+/// The registry: every candidate the baseline study does not already free (docs/diagnosis.md
+/// lists them with their ranges). `model_mass` [kg] and the study's height give the drag area.
+std::vector<Candidate> candidate_registry(const study::Study& baseline, double model_mass);
+
+/// The optimal objective V(p) near the baseline, from its KKT point alone (docs/theory.md eq. 160):
+/// V' = ∂L/∂p (envelope theorem), V'' = L_pp − rᵀ K⁻¹ r with r = (∂∇ₓL/∂p, ∂g/∂p) and K the
+/// barrier KKT matrix; the quadratic model's minimiser within the range and its decrease.
+struct Prediction {
+  double slope = 0;            ///< dV/dp at the null value
+  double curvature = 0;        ///< d²V/dp² (NaN when the KKT matrix could not be factorised)
+  double step = 0;             ///< the model's minimiser − null value, within [lower, upper]
+  double decrease = 0;         ///< V(null) − model(null + step) ≥ 0
+};
+
+/// The Lagrangian's pieces of one prepared problem at a fixed point (inner variables).
+struct LagrangianAt {
+  double value = 0;            ///< f + λᵀg
+  Eigen::VectorXd grad_x;      ///< ∇f + Jᵀλ
+  Eigen::VectorXd g;           ///< constraints
+};
+LagrangianAt lagrangian_at(const nlp::SparseNlp& P, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda);
+
+/// The barrier KKT matrix of a solved problem, factorised once; back-solves per candidate.
+class KktSystem {
+public:
+  /// `solve`: Ipopt's result on nlp::ScaledNlp::from_bounds(P, row_scale).
+  KktSystem(const nlp::SparseNlp& P, const Eigen::VectorXd& row_scale, const nlp::SolveResult& solve);
+  ~KktSystem();
+  KktSystem(const KktSystem&) = delete;
+  KktSystem& operator=(const KktSystem&) = delete;
+  bool ok() const { return ok_; }
+  /// x and λ of the inner (unscaled) problem.
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::VectorXd& lambda() const { return lambda_; }
+  /// ‖∇ₓL − z_L + z_U‖∞ at the point (inner units): how stationary the baseline is.
+  double stationarity() const { return stationarity_; }
+  /// rᵀ K⁻¹ r for r = (w, c).
+  double quadratic_form(const Eigen::VectorXd& w, const Eigen::VectorXd& c) const;
+
+private:
+  struct Factor;
+  Factor* factor_ = nullptr;
+  Eigen::VectorXd x_, lambda_, dropped_;
+  double stationarity_ = 0;
+  bool ok_ = false;
+  int n_ = 0, m_ = 0;
+};
+
+struct CandidateResult {
+  std::string effect, parameter, unit;
+  double null_value = 0, lower = 0, upper = 0;
+  Prediction prediction;
+  int rank = 0;
+  bool resolved = false;
+  std::vector<double> resolved_values, resolved_objectives, resolved_slopes;
+  double estimate = 0, interval_low = 0, interval_high = 0;
+  bool identifiable = false;
+  /// The best re-solve's solution re-solved at the null value (NaN when none converged better).
+  double null_return_objective = std::numeric_limits<double>::quiet_NaN();
+  /// min(reference, null return) − the best re-solve's objective: the effect's own gain.
+  double objective_decrease = 0;
+  double gap_closure = 0;         ///< over the tracked channels, floor 0 (docs/diagnosis.md)
+  bool accepted = false;
+  std::string note;
+};
+
+/// One tracked channel × phase window of a run.
+struct WhereCell {
+  std::string channel, unit, phase;
+  int samples = 0;
+  double rmsd = 0, relative = 0;  ///< RMSD, and RMSD / the channel's data range over the window
+};
+/// The phases: flight before, impact (first 30 ms of stance), mid-stance, push-off, flight after.
+std::vector<WhereCell> where_table(const problem::TrialSolution& s, double touchdown, double takeoff,
+                                   const std::vector<std::string>& coordinate_names, const std::vector<bool>& translation);
+
+struct DiagnoseOptions {
+  std::string output;                 ///< DIR
+  std::string baseline;               ///< an existing run folder to warm-start the baseline from
+  std::vector<std::string> candidates;  ///< names; empty: all
+  int confirm = 3;                    ///< re-solve at least the top this many
+  int resolves = 2;                   ///< re-solves per confirmed candidate (secant steps on V')
+  /// An effect is accepted when its re-solved objective decrease is at least this fraction of
+  /// the baseline objective (docs/diagnosis.md, "The null threshold").
+  double null_threshold = 0.02;
+  bool force = false;
+  std::ostream* progress = nullptr;
+  const std::atomic<bool>* interrupt = nullptr;
+};
+
+struct DiagnoseResult {
+  std::string verdict;  ///< "effect found" | "no effect found"
+  std::vector<CandidateResult> candidates;
+  std::vector<WhereCell> where;
+  double baseline_objective = 0;  ///< the reference's (the baseline re-solved at the null values)
+  bool baseline_converged = false;
+  /// The lowest null return, when below the reference: the null model's better optimum.
+  std::string better_reference;
+  double better_reference_objective = std::numeric_limits<double>::infinity();
+};
+
+/// Runs the diagnosis of a one-trial study: the baseline track, the where-table, every
+/// candidate's prediction, re-solves of the top ones; writes DIR/diagnosis.json, DIR/diagnosis.md
+/// and every run folder under DIR.
+DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& options);
+
+/// The prediction from the Lagrangian's pieces at (x, λ) as a function of p (eqs. 160–163):
+/// `at(p)` evaluates them for the problem with the parameter at p.
+Prediction predict_from(const std::function<LagrangianAt(double)>& at, double null_value, double lower, double upper,
+                        double step, const KktSystem& kkt);
+
+/// The prediction of one candidate at a solved point (exposed for the derivative tests): V' and
+/// V'' by central differences of the Lagrangian's pieces in p at fixed (x, λ), exact in x.
+Prediction predict(const study::Study& pinned, const Candidate& c, const KktSystem& kkt, const std::string& scratch);
+
+/// dV/dp at a solved point (x, λ of the inner problem) of the study with the candidate at `value`.
+double slope_at(const study::Study& pinned, const Candidate& c, double value, const Eigen::VectorXd& x,
+                const Eigen::VectorXd& lambda, const std::string& scratch);
+
+/// The study with each trial's window fixed at the tracked one (so that a changed parameter
+/// keeps the mesh), the pre-fit off and no stages (re-solves start from a solution).
+study::Study pinned_study(const study::Study& s, const std::vector<problem::TrackedTrial>& tracked);
+
+}  // namespace sprintsim::diagnosis

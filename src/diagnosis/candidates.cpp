@@ -1,0 +1,57 @@
+// The candidate effects of the gap diagnosis (docs/diagnosis.md, "Candidates"): each a scalar
+// a study can set, its null value the baseline study's own, a plausible range from the literature.
+#include <algorithm>
+#include <cmath>
+
+#include "sprintsim/contact/drag.hpp"
+#include "sprintsim/diagnosis/diagnosis.hpp"
+
+namespace sprintsim::diagnosis {
+namespace {
+bool calibrated(const study::Study& s, const std::string& name) {
+  return std::find(s.contact_calibrate.begin(), s.contact_calibrate.end(), name) != s.contact_calibrate.end();
+}
+}  // namespace
+
+std::vector<Candidate> candidate_registry(const study::Study& base, double model_mass) {
+  std::vector<Candidate> out;
+  // Samozino et al. 2016: C_d·A of a sprinter 0.2–0.3 m² (C_d 0.9 on A_f ≈ 0.3 m²); the range
+  // allows twice the model's frontal area at C_d 1.
+  const double area = contact::frontal_area(base.height, model_mass);
+  const double cda0 = base.drag ? base.drag_coefficient * area : 0.0;
+  if (!(base.drag && base.drag_calibrate))
+    out.push_back({"drag.drag_area", "m^2", cda0, 0.0, 2.0 * area, 2e-3 * area, [area](study::Study& s, double v) {
+                     s.drag = true;
+                     s.drag_coefficient = v / area;
+                   }});
+  // Wind along the running direction (tail wind positive); no effect while the drag is off.
+  out.push_back({"drag.wind", "m/s", base.drag_wind, base.drag_wind - 5.0, base.drag_wind + 5.0, 0.01,
+                 [](study::Study& s, double v) { s.drag_wind = v; }});
+  // A delay of the GRF record behind the kinematics (added to every trial's own offset); the
+  // step spans half a millisecond, about one sample of a force plate at 1 kHz.
+  out.push_back({"grf_time_offset.seconds", "s", 0.0, -0.02, 0.02, 5e-4, [base](study::Study& s, double v) {
+                   for (size_t t = 0; t < s.trials.size(); ++t) s.trials[t].grf_time_offset = base.trials[t].grf_time_offset + v;
+                 }});
+  if (base.mtp_spring && !base.mtp_calibrate)
+    out.push_back({"mtp_spring.stiffness", "N m/rad", base.mtp_stiffness, 0.0, 500.0, 0.5,
+                   [](study::Study& s, double v) { s.mtp_stiffness = v; }});
+  // The contact's shared stiffness and dissipation when the study does not calibrate them.
+  if (!calibrated(base, "stiffness")) {
+    const double k = std::isfinite(base.contact_stiffness.value) ? base.contact_stiffness.value : 1e6;
+    out.push_back({"contact.stiffness", "N/m^2", k, 1e5, 1e7, 1e-3 * k,
+                   [](study::Study& s, double v) { s.contact_stiffness.value = v; }});
+  }
+  if (!calibrated(base, "dissipation")) {
+    const double c = std::isfinite(base.contact_dissipation.value) ? base.contact_dissipation.value : 0.5;
+    out.push_back({"contact.dissipation", "s/m", c, 0.01, 2.0, 1e-3,
+                   [](study::Study& s, double v) { s.contact_dissipation.value = v; }});
+  }
+  // All muscles' maximal isometric forces, as a multiple of the study's model.strength_scale.
+  if (base.muscles)
+    out.push_back({"muscle_strength.scale", "-", 1.0, 0.5, 2.0, 1e-3, [base](study::Study& s, double v) {
+                     s.strength_scale = base.strength_scale * v;
+                   }});
+  return out;
+}
+
+}  // namespace sprintsim::diagnosis

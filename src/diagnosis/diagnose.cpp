@@ -1,0 +1,387 @@
+// The diagnosis of one study (docs/diagnosis.md): the baseline track, where it misses the data,
+// every candidate's predicted effect from the baseline's KKT point, re-solves of the top ones
+// with secant steps on V'(p) = 0, acceptance against the null threshold; diagnosis.json and .md.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sprintsim/core/error.hpp"
+#include "sprintsim/core/output_guard.hpp"
+#include "sprintsim/core/text.hpp"
+#include "sprintsim/diagnosis/diagnosis.hpp"
+#include "sprintsim/nlp/scaled_nlp.hpp"
+
+namespace sprintsim::diagnosis {
+namespace fs = std::filesystem;
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::pair<std::string, std::string> split_name(const std::string& name) {
+  const auto dot = name.find('.');
+  return {name.substr(0, dot), name.substr(dot + 1)};
+}
+
+/// Mean over the where-table's cells of RMSD / range: one number for "how far from the data".
+double mean_relative(const std::vector<WhereCell>& cells) {
+  double s = 0;
+  int n = 0;
+  for (const auto& c : cells)
+    if (std::isfinite(c.relative)) s += c.relative, ++n;
+  return n ? s / n : 0.0;
+}
+
+struct SolvedPoint {
+  Eigen::VectorXd x, lambda;
+  std::vector<WhereCell> where;
+};
+
+/// The inner x and λ of a run's solve, and its where-table, from the study it solved.
+SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, const std::string& scratch) {
+  study::RunOptions ro;
+  const auto ps = study::prepare_study(s, study::StudyMode::Track, ro, scratch);
+  const auto& P = *ps.problem;
+  if (rr.solve.x.size() != P.num_variables() || rr.solve.lambda.size() != P.num_constraints())
+    throw std::logic_error("diagnosis: a re-solve's layout differs from its study's");
+  const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
+  SolvedPoint sp{scaled.to_inner(rr.solve.x), scaled.inner_multipliers(rr.solve.lambda), {}};
+  const auto& spec = ps.model->spec();
+  std::vector<std::string> names;
+  std::vector<bool> tr;
+  for (const auto& c : spec.coordinates) {
+    names.push_back(c.name);
+    tr.push_back(c.motion == model::MotionType::Translational);
+  }
+  const auto& t = P.trials().front();
+  sp.where = where_table(P.solution(sp.x, 0), t.touchdown, t.takeoff, names, tr);
+  return sp;
+}
+
+nlohmann::ordered_json to_json(const WhereCell& c) {
+  return {{"channel", c.channel}, {"unit", c.unit}, {"phase", c.phase}, {"samples", c.samples},
+          {"rmsd", c.rmsd}, {"relative", c.relative}};
+}
+
+nlohmann::ordered_json to_json(const CandidateResult& c) {
+  auto num = [](double v) -> nlohmann::ordered_json { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  nlohmann::ordered_json j = {{"effect", c.effect},
+                              {"parameter", c.parameter},
+                              {"unit", c.unit},
+                              {"rank", c.rank},
+                              {"null_value", c.null_value},
+                              {"range", {c.lower, c.upper}},
+                              {"predicted_slope", num(c.prediction.slope)},
+                              {"predicted_curvature", num(c.prediction.curvature)},
+                              {"predicted_value", num(c.null_value + c.prediction.step)},
+                              {"predicted_decrease", num(c.prediction.decrease)},
+                              {"resolved", c.resolved}};
+  if (c.resolved) {
+    j["resolved_values"] = c.resolved_values;
+    j["resolved_objectives"] = c.resolved_objectives;
+    j["resolved_slopes"] = c.resolved_slopes;
+    j["estimate"] = num(c.estimate);
+    j["interval"] = {num(c.interval_low), num(c.interval_high)};
+    j["identifiable"] = c.identifiable;
+    j["null_return_objective"] = num(c.null_return_objective);
+    j["objective_decrease"] = num(c.objective_decrease);
+    j["gap_closure"] = num(c.gap_closure);
+  }
+  j["accepted"] = c.accepted;
+  if (!c.note.empty()) j["note"] = c.note;
+  return j;
+}
+
+std::string fmt(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "–";
+  std::ostringstream s;
+  s << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
+  std::ostringstream m;
+  m << "# Gap diagnosis\n\nStudy: `" << study_file << "`. Reference objective (the baseline re-solved at the null values) " << fmt(r.baseline_objective, 6)
+    << (r.baseline_converged ? " (converged)" : " (NOT converged)") << ".\n\n**Verdict: " << r.verdict << ".**\n\n";
+  if (r.better_reference_objective < r.baseline_objective * 0.98)
+    m << "**Warning**: the null model reaches objective " << fmt(r.better_reference_objective, 6) << " (`"
+      << r.better_reference << "`), lower than the baseline's: the baseline is a poorer local optimum, and predictions "
+      << "made at it may name the wrong effect. Diagnose again with `--baseline " << r.better_reference << "`.\n\n";
+  m << "## Which effect\n\nPredicted from the baseline's KKT point (slope and curvature of the optimal objective, "
+       "docs/theory.md eqs. 160–163), then confirmed by re-solving with the effect set.\n\n"
+       "| rank | candidate | null | predicted value | predicted decrease | re-solved estimate | interval | "
+       "objective decrease | gap closure | accepted |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : r.candidates) {
+    m << "| " << c.rank << " | " << c.effect << "." << c.parameter << " [" << c.unit << "] | " << fmt(c.null_value) << " | "
+      << fmt(c.null_value + c.prediction.step) << " | " << fmt(c.prediction.decrease) << " | ";
+    if (c.resolved)
+      m << fmt(c.estimate) << " | " << (c.identifiable ? "[" + fmt(c.interval_low) + ", " + fmt(c.interval_high) + "]" : "not identifiable")
+        << " | " << fmt(c.objective_decrease) << " | " << fmt(c.gap_closure, 3) << " | ";
+    else
+      m << "– | – | – | – | ";
+    m << (c.accepted ? "**yes**" : "no") << " |\n";
+  }
+  for (const auto& c : r.candidates)
+    if (!c.note.empty()) m << "\n- " << c.effect << "." << c.parameter << ": " << c.note;
+  m << "\n\n## Where\n\nRMSD per tracked channel and phase (mesh points), and relative to the channel's range "
+       "over the window; the 15 largest relative cells:\n\n| channel | phase | samples | RMSD | relative |\n"
+       "|---|---|---|---|---|\n";
+  auto cells = r.where;
+  std::sort(cells.begin(), cells.end(), [](const WhereCell& a, const WhereCell& b) { return a.relative > b.relative; });
+  for (size_t k = 0; k < std::min<size_t>(15, cells.size()); ++k)
+    m << "| " << cells[k].channel << " | " << cells[k].phase << " | " << cells[k].samples << " | " << fmt(cells[k].rmsd, 3)
+      << " " << cells[k].unit << " | " << fmt(cells[k].relative, 3) << " |\n";
+  m << "\nEvery cell is in diagnosis.json (`where`).\n";
+  return m.str();
+}
+
+/// The registry's candidates that `names` lists (all when empty); InputError for an unknown name.
+std::vector<Candidate> select(std::vector<Candidate> registry, const std::vector<std::string>& names) {
+  if (names.empty()) return registry;
+  std::vector<Candidate> chosen;
+  for (const auto& name : names) {
+    auto it = std::find_if(registry.begin(), registry.end(), [&](const Candidate& c) { return c.name == name; });
+    if (it == registry.end()) {
+      std::string known;
+      for (const auto& c : registry) known += (known.empty() ? "" : ", ") + c.name;
+      throw InputError("--candidates: " + text::quote_token(name) + " is not a candidate of this study (it has: " + known + ")");
+    }
+    if (std::none_of(chosen.begin(), chosen.end(), [&](const Candidate& c) { return c.name == name; })) chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+}  // namespace
+
+study::Study pinned_study(const study::Study& s, const std::vector<problem::TrackedTrial>& tracked) {
+  study::Study p = s;
+  for (size_t t = 0; t < p.trials.size() && t < tracked.size(); ++t) {
+    p.trials[t].window_start = tracked[t].t0;
+    p.trials[t].window_end = tracked[t].tf;
+  }
+  p.contact_prefit = false;
+  p.stages.clear();
+  // Re-solves start at a solution: a small barrier parameter, monotone, iterates not pushed off
+  // their bounds (a default μ₀ = 0.1 throws the start away and may end at another optimum), and
+  // the tolerance the sensitivities need.
+  p.solver.mu_strategy = "monotone";
+  for (const auto& [k, v] : {std::pair{"mu_init", "1e-6"}, {"bound_push", "1e-8"}, {"bound_frac", "1e-8"}})
+    p.solver.ipopt.emplace(k, v);
+  p.solver.tolerance = std::min(p.solver.tolerance, 1e-6);
+  p.solver.max_iterations = std::min(p.solver.max_iterations, 1000);
+  return p;
+}
+
+DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
+  if (study.trials.size() != 1)
+    throw InputError(study.file + ": diagnose takes a study of one trial; this one has " + std::to_string(study.trials.size()));
+  if (o.output.empty()) throw InputError("diagnose needs --output DIR");
+  std::ostream* log = o.progress;
+  select(candidate_registry(study, 70.0), o.candidates);  // names checked before any work
+  check_folder_writable(o.output, "the diagnosis folder");
+  if (fs::exists(o.output) && !fs::is_directory(o.output)) throw InputError("output " + o.output + " exists and is not a folder");
+  if (!o.force && fs::exists(o.output + "/diagnosis.json"))
+    throw InputError("output folder " + o.output + " already holds a diagnosis (diagnosis.json); use --force to replace it");
+  fs::create_directories(o.output);
+  const std::string scratch = o.output + "/work";
+  fs::create_directories(scratch);
+
+  // The baseline.
+  study::Study base = study;
+  auto solution_file = [](const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; };
+  if (!o.baseline.empty()) base.warm_start = {solution_file(o.baseline)};
+  study::RunOptions ro;
+  ro.output = o.output + "/baseline";
+  ro.force = o.force;
+  ro.progress = log;
+  ro.interrupt = o.interrupt;
+  if (log) *log << "diagnose: the baseline track\n";
+  const study::RunResult rb = study::run_study(base, study::StudyMode::Track, ro);
+  DiagnoseResult R;
+  R.baseline_objective = rb.objective;
+  R.baseline_converged = rb.converged;
+  nlohmann::ordered_json J = {{"study", study.file}, {"baseline", ro.output}, {"baseline_converged", rb.converged},
+                              {"baseline_objective", rb.objective}};
+  if (!rb.converged) {
+    R.verdict = "baseline not converged";
+    J["verdict"] = R.verdict;
+    text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
+    return R;
+  }
+
+  study::Study pinned = pinned_study(study, rb.tracked);
+  pinned.warm_start = {solution_file(ro.output)};
+  // The reference: the baseline re-solved at the null values as every candidate's re-solve is
+  // (same start, settings and tolerance), so that a decrease is the effect's and not the
+  // re-solve's; its KKT point gives the predictions.
+  study::RunOptions rn;
+  rn.output = o.output + "/resolves/null";
+  rn.force = true;
+  rn.interrupt = o.interrupt;
+  if (log) *log << "diagnose: the baseline re-solved at the null values (the reference) ... " << std::flush;
+  const study::RunResult ref = study::run_study(pinned, study::StudyMode::Track, rn);
+  if (log) *log << ref.status << ", objective " << fmt(ref.objective, 8) << " in " << ref.iterations << " iterations\n";
+  J["reference"] = {{"folder", rn.output}, {"converged", ref.converged}, {"objective", ref.objective},
+                    {"iterations", ref.iterations}};
+  if (!ref.converged) {
+    R.verdict = "baseline not converged";
+    J["verdict"] = R.verdict;
+    text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
+    return R;
+  }
+  R.baseline_objective = ref.objective;
+  pinned.warm_start = {solution_file(rn.output)};
+  study::RunOptions quiet;
+  const auto ps = study::prepare_study(pinned, study::StudyMode::Track, quiet, scratch);
+  const KktSystem kkt(*ps.problem, ps.problem->row_scale(), ref.solve);
+  if (log)
+    *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
+         << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
+  R.where = solved_point(pinned, ref, scratch).where;
+
+  auto registry = select(candidate_registry(study, ps.model->spec().total_mass()), o.candidates);
+
+  // Which: every candidate's prediction, ranked by predicted decrease.
+  for (const auto& c : registry) {
+    CandidateResult cr;
+    std::tie(cr.effect, cr.parameter) = split_name(c.name);
+    cr.unit = c.unit;
+    cr.null_value = c.null_value;
+    cr.lower = c.lower;
+    cr.upper = c.upper;
+    cr.prediction = predict(pinned, c, kkt, scratch);
+    if (log)
+      *log << "diagnose: " << c.name << ": slope " << fmt(cr.prediction.slope) << ", curvature " << fmt(cr.prediction.curvature)
+           << ", predicted decrease " << fmt(cr.prediction.decrease) << " at " << fmt(c.null_value + cr.prediction.step) << " "
+           << c.unit << "\n";
+    R.candidates.push_back(cr);
+  }
+  std::vector<size_t> order(registry.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return R.candidates[a].prediction.decrease > R.candidates[b].prediction.decrease;
+  });
+  const double V0 = ref.objective, tau = o.null_threshold * V0;
+
+  // Confirm: the top `confirm` and every candidate predicted above the threshold.
+  for (size_t r = 0; r < order.size(); ++r) {
+    auto& cr = R.candidates[order[r]];
+    const auto& c = registry[order[r]];
+    cr.rank = static_cast<int>(r) + 1;
+    if (cr.prediction.slope == 0 && cr.prediction.curvature == 0) {
+      cr.note = "no effect in this study: the objective does not depend on it (e.g. wind while the drag is off)";
+      continue;
+    }
+    if (cr.prediction.step == 0 || cr.prediction.decrease <= 1e-9 * V0) {
+      cr.note = "the reference is at this candidate's optimum within its range (no decrease predicted)";
+      continue;
+    }
+    if (static_cast<int>(r) >= o.confirm && cr.prediction.decrease < tau) continue;
+    double p_prev = c.null_value, s_prev = cr.prediction.slope;
+    double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
+    std::vector<WhereCell> best_where = R.where;
+    std::string best_folder;
+    for (int k = 1; k <= o.resolves; ++k) {
+      study::Study sk = pinned;
+      c.apply(sk, p);
+      study::RunOptions rk;
+      rk.output = o.output + "/resolves/" + c.name + "_" + std::to_string(k);
+      rk.force = true;
+      rk.interrupt = o.interrupt;
+      if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
+      const auto rr = study::run_study(sk, study::StudyMode::Track, rk);
+      const auto sp = solved_point(sk, rr, scratch);
+      const double slope = slope_at(pinned, c, p, sp.x, sp.lambda, scratch);
+      if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
+      cr.resolved = true;
+      cr.resolved_values.push_back(p);
+      cr.resolved_objectives.push_back(rr.objective);
+      cr.resolved_slopes.push_back(slope);
+      if (rr.converged && rr.objective < best) {
+        best = rr.objective;
+        best_where = sp.where;
+        best_folder = rk.output;
+      }
+      // The secant step on V'(p) = 0 (the curvature between the last two points).
+      if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
+      const double next = std::isfinite(h) && h > 0 ? std::clamp(p - slope / h, c.lower, c.upper) : p;
+      p_prev = p;
+      s_prev = slope;
+      if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
+      p = next;
+    }
+    const double s_last = cr.resolved_slopes.back(), p_last = cr.resolved_values.back();
+    cr.estimate = std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
+    // The null return: the best re-solve's solution re-solved with the effect back at its null
+    // value. A re-solve may have left the reference's basin for a better optimum that the null
+    // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
+    // within the basin it found (docs/diagnosis.md, "The null return").
+    double reference = V0;
+    std::vector<WhereCell> reference_where = R.where;
+    if (!best_folder.empty()) {
+      study::Study s0 = pinned;
+      s0.warm_start = {solution_file(best_folder)};
+      study::RunOptions r0;
+      r0.output = o.output + "/resolves/" + c.name + "_null_return";
+      r0.force = true;
+      r0.interrupt = o.interrupt;
+      if (log) *log << "diagnose: null return of " << c.name << " from its best re-solve ... " << std::flush;
+      const auto rz = study::run_study(s0, study::StudyMode::Track, r0);
+      if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
+      cr.null_return_objective = rz.objective;
+      if (rz.converged && rz.objective < R.better_reference_objective) {
+        R.better_reference_objective = rz.objective;
+        R.better_reference = r0.output;
+      }
+      if (rz.converged) {
+        reference = std::min(V0, rz.objective);
+        if (rz.objective < V0) reference_where = solved_point(s0, rz, scratch).where;
+      }
+    }
+    cr.objective_decrease = reference - best;
+    const double ref_rel = mean_relative(reference_where);
+    cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
+    // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
+    const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * tau / h) : kNaN;
+    cr.interval_low = cr.estimate - half;
+    cr.interval_high = cr.estimate + half;
+    cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
+    const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
+                          std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
+    cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && std::abs(cr.estimate - c.null_value) > half;
+    if (!cr.identifiable)
+      cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
+    else if (at_bound)
+      cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
+  }
+  std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
+  R.verdict = "no effect found";
+  for (const auto& c : R.candidates)
+    if (c.accepted) R.verdict = "effect found";
+
+  J["verdict"] = R.verdict;
+  if (R.better_reference_objective < V0 - tau) {
+    J["better_reference"] = {{"folder", R.better_reference}, {"objective", R.better_reference_objective}};
+    if (log)
+      *log << "diagnose: warning: the null model reaches a lower objective (" << fmt(R.better_reference_objective, 6)
+           << ") than the baseline's (" << fmt(V0, 6) << ") from " << R.better_reference
+           << ": the baseline is a poorer local optimum; diagnose again with --baseline " << R.better_reference << "\n";
+  }
+  J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", tau}};
+  J["kkt"] = {{"factorised", kkt.ok()}, {"stationarity", kkt.stationarity()}};
+  J["candidates"] = nlohmann::ordered_json::array();
+  for (const auto& c : R.candidates) J["candidates"].push_back(to_json(c));
+  J["where"] = nlohmann::ordered_json::array();
+  for (const auto& c : R.where) J["where"].push_back(to_json(c));
+  text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
+  text::write_file_atomic(o.output + "/diagnosis.md", markdown(R, study.file));
+  if (log) *log << "diagnose: " << R.verdict << "; " << o.output << "/diagnosis.md\n";
+  return R;
+}
+
+}  // namespace sprintsim::diagnosis

@@ -1,0 +1,75 @@
+"""The gap diagnosis on the small demo study: the command's outputs, the Python API, bad input."""
+import json
+import pathlib
+import subprocess
+
+import pytest
+
+import sprintsim
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MODEL = ROOT / "data" / "models" / "sprintsim_demo.osim"
+TRACK_SPRINT = ROOT / "build" / "track_sprint"
+
+
+@pytest.fixture(scope="module")
+def demo_study(tmp_path_factory):
+    d = tmp_path_factory.mktemp("diagnose")
+    if not TRACK_SPRINT.exists():
+        pytest.skip("build/track_sprint not built")
+    subprocess.run([str(TRACK_SPRINT), "demo", "--output", str(d / "demo")], check=True, capture_output=True)
+    study = d / "study.toml"
+    study.write_text(
+        f'[model]\nfile = "{MODEL}"\nmuscles = false\n\n'
+        '[[trial]]\nname = "demo"\nkinematics = "demo/demo_truth.mot"\nloads = "demo/demo_grf.xml"\nintervals = 4\n\n'
+        "[solver]\nmax_iterations = 500\n"
+    )
+    return study
+
+
+def test_diagnose_writes_its_json_and_markdown_and_ranks_the_candidates(demo_study, tmp_path):
+    out = tmp_path / "dg"
+    r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(demo_study), "--output", str(out),
+                        "--candidates", "drag.drag_area,drag.wind,grf_time_offset.seconds", "--resolves", "1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    d = json.loads((out / "diagnosis.json").read_text())
+    assert d["verdict"] in ("effect found", "no effect found")
+    assert d["reference"]["converged"] and d["kkt"]["factorised"]
+    assert d["kkt"]["stationarity"] < 1e-3
+    names = [c["effect"] + "." + c["parameter"] for c in d["candidates"]]
+    assert sorted(names) == ["drag.drag_area", "drag.wind", "grf_time_offset.seconds"]
+    assert [c["rank"] for c in d["candidates"]] == [1, 2, 3]
+    decreases = [c["predicted_decrease"] for c in d["candidates"]]
+    assert decreases == sorted(decreases, reverse=True)
+    wind = next(c for c in d["candidates"] if c["parameter"] == "wind")
+    # Without drag the wind changes nothing: said so, never re-solved, never accepted.
+    assert wind["predicted_slope"] == 0 and not wind["resolved"] and not wind["accepted"]
+    assert "no effect in this study" in wind["note"]
+    for c in d["candidates"]:
+        if c["resolved"]:
+            assert (out / "resolves" / f'{c["effect"]}.{c["parameter"]}_1' / "summary.json").exists()
+            assert len(c["resolved_values"]) == len(c["resolved_objectives"]) == 1
+    phases = {w["phase"] for w in d["where"]}
+    assert phases == {"flight_before", "impact", "mid_stance", "push_off", "flight_after"}
+    assert {w["channel"] for w in d["where"]} >= {"q.pelvis_tx", "grf.fy", "moment.knee_angle_r"}
+    md = (out / "diagnosis.md").read_text()
+    assert "Verdict: " + d["verdict"] in md and "grf_time_offset.seconds" in md
+    # The folder is not replaced without --force.
+    again = subprocess.run([str(TRACK_SPRINT), "diagnose", str(demo_study), "--output", str(out)], capture_output=True, text=True)
+    assert again.returncode == 2 and "--force" in again.stderr.strip().splitlines()[-1]
+
+
+def test_the_python_api_returns_the_json_with_tables(demo_study, tmp_path):
+    d = sprintsim.diagnose(demo_study, tmp_path / "py", candidates=["drag.drag_area"], confirm=0)
+    assert list(d["candidates_table"]["parameter"]) == ["drag_area"]
+    assert set(d["where_table"].columns) >= {"channel", "phase", "rmsd", "relative"}
+    assert d["verdict"] == "no effect found"  # nothing re-solved (confirm=0 and a null prediction): nothing accepted
+
+
+def test_an_unknown_candidate_is_one_clear_error(demo_study, tmp_path):
+    r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(demo_study), "--output", str(tmp_path / "x"),
+                        "--candidates", "drag.dragarea"], capture_output=True, text=True)
+    assert r.returncode == 2
+    last = r.stderr.strip().splitlines()[-1]
+    assert "drag.dragarea" in last and "drag.drag_area" in last
