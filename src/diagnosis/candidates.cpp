@@ -13,7 +13,7 @@ bool calibrated(const study::Study& s, const std::string& name) {
 }
 }  // namespace
 
-std::vector<Candidate> candidate_registry(const study::Study& base, double model_mass) {
+std::vector<Candidate> candidate_registry(const study::Study& base, double model_mass, const effects::FootContact* contact) {
   std::vector<Candidate> out;
   // Samozino et al. 2016: C_d·A of a sprinter 0.2–0.3 m² (C_d 0.9 on A_f ≈ 0.3 m²); the range
   // allows twice the model's frontal area at C_d 1.
@@ -35,17 +35,30 @@ std::vector<Candidate> candidate_registry(const study::Study& base, double model
   if (base.mtp_spring && !base.mtp_calibrate)
     out.push_back({"mtp_spring.stiffness", "N m/rad", base.mtp_stiffness, 0.0, 500.0, 0.5,
                    [](study::Study& s, double v) { s.mtp_stiffness = v; }});
-  // The contact's shared stiffness and dissipation when the study does not calibrate them.
-  if (!calibrated(base, "stiffness")) {
-    const double k = std::isfinite(base.contact_stiffness.value) ? base.contact_stiffness.value : 1e6;
-    out.push_back({"contact.stiffness", "N/m^2", k, 1e5, 1e7, 1e-3 * k,
-                   [](study::Study& s, double v) { s.contact_stiffness.value = v; }});
+  // The contact's shared stiffness and dissipation when the study does not calibrate them: the
+  // null value and range are the prepared problem's (the layout file's, with the study's keys).
+  for (const char* name : {"stiffness", "dissipation"}) {
+    if (calibrated(base, name)) continue;
+    const bool k = std::string(name) == "stiffness";
+    double v = k ? 1e6 : 0.5, lo = k ? 1e5 : 0.01, hi = k ? 1e7 : 2.0;
+    if (contact) {
+      const auto& p = contact->parameter(name);
+      v = p.value, lo = p.lower, hi = p.upper;
+    }
+    out.push_back({std::string("contact.") + name, k ? "N/m^2" : "s/m", v, lo, hi, 1e-3 * (k ? v : 1.0),
+                   [k](study::Study& s, double x) { (k ? s.contact_stiffness : s.contact_dissipation).value = x; }});
   }
-  if (!calibrated(base, "dissipation")) {
-    const double c = std::isfinite(base.contact_dissipation.value) ? base.contact_dissipation.value : 0.5;
-    out.push_back({"contact.dissipation", "s/m", c, 0.01, 2.0, 1e-3,
-                   [](study::Study& s, double v) { s.contact_dissipation.value = v; }});
+  // Segment masses (inverse dynamics is linear in them): each group's masses and inertias, and
+  // the torso's centre of mass along its y axis; null values the study's (model.mass_scale).
+  for (const char* g : {"trunk", "thighs", "shanks", "feet"}) {
+    const auto it = base.mass_scale.find(g);
+    const double v = it == base.mass_scale.end() ? 1.0 : it->second;
+    const std::string group = g;
+    out.push_back({"segment_mass." + group + "_scale", "-", v, 0.7 * v, 1.3 * v, 1e-3,
+                   [group](study::Study& s, double x) { s.mass_scale[group] = x; }});
   }
+  out.push_back({"segment_mass.trunk_com_shift", "m", base.trunk_com_shift, base.trunk_com_shift - 0.05,
+                 base.trunk_com_shift + 0.05, 1e-4, [](study::Study& s, double x) { s.trunk_com_shift = x; }});
   // All muscles' maximal isometric forces, as a multiple of the study's model.strength_scale.
   if (base.muscles)
     out.push_back({"muscle_strength.scale", "-", 1.0, 0.5, 2.0, 1e-3, [base](study::Study& s, double v) {

@@ -214,150 +214,182 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     return R;
   }
 
-  study::Study pinned = pinned_study(study, rb.tracked);
-  pinned.warm_start = {solution_file(ro.output)};
-  // The reference: the baseline re-solved at the null values as every candidate's re-solve is
-  // (same start, settings and tolerance), so that a decrease is the effect's and not the
-  // re-solve's; its KKT point gives the predictions.
-  study::RunOptions rn;
-  rn.output = o.output + "/resolves/null";
-  rn.force = true;
-  rn.interrupt = o.interrupt;
-  if (log) *log << "diagnose: the baseline re-solved at the null values (the reference) ... " << std::flush;
-  const study::RunResult ref = study::run_study(pinned, study::StudyMode::Track, rn);
-  if (log) *log << ref.status << ", objective " << fmt(ref.objective, 8) << " in " << ref.iterations << " iterations\n";
-  J["reference"] = {{"folder", rn.output}, {"converged", ref.converged}, {"objective", ref.objective},
-                    {"iterations", ref.iterations}};
-  if (!ref.converged) {
-    R.verdict = "baseline not converged";
+  // Rounds: a null return that finds a better optimum of the null model (by more than the
+  // threshold) restarts the diagnosis from it, at most kRounds times: predictions made at a poorer
+  // local optimum may name the wrong effect (docs/diagnosis.md, "Rounds").
+  constexpr int kRounds = 3;
+  std::string start = solution_file(ro.output);
+  double V0 = rb.objective, tau = o.null_threshold * V0, stationarity = kNaN;
+  bool kkt_ok = false;
+  J["rounds"] = nlohmann::ordered_json::array();
+  auto interrupted = [&] {
+    R.verdict = "interrupted";
     J["verdict"] = R.verdict;
     text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
     return R;
-  }
-  R.baseline_objective = ref.objective;
-  pinned.warm_start = {solution_file(rn.output)};
-  study::RunOptions quiet;
-  const auto ps = study::prepare_study(pinned, study::StudyMode::Track, quiet, scratch);
-  const KktSystem kkt(*ps.problem, ps.problem->row_scale(), ref.solve);
-  if (log)
-    *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
-         << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
-  R.where = solved_point(pinned, ref, scratch).where;
-
-  auto registry = select(candidate_registry(study, ps.model->spec().total_mass()), o.candidates);
-
-  // Which: every candidate's prediction, ranked by predicted decrease.
-  for (const auto& c : registry) {
-    CandidateResult cr;
-    std::tie(cr.effect, cr.parameter) = split_name(c.name);
-    cr.unit = c.unit;
-    cr.null_value = c.null_value;
-    cr.lower = c.lower;
-    cr.upper = c.upper;
-    cr.prediction = predict(pinned, c, kkt, scratch);
+  };
+  for (int round = 1;; ++round) {
+    const std::string dir = round == 1 ? o.output + "/resolves" : o.output + "/round" + std::to_string(round) + "/resolves";
+    R.candidates.clear();
+    R.better_reference.clear();
+    R.better_reference_objective = std::numeric_limits<double>::infinity();
+    study::Study pinned = pinned_study(study, rb.tracked);
+    pinned.warm_start = {start};
+    // The reference: the baseline re-solved at the null values as every candidate's re-solve is
+    // (same start, settings and tolerance), so that a decrease is the effect's and not the
+    // re-solve's; its KKT point gives the predictions.
+    study::RunOptions rn;
+    rn.output = dir + "/null";
+    rn.force = true;
+    rn.interrupt = o.interrupt;
+    if (log) *log << "diagnose: the baseline re-solved at the null values (the reference) ... " << std::flush;
+    const study::RunResult ref = study::run_study(pinned, study::StudyMode::Track, rn);
+    if (ref.interrupted) return interrupted();
+    if (log) *log << ref.status << ", objective " << fmt(ref.objective, 8) << " in " << ref.iterations << " iterations\n";
+    J["reference"] = {{"folder", rn.output}, {"converged", ref.converged}, {"objective", ref.objective},
+                      {"iterations", ref.iterations}, {"round", round}};
+    J["rounds"].push_back(J["reference"]);
+    if (!ref.converged) {
+      R.verdict = "baseline not converged";
+      J["verdict"] = R.verdict;
+      text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
+      return R;
+    }
+    R.baseline_objective = ref.objective;
+    pinned.warm_start = {solution_file(rn.output)};
+    study::RunOptions quiet;
+    const auto ps = study::prepare_study(pinned, study::StudyMode::Track, quiet, scratch);
+    const KktSystem kkt(*ps.problem, ps.problem->row_scale(), ref.solve);
     if (log)
-      *log << "diagnose: " << c.name << ": slope " << fmt(cr.prediction.slope) << ", curvature " << fmt(cr.prediction.curvature)
-           << ", predicted decrease " << fmt(cr.prediction.decrease) << " at " << fmt(c.null_value + cr.prediction.step) << " "
-           << c.unit << "\n";
-    R.candidates.push_back(cr);
-  }
-  std::vector<size_t> order(registry.size());
-  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return R.candidates[a].prediction.decrease > R.candidates[b].prediction.decrease;
-  });
-  const double V0 = ref.objective, tau = o.null_threshold * V0;
+      *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
+           << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
+    R.where = solved_point(pinned, ref, scratch).where;
 
-  // Confirm: the top `confirm` and every candidate predicted above the threshold.
-  for (size_t r = 0; r < order.size(); ++r) {
-    auto& cr = R.candidates[order[r]];
-    const auto& c = registry[order[r]];
-    cr.rank = static_cast<int>(r) + 1;
-    if (cr.prediction.slope == 0 && cr.prediction.curvature == 0) {
-      cr.note = "no effect in this study: the objective does not depend on it (e.g. wind while the drag is off)";
-      continue;
+    auto registry = select(candidate_registry(study, ps.model->spec().total_mass(), &ps.problem->contact_with(kkt.x())), o.candidates);
+
+    // Which: every candidate's prediction, ranked by predicted decrease.
+    for (const auto& c : registry) {
+      CandidateResult cr;
+      std::tie(cr.effect, cr.parameter) = split_name(c.name);
+      cr.unit = c.unit;
+      cr.null_value = c.null_value;
+      cr.lower = c.lower;
+      cr.upper = c.upper;
+      cr.prediction = predict(pinned, c, kkt, scratch);
+      if (log)
+        *log << "diagnose: " << c.name << ": slope " << fmt(cr.prediction.slope) << ", curvature " << fmt(cr.prediction.curvature)
+             << ", predicted decrease " << fmt(cr.prediction.decrease) << " at " << fmt(c.null_value + cr.prediction.step) << " "
+             << c.unit << "\n";
+      R.candidates.push_back(cr);
     }
-    if (cr.prediction.step == 0 || cr.prediction.decrease <= 1e-9 * V0) {
-      cr.note = "the reference is at this candidate's optimum within its range (no decrease predicted)";
-      continue;
-    }
-    if (static_cast<int>(r) >= o.confirm && cr.prediction.decrease < tau) continue;
-    double p_prev = c.null_value, s_prev = cr.prediction.slope;
-    double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
-    std::vector<WhereCell> best_where = R.where;
-    std::string best_folder;
-    for (int k = 1; k <= o.resolves; ++k) {
-      study::Study sk = pinned;
-      c.apply(sk, p);
-      study::RunOptions rk;
-      rk.output = o.output + "/resolves/" + c.name + "_" + std::to_string(k);
-      rk.force = true;
-      rk.interrupt = o.interrupt;
-      if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
-      const auto rr = study::run_study(sk, study::StudyMode::Track, rk);
-      const auto sp = solved_point(sk, rr, scratch);
-      const double slope = slope_at(pinned, c, p, sp.x, sp.lambda, scratch);
-      if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
-      cr.resolved = true;
-      cr.resolved_values.push_back(p);
-      cr.resolved_objectives.push_back(rr.objective);
-      cr.resolved_slopes.push_back(slope);
-      if (rr.converged && rr.objective < best) {
-        best = rr.objective;
-        best_where = sp.where;
-        best_folder = rk.output;
+    std::vector<size_t> order(registry.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return R.candidates[a].prediction.decrease > R.candidates[b].prediction.decrease;
+    });
+    V0 = ref.objective;
+    tau = o.null_threshold * V0;
+    kkt_ok = kkt.ok();
+    stationarity = kkt.stationarity();
+
+    // Confirm: the top `confirm` and every candidate predicted above the threshold.
+    for (size_t r = 0; r < order.size(); ++r) {
+      auto& cr = R.candidates[order[r]];
+      const auto& c = registry[order[r]];
+      cr.rank = static_cast<int>(r) + 1;
+      if (cr.prediction.slope == 0 && cr.prediction.curvature == 0) {
+        cr.note = "no effect in this study: the objective does not depend on it (e.g. wind while the drag is off)";
+        continue;
       }
-      // The secant step on V'(p) = 0 (the curvature between the last two points).
-      if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
-      const double next = std::isfinite(h) && h > 0 ? std::clamp(p - slope / h, c.lower, c.upper) : p;
-      p_prev = p;
-      s_prev = slope;
-      if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
-      p = next;
-    }
-    const double s_last = cr.resolved_slopes.back(), p_last = cr.resolved_values.back();
-    cr.estimate = std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
-    // The null return: the best re-solve's solution re-solved with the effect back at its null
-    // value. A re-solve may have left the reference's basin for a better optimum that the null
-    // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
-    // within the basin it found (docs/diagnosis.md, "The null return").
-    double reference = V0;
-    std::vector<WhereCell> reference_where = R.where;
-    if (!best_folder.empty()) {
-      study::Study s0 = pinned;
-      s0.warm_start = {solution_file(best_folder)};
-      study::RunOptions r0;
-      r0.output = o.output + "/resolves/" + c.name + "_null_return";
-      r0.force = true;
-      r0.interrupt = o.interrupt;
-      if (log) *log << "diagnose: null return of " << c.name << " from its best re-solve ... " << std::flush;
-      const auto rz = study::run_study(s0, study::StudyMode::Track, r0);
-      if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
-      cr.null_return_objective = rz.objective;
-      if (rz.converged && rz.objective < R.better_reference_objective) {
-        R.better_reference_objective = rz.objective;
-        R.better_reference = r0.output;
+      if (cr.prediction.step == 0 || cr.prediction.decrease <= 1e-9 * V0) {
+        cr.note = "the reference is at this candidate's optimum within its range (no decrease predicted)";
+        continue;
       }
-      if (rz.converged) {
-        reference = std::min(V0, rz.objective);
-        if (rz.objective < V0) reference_where = solved_point(s0, rz, scratch).where;
+      if (static_cast<int>(r) >= o.confirm && cr.prediction.decrease < tau) continue;
+      double p_prev = c.null_value, s_prev = cr.prediction.slope;
+      double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
+      std::vector<WhereCell> best_where = R.where;
+      std::string best_folder;
+      for (int k = 1; k <= o.resolves; ++k) {
+        study::Study sk = pinned;
+        c.apply(sk, p);
+        study::RunOptions rk;
+        rk.output = dir + "/" + c.name + "_" + std::to_string(k);
+        rk.force = true;
+        rk.interrupt = o.interrupt;
+        if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
+        const auto rr = study::run_study(sk, study::StudyMode::Track, rk);
+        if (rr.interrupted) return interrupted();
+        const auto sp = solved_point(sk, rr, scratch);
+        const double slope = slope_at(pinned, c, p, sp.x, sp.lambda, scratch);
+        if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
+        cr.resolved = true;
+        cr.resolved_values.push_back(p);
+        cr.resolved_objectives.push_back(rr.objective);
+        cr.resolved_slopes.push_back(slope);
+        if (rr.converged && rr.objective < best) {
+          best = rr.objective;
+          best_where = sp.where;
+          best_folder = rk.output;
+        }
+        // The secant step on V'(p) = 0 (the curvature between the last two points).
+        if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
+        const double next = std::isfinite(h) && h > 0 ? std::clamp(p - slope / h, c.lower, c.upper) : p;
+        p_prev = p;
+        s_prev = slope;
+        if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
+        p = next;
       }
+      const double s_last = cr.resolved_slopes.back(), p_last = cr.resolved_values.back();
+      cr.estimate = std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
+      // The null return: the best re-solve's solution re-solved with the effect back at its null
+      // value. A re-solve may have left the reference's basin for a better optimum that the null
+      // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
+      // within the basin it found (docs/diagnosis.md, "The null return").
+      double reference = V0;
+      std::vector<WhereCell> reference_where = R.where;
+      if (!best_folder.empty()) {
+        study::Study s0 = pinned;
+        s0.warm_start = {solution_file(best_folder)};
+        study::RunOptions r0;
+        r0.output = dir + "/" + c.name + "_null_return";
+        r0.force = true;
+        r0.interrupt = o.interrupt;
+        if (log) *log << "diagnose: null return of " << c.name << " from its best re-solve ... " << std::flush;
+        const auto rz = study::run_study(s0, study::StudyMode::Track, r0);
+        if (rz.interrupted) return interrupted();
+        if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
+        cr.null_return_objective = rz.objective;
+        if (rz.converged && rz.objective < R.better_reference_objective) {
+          R.better_reference_objective = rz.objective;
+          R.better_reference = r0.output;
+        }
+        if (rz.converged) {
+          reference = std::min(V0, rz.objective);
+          if (rz.objective < V0) reference_where = solved_point(s0, rz, scratch).where;
+        }
+      }
+      cr.objective_decrease = reference - best;
+      const double ref_rel = mean_relative(reference_where);
+      cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
+      // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
+      const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * tau / h) : kNaN;
+      cr.interval_low = cr.estimate - half;
+      cr.interval_high = cr.estimate + half;
+      cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
+      const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
+                            std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
+      cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && std::abs(cr.estimate - c.null_value) > half;
+      if (!cr.identifiable)
+        cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
+      else if (at_bound)
+        cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
     }
-    cr.objective_decrease = reference - best;
-    const double ref_rel = mean_relative(reference_where);
-    cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
-    // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
-    const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * tau / h) : kNaN;
-    cr.interval_low = cr.estimate - half;
-    cr.interval_high = cr.estimate + half;
-    cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
-    const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
-                          std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
-    cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && std::abs(cr.estimate - c.null_value) > half;
-    if (!cr.identifiable)
-      cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
-    else if (at_bound)
-      cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
+    if (!(R.better_reference_objective < V0 - tau) || round == kRounds) break;
+    if (log)
+      *log << "diagnose: the null model reaches " << fmt(R.better_reference_objective, 6) << " from " << R.better_reference
+           << ", below the reference's " << fmt(V0, 6) << ": round " << round + 1 << " starts there\n";
+    start = solution_file(R.better_reference);
   }
   std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
   R.verdict = "no effect found";
@@ -373,7 +405,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
            << ": the baseline is a poorer local optimum; diagnose again with --baseline " << R.better_reference << "\n";
   }
   J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", tau}};
-  J["kkt"] = {{"factorised", kkt.ok()}, {"stationarity", kkt.stationarity()}};
+  J["kkt"] = {{"factorised", kkt_ok}, {"stationarity", stationarity}};
   J["candidates"] = nlohmann::ordered_json::array();
   for (const auto& c : R.candidates) J["candidates"].push_back(to_json(c));
   J["where"] = nlohmann::ordered_json::array();

@@ -5,6 +5,17 @@
 
 namespace sprintsim::model {
 
+const char* segment_group_name(SegmentGroup g) {
+  switch (g) {
+    case SegmentGroup::Pelvis: return "pelvis";
+    case SegmentGroup::Trunk: return "trunk";
+    case SegmentGroup::Thigh: return "thighs";
+    case SegmentGroup::Shank: return "shanks";
+    case SegmentGroup::Foot: return "feet";
+    default: return "other";
+  }
+}
+
 CoordinateGroups find_coordinate_groups(const Multibody& model) {
   const ModelSpec& spec = model.spec();
   const auto nb = static_cast<int>(spec.bodies.size());
@@ -41,6 +52,24 @@ CoordinateGroups find_coordinate_groups(const Multibody& model) {
     }
   }
   const double leg_level = y_root - 0.5 * (y_root - y_lowest);
+  out.segment.assign(static_cast<size_t>(nb), SegmentGroup::Other);
+  out.segment[static_cast<size_t>(root)] = SegmentGroup::Pelvis;
+  double trunk_mass = -1;
+  for (int b = 0; b < nb; ++b) {
+    const auto bi = static_cast<size_t>(b);
+    if (branch[bi] < 0) continue;
+    if (branch_lowest[static_cast<size_t>(branch[bi])] < leg_level)
+      out.segment[bi] = depth[bi] == 1 ? SegmentGroup::Thigh : depth[bi] == 2 ? SegmentGroup::Shank : SegmentGroup::Foot;
+    else
+      out.segment[bi] = SegmentGroup::Trunk;
+  }
+  for (int b = 0; b < nb; ++b)  // the trunk branch's first body with the most mass below it
+    if (out.segment[static_cast<size_t>(b)] == SegmentGroup::Trunk && depth[static_cast<size_t>(b)] == 1) {
+      double m = 0;
+      for (int d = 0; d < nb; ++d)
+        if (branch[static_cast<size_t>(d)] == b) m += spec.bodies[static_cast<size_t>(d)].mass;
+      if (m > trunk_mass) trunk_mass = m, out.trunk_body = b;
+    }
   for (const auto& j : spec.joints) {
     const auto c = static_cast<size_t>(j.child);
     for (const int k : j.coordinates) {

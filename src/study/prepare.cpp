@@ -350,6 +350,30 @@ void check_against_model(const Study& study, StudyMode mode, const model::Multib
   }
 }
 
+/// The model with model.mass_scale and model.trunk_com_shift applied (segment groups from the
+/// tree, model/coordinate_groups.hpp): mass and inertia scale together, the COM shifts in the
+/// torso's frame.
+static std::unique_ptr<model::Multibody> scaled_segments(const Study& study, const model::Multibody& mb) {
+  const auto groups = model::find_coordinate_groups(mb);
+  model::ModelSpec spec = mb.spec();
+  static const char* kGroups[] = {"pelvis", "trunk", "thighs", "shanks", "feet"};
+  for (const auto& [g, f] : study.mass_scale)
+    if (std::none_of(std::begin(kGroups), std::end(kGroups), [&](const char* k) { return g == k; }))
+      throw InputError(study.file + ": model.mass_scale names group " + text::quote_token(g) +
+                       ", expected pelvis, trunk, thighs, shanks or feet");
+  for (size_t b = 0; b < spec.bodies.size() && b < groups.segment.size(); ++b) {
+    const auto it = study.mass_scale.find(model::segment_group_name(groups.segment[b]));
+    if (it == study.mass_scale.end()) continue;
+    spec.bodies[b].mass *= it->second;
+    spec.bodies[b].inertia *= it->second;
+  }
+  if (study.trunk_com_shift != 0) {
+    if (groups.trunk_body < 0) throw InputError(study.file + ": model.trunk_com_shift: " + study.model + " has no trunk branch");
+    spec.bodies[static_cast<size_t>(groups.trunk_body)].com.y() += study.trunk_com_shift;
+  }
+  return std::make_unique<model::Multibody>(std::move(spec));
+}
+
 PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions& ro, const std::string& out) {
   std::ostream* log = ro.progress;
   PreparedStudy ps;
@@ -359,6 +383,7 @@ PreparedStudy prepare_study(const Study& study, StudyMode mode, const RunOptions
     throw InputError(study.file + ": 'track' solves one trial; this study has " + std::to_string(study.trials.size()) +
                      " (use 'calibrate' for several)");
   ps.model = std::make_unique<model::Multibody>(model::read_osim(study.model));
+  if (!study.mass_scale.empty() || study.trunk_com_shift != 0) ps.model = scaled_segments(study, *ps.model);
   const model::Multibody& mb = *ps.model;
   const auto& spec = mb.spec();
   check_against_model(study, mode, mb);

@@ -229,6 +229,11 @@ static std::vector<Field> model_fields() {
            "β of the Hill equilibrium (eq. 69; Falisse et al. 2019): the fibre's damping force β ṽ, >= 0"),
     number("model.height", [](S s, T) -> double& { return s.height; }, Range{0.5, 3.0},
            "[m] athlete height: drag frontal area, moment-row scaling"),
+    number_table("model.mass_scale", [](S s, T) -> std::map<std::string, double>& { return s.mass_scale; },
+                 Range{0.1, 10.0}, "inline table segment group = factor on its bodies' masses and inertias; groups "
+                 "from the model's tree: pelvis, trunk (torso, head, arms), thighs, shanks, feet"),
+    number("model.trunk_com_shift", [](S s, T) -> double& { return s.trunk_com_shift; }, Range{-0.2, 0.2},
+           "[m] shift of the trunk's first body's (the torso's) centre of mass along its y axis"),
   };
 }
 

@@ -38,3 +38,26 @@ TEST_CASE("coordinate groups come from the tree: the bundled sprinter", "[unit]"
     if (std::string(file).find("sprinter") != std::string::npos) CHECK(mtps == 2);
   }
 }
+
+TEST_CASE("segment groups come from the tree: pelvis, trunk with arms, thighs, shanks, feet", "[unit]") {
+  const model::Multibody mb(model::read_osim(test::source_path("data/models/sprintsim_sprinter.osim")));
+  const auto& spec = mb.spec();
+  const auto g = model::find_coordinate_groups(mb);
+  REQUIRE(g.segment.size() == spec.bodies.size());
+  auto group_of = [&](const std::string& body) {
+    const int b = spec.find_body(body);
+    REQUIRE(b >= 0);
+    return std::string(model::segment_group_name(g.segment[static_cast<size_t>(b)]));
+  };
+  CHECK(group_of("pelvis") == "pelvis");
+  for (const char* side : {"_r", "_l"}) {
+    const std::string s = side;
+    CHECK(group_of("femur" + s) == "thighs");
+    CHECK(group_of("tibia" + s) == "shanks");
+    for (const char* f : {"talus", "calcn", "toes"}) CHECK(group_of(f + s) == "feet");
+    for (const char* a : {"humerus", "ulna", "radius", "hand"}) CHECK(group_of(a + s) == "trunk");
+  }
+  CHECK(group_of("torso") == "trunk");
+  REQUIRE(g.trunk_body >= 0);
+  CHECK(spec.bodies[static_cast<size_t>(g.trunk_body)].name == "torso");
+}

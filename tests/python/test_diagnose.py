@@ -73,3 +73,27 @@ def test_an_unknown_candidate_is_one_clear_error(demo_study, tmp_path):
     assert r.returncode == 2
     last = r.stderr.strip().splitlines()[-1]
     assert "drag.dragarea" in last and "drag.drag_area" in last
+
+
+def test_segment_mass_keys_scale_the_groups_masses(demo_study, tmp_path):
+    def weight(*sets):
+        out = tmp_path / f"w{len(list(tmp_path.iterdir()))}"
+        args = [str(TRACK_SPRINT), "track", str(demo_study), "--output", str(out), "--no-report",
+                "--set", "solver.max_iterations=0"]
+        for s in sets:
+            args += ["--set", s]
+        subprocess.run(args, capture_output=True, text=True)
+        return json.loads((out / "summary.json").read_text())["body_weight_n"]
+
+    info = json.loads(subprocess.run([str(TRACK_SPRINT), "model-info", str(MODEL), "--json"], capture_output=True,
+                                     text=True, check=True).stdout)
+    masses = {b["name"]: b["mass"] for b in info["bodies"]}
+    w0 = weight()
+    w1 = weight("model.mass_scale={trunk = 1.5}")
+    w2 = weight("model.mass_scale={trunk = 1.5, feet = 1}", "model.trunk_com_shift=0.02")
+    assert w1 > w0 and w2 == pytest.approx(w1)
+    trunk = masses["torso"]  # the demo model's trunk branch is its torso alone
+    assert w1 - w0 == pytest.approx(0.5 * trunk * 9.80665, rel=1e-6)
+    r = subprocess.run([str(TRACK_SPRINT), "track", str(demo_study), "--output", str(tmp_path / "bad"), "--no-report",
+                        "--set", "model.mass_scale={arms = 2}"], capture_output=True, text=True)
+    assert r.returncode == 2 and "model.mass_scale names group 'arms'" in r.stderr.strip().splitlines()[-1]

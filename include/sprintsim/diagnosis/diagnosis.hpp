@@ -25,8 +25,11 @@ struct Candidate {
 };
 
 /// The registry: every candidate the baseline study does not already free (docs/diagnosis.md
-/// lists them with their ranges). `model_mass` [kg] and the study's height give the drag area.
-std::vector<Candidate> candidate_registry(const study::Study& baseline, double model_mass);
+/// lists them with their ranges). `model_mass` [kg] and the study's height give the drag area;
+/// `contact`, the prepared problem's, the contact candidates' null values and ranges (null: the
+/// default layout's, for checking names).
+std::vector<Candidate> candidate_registry(const study::Study& baseline, double model_mass,
+                                          const effects::FootContact* contact = nullptr);
 
 /// The optimal objective V(p) near the baseline, from its KKT point alone (docs/theory.md eq. 160):
 /// V' = ∂L/∂p (envelope theorem), V'' = L_pp − rᵀ K⁻¹ r with r = (∂∇ₓL/∂p, ∂g/∂p) and K the

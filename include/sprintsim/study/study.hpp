@@ -60,6 +60,10 @@ struct Study {
   double strength_scale = 2.0, max_contraction_velocity = 12.0, height = 1.80;
   double fiber_damping = 0.01;        ///< β of eq. 69 (model.fiber_damping)
   double passive_zero_length = 1.0;   ///< l̃₀ of eq. 61a (model.passive_zero_length)
+  /// model.mass_scale: segment group ("pelvis", "trunk", "thighs", "shanks", "feet") → factor on
+  /// its bodies' masses and inertias; model.trunk_com_shift [m] along the torso's y axis.
+  std::map<std::string, double> mass_scale;
+  double trunk_com_shift = 0;
   // [contact]
   std::string contact_layout;
   std::vector<std::string> contact_calibrate = {"positions", "stiffness", "dissipation"};
