@@ -87,6 +87,7 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/synth/lab.cpp
   src/synth/files.cpp
   src/synth/synth.cpp
+  src/synth/effects_file.cpp
   src/synth/demo_run.cpp
   src/preprocess/trial_builder.cpp
   src/preprocess/muscle_polynomials.cpp

@@ -185,6 +185,8 @@ void add_synth_commands(CLI::App& app, Cli& c) {
   add(c.synth, "--polynomials", c.sy.synth.polynomials, "FILE", "The model's MTU polynomials (default: fitted)");
   add(c.synth, "--intervals", c.sy.synth.intervals, "N", "Truth mesh intervals")->capture_default_str();
   add(c.synth, "--tracking-intervals", c.sy.synth.tracking_intervals, "N", "The study files' mesh")->capture_default_str();
+  add(c.synth, "--effects", c.sy.effects, "FILE.toml",
+      "The truth's effects from a file ([effects.*] tables as truth.toml's); the others at study.toml's values");
   flag(c.synth, "--force", c.sy.synth.force, "Replace an existing folder's files");
   many(c.synth, "--set", c.sy.synth.overrides, "KEY=VALUE", "Overrides a key of the truth study (TOML value)");
 

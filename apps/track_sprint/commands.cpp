@@ -388,6 +388,13 @@ int diagnose(const DiagnoseArgs& a) {
     std::cout << "  " << c.rank << ". " << c.effect << "." << c.parameter << ": predicted decrease " << c.prediction.decrease
               << (c.resolved ? ", estimate " + std::to_string(c.estimate) + " " + c.unit : std::string())
               << (c.accepted ? " (accepted)" : "") << "\n";
+  if (r.verdict != "baseline not converged" && r.verdict != "interrupted") {
+    const auto fig = study::run_python_module("sprintsim.diagnosis_figures", {o.output});
+    if (!fig.started || fig.exit_status != 0)
+      std::cerr << "track_sprint: warning: the diagnosis figures were not drawn ("
+                << (fig.started ? "exit " + std::to_string(fig.exit_status) : fig.message) << "); the tables are in "
+                << o.output << "/diagnosis.md\n";
+  }
   std::cout << "details: " << o.output << "/diagnosis.md\n";
   return r.baseline_converged ? 0 : 1;
 }
@@ -436,6 +443,7 @@ int synth(const SynthArgs& a) {
     if (v < 1)
       throw InputError(std::string("synth: ") + name + " must be a positive integer, found " + std::to_string(v));
   if (o.model.empty()) o.model = synth::find_bundled_model("sprintsim_sprinter.osim");
+  if (!a.effects.empty()) synth::read_effects_file(a.effects, o);
   const auto r = synth::synth_trial(o, &std::cerr);
   std::cout << "synthetic " << o.phase << " trial in " << r.folder
             << (r.converged ? "" : "  (truth solve NOT CONVERGED: " + r.status + ")") << "\n  speed " << r.speed

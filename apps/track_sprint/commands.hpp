@@ -100,6 +100,7 @@ int study_keys(bool markdown);
 
 struct SynthArgs {
   sprintsim::synth::SynthOptions synth;
+  std::string effects;  ///< --effects FILE.toml
   double seed = 1;  ///< checked to be an integer ≥ 0
 };
 int synth(const SynthArgs& args);

@@ -60,7 +60,8 @@ def diagnose(study, output, baseline="", candidates=(), confirm=3, resolves=2, n
              overrides=()):
     """The gap diagnosis of a one-trial study, as `track_sprint diagnose` (docs/diagnosis.md). Returns
     diagnosis.json as a dict, with two pandas DataFrames added: "candidates_table" (one row per
-    candidate, by rank) and "where_table" (channel x phase: RMSD and relative RMSD)."""
+    candidate, by rank) and "where_table" (channel x phase: RMSD and relative RMSD); the figures
+    where_heatmap.png and candidates.png are drawn into `output`."""
     import json
     import pathlib
 
@@ -68,6 +69,9 @@ def diagnose(study, output, baseline="", candidates=(), confirm=3, resolves=2, n
 
     _diagnose(str(study), str(output), str(baseline), list(candidates), int(confirm), int(resolves),
               float(null_threshold), bool(force), list(overrides))
+    from .diagnosis_figures import main as _figures
+
+    _figures(["diagnosis_figures", str(output)])
     d = json.loads((pathlib.Path(output) / "diagnosis.json").read_text())
     d["candidates_table"] = pd.DataFrame(d.get("candidates", []))
     d["where_table"] = pd.DataFrame(d.get("where", []))

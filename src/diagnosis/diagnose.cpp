@@ -16,6 +16,7 @@
 #include "sprintsim/core/output_guard.hpp"
 #include "sprintsim/core/text.hpp"
 #include "sprintsim/diagnosis/diagnosis.hpp"
+#include "sprintsim/model/coordinate_groups.hpp"
 #include "sprintsim/nlp/scaled_nlp.hpp"
 
 namespace sprintsim::diagnosis {
@@ -59,7 +60,12 @@ SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, cons
     tr.push_back(c.motion == model::MotionType::Translational);
   }
   const auto& t = P.trials().front();
-  sp.where = where_table(P.solution(sp.x, 0), t.touchdown, t.takeoff, names, tr);
+  const auto groups = model::find_coordinate_groups(*ps.model);
+  std::vector<bool> moment_tracked;
+  for (size_t c = 0; c < names.size(); ++c)
+    moment_tracked.push_back(!groups.mtp[c] && groups.group[c] != model::CoordinateGroup::PelvisRotation &&
+                             groups.group[c] != model::CoordinateGroup::PelvisTranslation);
+  sp.where = where_table(P.solution(sp.x, 0), t.touchdown, t.takeoff, names, tr, moment_tracked);
   return sp;
 }
 
@@ -136,7 +142,8 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   for (size_t k = 0; k < std::min<size_t>(15, cells.size()); ++k)
     m << "| " << cells[k].channel << " | " << cells[k].phase << " | " << cells[k].samples << " | " << fmt(cells[k].rmsd, 3)
       << " " << cells[k].unit << " | " << fmt(cells[k].relative, 3) << " |\n";
-  m << "\nEvery cell is in diagnosis.json (`where`).\n";
+  m << "\nEvery cell is in diagnosis.json (`where`).\n\n## Figures\n\n![Where: relative RMSD per channel and phase]"
+       "(where_heatmap.png)\n\n![Which: predicted and re-solved objective decrease per candidate](candidates.png)\n";
   return m.str();
 }
 

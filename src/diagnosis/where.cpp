@@ -18,7 +18,8 @@ const char* phase_of(double t, double td, double to) {
 }  // namespace
 
 std::vector<WhereCell> where_table(const problem::TrialSolution& s, double td, double to,
-                                   const std::vector<std::string>& names, const std::vector<bool>& translation) {
+                                   const std::vector<std::string>& names, const std::vector<bool>& translation,
+                                   const std::vector<bool>& moment_tracked) {
   const std::vector<std::string> phases = {"flight_before", "impact", "mid_stance", "push_off", "flight_after"};
   std::vector<WhereCell> out;
   const Eigen::Index rows = s.time.size();
@@ -50,7 +51,7 @@ std::vector<WhereCell> where_table(const problem::TrialSolution& s, double td, d
   for (int a = 0; a < 3; ++a) add(std::string("grf.m") + axes[a], "N m", s.grf_moment.col(a), s.grf_moment_exp.col(a), 1.0);
   for (size_t k = 0; k < names.size(); ++k) {
     const auto ci = static_cast<Eigen::Index>(k);
-    if (s.joint_moments_exp.col(ci).cwiseAbs().maxCoeff() <= 0) continue;
+    if (!moment_tracked[k] || s.joint_moments_exp.col(ci).cwiseAbs().maxCoeff() <= 0) continue;
     add("moment." + names[k], translation[k] ? "N" : "N m", s.joint_moments.col(ci), s.joint_moments_exp.col(ci), 1.0);
   }
   return out;

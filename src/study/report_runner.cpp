@@ -30,11 +30,17 @@ ReportResult run_report(const std::string& run, const std::string& output) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(std::filesystem::path(run) / "summary.json", ec))
     throw InputError("report: " + run + " is not a run folder (no summary.json)");
+  std::vector<std::string> args{run};
+  if (!output.empty()) args.insert(args.end(), {"--output", output});
+  return run_python_module("sprintsim.report", args);
+}
+
+ReportResult run_python_module(const std::string& module, const std::vector<std::string>& module_args) {
   ReportResult r;
   const char* python = std::getenv("SPRINTSIM_PYTHON");
   r.python = python && *python ? python : SPRINTSIM_REPORT_PYTHON;
-  std::vector<std::string> args{r.python, "-m", "sprintsim.report", run};
-  if (!output.empty()) args.insert(args.end(), {"--output", output});
+  std::vector<std::string> args{r.python, "-m", module};
+  args.insert(args.end(), module_args.begin(), module_args.end());
   // The child's environment: ours with the module path in front of PYTHONPATH and no display.
   std::string path = SPRINTSIM_REPORT_PYTHONPATH;
   const char* old = std::getenv("PYTHONPATH");

@@ -76,6 +76,9 @@ std::string study_text(const SynthOptions& o, const TrialFacts& facts, const std
   if (!o.muscles) s << "muscles = false\n";
   s << "strength_scale = " << (truth ? num(o.strength_scale) : std::string("2.0")) << "\nheight = 1.79\n\n[contact]\n";
   if (truth) s << "layout = \"truth/contact_layout.xml\"\ncalibrate = []\n";
+  // A trial made from an effects file differs from its study by the file's effects only: the
+  // friction law's smoothing is the truth's too.
+  if (!o.effects_file.empty()) s << "friction_smoothing = " << num(o.friction_smoothing) << "\n";
   s << "transition_velocity = " << num(o.transition_velocity) << "\n\n[effects.drag]\nenabled = " << (drag ? "true" : "false")
     << "\n";
   if (drag) s << "wind = " << num(o.wind) << "\ndrag_coefficient = " << num(o.drag_coefficient) << "\n";
@@ -115,6 +118,8 @@ void write_truth_file(const SynthOptions& o, const SprintPhase& ph, const StepTi
     << ", " << num(facts.w1) << "]\nmodel = \"truth/model.osim\"\n"
     << "base_model = " << toml_string(fs::relative(fs::absolute(facts.base_model), out).string())
     << "\nbody_mass_kg = " << facts.mass;
+  if (!o.effects_file.empty())  // the effects the file names differ from study.toml's model; the others equal it
+    t << "\neffects_file = " << toml_string(fs::absolute(o.effects_file).string());
   if (!o.overrides.empty()) {  // --set on the truth solve: they win over the effect values listed below
     t << "\ntruth_study_overrides = [";
     for (std::size_t i = 0; i < o.overrides.size(); ++i) t << (i ? ", " : "") << toml_string(o.overrides[i]);

@@ -101,7 +101,7 @@ TEST_CASE("the where-table splits a trial into its five phases and measures each
   s.grf_force(5, 1) = 100;  // t = 0.10: mid-stance ((0.08 + 0.15)/2 = 0.115)
   s.grf_force_exp(4, 1) = 1000;
   s.joint_moments = s.joint_moments_exp = Eigen::MatrixXd::Zero(n, 1);
-  const auto cells = diagnosis::where_table(s, 0.05, 0.15, {"hip"}, {false});
+  const auto cells = diagnosis::where_table(s, 0.05, 0.15, {"hip"}, {false}, {true});
   auto cell = [&](const std::string& ch, const std::string& ph) {
     for (const auto& c : cells)
       if (c.channel == ch && c.phase == ph) return c;

@@ -53,6 +53,9 @@ def test_diagnose_writes_its_json_and_markdown_and_ranks_the_candidates(demo_stu
     phases = {w["phase"] for w in d["where"]}
     assert phases == {"flight_before", "impact", "mid_stance", "push_off", "flight_after"}
     assert {w["channel"] for w in d["where"]} >= {"q.pelvis_tx", "grf.fy", "moment.knee_angle_r"}
+    for png in ("where_heatmap.png", "candidates.png"):
+        assert (out / png).stat().st_size > 10000
+    assert not any(w["channel"].startswith("moment.pelvis") for w in d["where"])  # residuals: not tracked
     md = (out / "diagnosis.md").read_text()
     assert "Verdict: " + d["verdict"] in md and "grf_time_offset.seconds" in md
     # The folder is not replaced without --force.

@@ -100,8 +100,11 @@ struct WhereCell {
   double rmsd = 0, relative = 0;  ///< RMSD, and RMSD / the channel's data range over the window
 };
 /// The phases: flight before, impact (first 30 ms of stance), mid-stance, push-off, flight after.
+/// `moment_tracked`: per coordinate, whether its joint moment is a tracked channel (not the
+/// pelvis's residuals, not the MTPs'; problem/tracking_problem.cpp's rule).
 std::vector<WhereCell> where_table(const problem::TrialSolution& s, double touchdown, double takeoff,
-                                   const std::vector<std::string>& coordinate_names, const std::vector<bool>& translation);
+                                   const std::vector<std::string>& coordinate_names, const std::vector<bool>& translation,
+                                   const std::vector<bool>& moment_tracked);
 
 struct DiagnoseOptions {
   std::string output;                 ///< DIR

@@ -3,6 +3,7 @@
 /// running the Python module `sprintsim.report` in a child process: the figures need pandas and
 /// matplotlib, which the C++ library does not link.
 #include <string>
+#include <vector>
 
 namespace sprintsim::study {
 
@@ -21,5 +22,8 @@ struct ReportResult {
 /// module writes to this process's stdout and stderr (flushed first, so the order is kept).
 /// Throws InputError "report: RUN is not a run folder (no summary.json)" before starting anything.
 ReportResult run_report(const std::string& run, const std::string& output = "");
+
+/// Runs `PYTHON -m MODULE ARGS...` the same way (e.g. sprintsim.diagnosis_figures DIR).
+ReportResult run_python_module(const std::string& module, const std::vector<std::string>& args);
 
 }  // namespace sprintsim::study

@@ -44,6 +44,8 @@ struct SynthOptions {
   double strength_scale = 2.5;
   double grf_time_offset = 0.004;  ///< [s] GRF record lags the kinematics by this
   double lab_grf_cutoff = 120.0;   ///< [Hz] the lab's GRF low-pass (4th order, zero lag)
+  /// `synth --effects FILE`: the file the effects came from ("" : the stated values above).
+  std::string effects_file;
   // Lab measurement noise (standard deviations).
   double noise_angle_deg = 0.2, noise_translation = 0.0005, noise_force = 2.0;
 };
@@ -63,6 +65,14 @@ struct SynthResult {
   std::vector<std::string> in_range_failures;  ///< metrics outside the phase's published range
   std::vector<std::string> files;
 };
+
+/// The effects at the values the generated study.toml tracks with (drag off, MTP 65 N m/rad,
+/// the default contact layout, strength 2, no segment change, no GRF delay).
+void tracking_defaults(SynthOptions& options);
+/// `synth --effects FILE.toml`: tracking_defaults, then the file's [effects.*] values (the tables
+/// of truth.toml; e.g. [effects.drag] drag_coefficient = 0.8). InputError naming the file, line
+/// and key for anything else.
+void read_effects_file(const std::string& file, SynthOptions& options);
 
 /// Generates a trial into options.output. The truth solve's run folders are kept
 /// under truth/. Throws InputError for bad options or an existing folder without force.

@@ -1,0 +1,95 @@
+"""Figures of a diagnosis folder (docs/diagnosis.md): the where-table as a heat map (channel x phase,
+RMSD over the channel's range) and every candidate's predicted against re-solved objective decrease.
+
+    python -m sprintsim.diagnosis_figures DIR      # writes DIR/where_heatmap.png, DIR/candidates.png
+"""
+import json
+import math
+import os
+import sys
+
+PHASES = ["flight_before", "impact", "mid_stance", "push_off", "flight_after"]
+PHASE_LABELS = ["flight\nbefore", "impact\n(30 ms)", "mid-\nstance", "push-\noff", "flight\nafter"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def where_heatmap(where, path, rows=30):
+    """The `rows` channels with the largest relative RMSD in any phase, phases as columns."""
+    plt = _pyplot()
+    import numpy as np
+
+    worst = {}
+    for c in where:
+        worst[c["channel"]] = max(worst.get(c["channel"], 0.0), c["relative"])
+    channels = sorted(worst, key=lambda ch: -worst[ch])[:rows]
+    grid = np.full((len(channels), len(PHASES)), np.nan)
+    for c in where:
+        if c["channel"] in channels:
+            grid[channels.index(c["channel"]), PHASES.index(c["phase"])] = c["relative"]
+    fig, ax = plt.subplots(figsize=(6.0, 0.8 + 0.25 * len(channels)))
+    im = ax.imshow(grid, aspect="auto", cmap="magma_r", vmin=0, vmax=max(1e-9, float(np.nanmax(grid))))
+    ax.set_xticks(range(len(PHASES)), PHASE_LABELS, fontsize=8)
+    ax.set_yticks(range(len(channels)), channels, fontsize=7)
+    ax.set_title("Where the simulation misses the data\n(RMSD over the channel's range, mesh points)", fontsize=9)
+    fig.colorbar(im, ax=ax, shrink=0.6, label="relative RMSD")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def candidates_figure(candidates, threshold, path):
+    """Predicted (from the KKT point) and re-solved (in the basin found) objective decrease."""
+    plt = _pyplot()
+    names = [c["effect"] + "." + c["parameter"] for c in candidates]
+    pred = [c.get("predicted_decrease") or 0.0 for c in candidates]
+    res = [c.get("objective_decrease") if c.get("resolved") else math.nan for c in candidates]
+    fig, ax = plt.subplots(figsize=(7.0, 0.9 + 0.35 * len(names)))
+    y = range(len(names))
+    ax.barh([k - 0.2 for k in y], pred, height=0.4, color="#999999", label="predicted (KKT point)")
+    ax.barh([k + 0.2 for k in y], [0 if math.isnan(r) else r for r in res], height=0.4, color="#c8102e",
+            label="re-solved (within its basin)")
+    for k, c in enumerate(candidates):
+        if c.get("accepted"):
+            ax.text(0, k + 0.2, " accepted", va="center", fontsize=7, color="white")
+    ax.axvline(threshold, color="black", lw=0.8, ls="--", label="null threshold")
+    ax.set_yticks(list(y), names, fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("objective decrease")
+    ax.set_xscale("symlog", linthresh=max(threshold * 1e-2, 1e-9))
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("Which effect", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv):
+    if len(argv) != 2:
+        print("usage: python -m sprintsim.diagnosis_figures DIR", file=sys.stderr)
+        return 2
+    folder = argv[1]
+    path = os.path.join(folder, "diagnosis.json")
+    try:
+        with open(path) as f:
+            d = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"diagnosis_figures: error: {path}: {e}", file=sys.stderr)
+        return 2
+    if d.get("where"):
+        where_heatmap(d["where"], os.path.join(folder, "where_heatmap.png"))
+    if d.get("candidates"):
+        candidates_figure(d["candidates"], d.get("null_threshold", {}).get("objective", 0.0),
+                          os.path.join(folder, "candidates.png"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
