@@ -456,6 +456,12 @@ expect diagnose_unknown_candidate "--candidates: 'nosuch' is not a candidate of 
 expect diagnose_resolves_zero "--resolves in [1, 10]" diagnose in/validate_base.toml --output out/dg --resolves 0
 expect diagnose_threshold_nan "--null-threshold must be in [0, 1)" diagnose in/validate_base.toml --output out/dg --null-threshold nan
 expect diagnose_output_is_a_file "the diagnosis folder: in/kin.mot is not a folder" diagnose in/validate_base.toml --output in/kin.mot
+printf '[effects.drag]\ndrag_coefficient = 0.8\narea = 3\n' >in/effects_key.toml
+expect synth_effects_unknown_key "effects_key.toml:3: 'effects.drag.area' is not a settable effect" synth --phase max-velocity --output out/se --effects in/effects_key.toml
+printf '[effects.mtp_spring]\nstiffness = -5\n' >in/effects_range.toml
+expect synth_effects_out_of_range "effects_range.toml:2: 'effects.mtp_spring.stiffness' must be a number in [0, 1000]" synth --phase max-velocity --output out/se --effects in/effects_range.toml
+printf 'drag = 1\n' >in/effects_top.toml
+expect synth_effects_top_level "effects_top.toml:1: key 'drag', expected [effects.*] tables" synth --phase max-velocity --output out/se --effects in/effects_top.toml
 
 echo "bad_input: $passed of $cases cases passed"
 if [ "${#failures[@]}" -gt 0 ]; then

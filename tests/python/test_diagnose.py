@@ -100,3 +100,26 @@ def test_segment_mass_keys_scale_the_groups_masses(demo_study, tmp_path):
     r = subprocess.run([str(TRACK_SPRINT), "track", str(demo_study), "--output", str(tmp_path / "bad"), "--no-report",
                         "--set", "model.mass_scale={arms = 2}"], capture_output=True, text=True)
     assert r.returncode == 2 and "model.mass_scale names group 'arms'" in r.stderr.strip().splitlines()[-1]
+
+
+def test_a_withheld_drag_is_seen_by_the_sensitivities(tmp_path):
+    """The suite's small case: a trial whose truth has drag, tracked by a study without it. The
+    optimal objective's slope in the drag area is negative (adding the drag helps the fit)."""
+    if not TRACK_SPRINT.exists():
+        pytest.skip("build/track_sprint not built")
+    effects = tmp_path / "effects.toml"
+    effects.write_text("[effects.drag]\ndrag_coefficient = 1.2\n")
+    trial = tmp_path / "trial"
+    subprocess.run([str(TRACK_SPRINT), "synth", "--phase", "max-velocity", "--model", str(MODEL), "--output", str(trial),
+                    "--effects", str(effects), "--intervals", "15", "--tracking-intervals", "5"],
+                   check=True, capture_output=True)
+    truth = (trial / "truth.toml").read_text()
+    assert "drag_coefficient = 1.2" in truth and "effects_file" in truth
+    assert "enabled = false" in (trial / "study.toml").read_text().split("[effects.drag]")[1].split("[")[0]
+    out = tmp_path / "dg"
+    r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(trial / "study.toml"), "--output", str(out),
+                        "--candidates", "drag.drag_area,drag.wind", "--confirm", "0"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    d = json.loads((out / "diagnosis.json").read_text())
+    drag = next(c for c in d["candidates"] if c["parameter"] == "drag_area")
+    assert drag["null_value"] == 0 and drag["predicted_slope"] < 0 and drag["predicted_value"] > 0
