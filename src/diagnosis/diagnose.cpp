@@ -41,7 +41,19 @@ double mean_relative(const std::vector<WhereCell>& cells) {
 struct SolvedPoint {
   Eigen::VectorXd x, lambda;
   std::vector<WhereCell> where;
+  double fit = 0;  ///< the data terms of the objective alone (eq. 164c)
 };
+
+/// The objective's data terms at x (eq. 164c): the kinematics and GRF tracking, without the
+/// moment tracking (its targets are the model's own inverse dynamics), effort, reserves, controls,
+/// COM, floor and step terms, which an effect can change without any change in the fit.
+double data_fit(study::Study s, const Eigen::VectorXd& x, const std::string& scratch) {
+  for (int k = 1; k < 5; ++k) s.options.weights.w[k] = 0;
+  s.options.com_weight = s.options.grf_floor_weight = s.options.grf_step_weight = 0;
+  study::RunOptions ro;
+  const auto ps = study::prepare_study(s, study::StudyMode::Track, ro, scratch);
+  return ps.problem->objective(x);
+}
 
 /// The inner x and λ of a run's solve, and its where-table, from the study it solved.
 SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, const std::string& scratch) {
@@ -66,6 +78,7 @@ SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, cons
     moment_tracked.push_back(!groups.mtp[c] && groups.group[c] != model::CoordinateGroup::PelvisRotation &&
                              groups.group[c] != model::CoordinateGroup::PelvisTranslation);
   sp.where = where_table(P.solution(sp.x, 0), t.touchdown, t.takeoff, names, tr, moment_tracked);
+  sp.fit = data_fit(s, sp.x, scratch);
   return sp;
 }
 
@@ -96,6 +109,7 @@ nlohmann::ordered_json to_json(const CandidateResult& c) {
     j["identifiable"] = c.identifiable;
     j["null_return_objective"] = num(c.null_return_objective);
     j["objective_decrease"] = num(c.objective_decrease);
+    j["fit_decrease"] = num(c.fit_decrease);
     j["gap_closure"] = num(c.gap_closure);
   }
   j["accepted"] = c.accepted;
@@ -121,15 +135,15 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   m << "## Which effect\n\nPredicted from the baseline's KKT point (slope and curvature of the optimal objective, "
        "docs/theory.md eqs. 160–163), then confirmed by re-solving with the effect set.\n\n"
        "| rank | candidate | null | predicted value | predicted decrease | re-solved estimate | interval | "
-       "objective decrease | gap closure | accepted |\n|---|---|---|---|---|---|---|---|---|---|\n";
+       "objective decrease | fit decrease | gap closure | accepted |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : r.candidates) {
     m << "| " << c.rank << " | " << c.effect << "." << c.parameter << " [" << c.unit << "] | " << fmt(c.null_value) << " | "
       << fmt(c.null_value + c.prediction.step) << " | " << fmt(c.prediction.decrease) << " | ";
     if (c.resolved)
       m << fmt(c.estimate) << " | " << (c.identifiable ? "[" + fmt(c.interval_low) + ", " + fmt(c.interval_high) + "]" : "not identifiable")
-        << " | " << fmt(c.objective_decrease) << " | " << fmt(c.gap_closure, 3) << " | ";
+        << " | " << fmt(c.objective_decrease) << " | " << fmt(c.fit_decrease) << " | " << fmt(c.gap_closure, 3) << " | ";
     else
-      m << "– | – | – | – | ";
+      m << "– | – | – | – | – | ";
     m << (c.accepted ? "**yes**" : "no") << " |\n";
   }
   for (const auto& c : r.candidates)
@@ -270,7 +284,11 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     if (log)
       *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
            << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
-    R.where = solved_point(pinned, ref, scratch).where;
+    {
+      const auto sp = solved_point(pinned, ref, scratch);
+      R.where = sp.where;
+      R.reference_fit = sp.fit;
+    }
 
     auto registry = select(candidate_registry(study, ps.model->spec().total_mass(), &ps.problem->contact_with(kkt.x())), o.candidates);
 
@@ -317,6 +335,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
       std::vector<WhereCell> best_where = R.where;
       std::string best_folder;
+      double best_fit = R.reference_fit;
       for (int k = 1; k <= o.resolves; ++k) {
         study::Study sk = pinned;
         c.apply(sk, p);
@@ -338,6 +357,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
           best = rr.objective;
           best_where = sp.where;
           best_folder = rk.output;
+          best_fit = sp.fit;
         }
         // The secant step on V'(p) = 0 (the curvature between the last two points).
         if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
@@ -353,7 +373,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       // value. A re-solve may have left the reference's basin for a better optimum that the null
       // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
       // within the basin it found (docs/diagnosis.md, "The null return").
-      double reference = V0;
+      double reference = V0, reference_fit = R.reference_fit;
       std::vector<WhereCell> reference_where = R.where;
       if (!best_folder.empty()) {
         study::Study s0 = pinned;
@@ -373,10 +393,15 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         }
         if (rz.converged) {
           reference = std::min(V0, rz.objective);
-          if (rz.objective < V0) reference_where = solved_point(s0, rz, scratch).where;
+          if (rz.objective < V0) {
+            const auto sz = solved_point(s0, rz, scratch);
+            reference_where = sz.where;
+            reference_fit = sz.fit;
+          }
         }
       }
       cr.objective_decrease = reference - best;
+    cr.fit_decrease = reference_fit - best_fit;
       const double ref_rel = mean_relative(reference_where);
       cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
       // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
@@ -386,11 +411,16 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
       const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
                             std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
-      cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && std::abs(cr.estimate - c.null_value) > half;
+      const bool fits = cr.fit_decrease >= o.null_threshold * reference_fit;
+    cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && fits &&
+                  std::abs(cr.estimate - c.null_value) > half;
       if (!cr.identifiable)
         cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
       else if (at_bound)
         cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
+      else if (!fits && cr.objective_decrease >= tau)
+        cr.note = "the objective falls but the fit to the measured kinematics and GRF does not (by less than the null "
+                  "threshold): the effect changes the effort or the model's own moments, not the fit";
     }
     if (!(R.better_reference_objective < V0 - tau) || round == kRounds) break;
     if (log)
@@ -411,7 +441,8 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
            << ") than the baseline's (" << fmt(V0, 6) << ") from " << R.better_reference
            << ": the baseline is a poorer local optimum; diagnose again with --baseline " << R.better_reference << "\n";
   }
-  J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", tau}};
+  J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", tau}, {"fit", o.null_threshold * R.reference_fit}};
+  J["reference_fit"] = R.reference_fit;
   J["kkt"] = {{"factorised", kkt_ok}, {"stationarity", stationarity}};
   J["candidates"] = nlohmann::ordered_json::array();
   for (const auto& c : R.candidates) J["candidates"].push_back(to_json(c));

@@ -88,6 +88,8 @@ struct CandidateResult {
   double null_return_objective = std::numeric_limits<double>::quiet_NaN();
   /// min(reference, null return) − the best re-solve's objective: the effect's own gain.
   double objective_decrease = 0;
+  /// The same for the objective's data terms alone (kinematics and GRF, eq. 164c).
+  double fit_decrease = 0;
   double gap_closure = 0;         ///< over the tracked channels, floor 0 (docs/diagnosis.md)
   bool accepted = false;
   std::string note;
@@ -125,6 +127,7 @@ struct DiagnoseResult {
   std::vector<CandidateResult> candidates;
   std::vector<WhereCell> where;
   double baseline_objective = 0;  ///< the reference's (the baseline re-solved at the null values)
+  double reference_fit = 0;       ///< its data terms alone
   bool baseline_converged = false;
   /// The lowest null return, when below the reference: the null model's better optimum.
   std::string better_reference;
