@@ -136,7 +136,8 @@ void add_study_commands(CLI::App& app, Cli& c) {
       "diagnose", "Where the track of a one-trial study misses its data (channel x phase), which candidate\n"
                   "effect explains it (predicted from the baseline's KKT point, confirmed by re-solving), and\n"
                   "how far the gap shrinks (docs/diagnosis.md). Writes DIR/diagnosis.json, DIR/diagnosis.md,\n"
-                  "DIR/baseline and DIR/resolves/*. Exit 0 when the baseline converged, 1 otherwise.");
+                  "DIR/baseline and DIR/resolves/*. Exit 0 when the baseline converged, 1 otherwise, 130 when\n"
+                  "interrupted (diagnosis.json then says so).");
   add(c.diagnose, "STUDY.toml", c.dg.study, "", "study file")->required();
   add(c.diagnose, "--output", c.dg.options.output, "DIR", "The diagnosis folder")->required();
   add(c.diagnose, "--baseline", c.dg.options.baseline, "RUN", "A run folder of this study to start the baseline from");

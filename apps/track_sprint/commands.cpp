@@ -396,7 +396,7 @@ int diagnose(const DiagnoseArgs& a) {
                 << o.output << "/diagnosis.md\n";
   }
   std::cout << "details: " << o.output << "/diagnosis.md\n";
-  return r.baseline_converged ? 0 : 1;
+  return r.verdict == "interrupted" ? 130 : r.baseline_converged ? 0 : 1;
 }
 
 int report(const ReportArgs& a) {

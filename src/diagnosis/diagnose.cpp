@@ -228,8 +228,8 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
   R.baseline_converged = rb.converged;
   nlohmann::ordered_json J = {{"study", study.file}, {"baseline", ro.output}, {"baseline_converged", rb.converged},
                               {"baseline_objective", rb.objective}};
-  if (!rb.converged) {
-    R.verdict = "baseline not converged";
+  if (rb.interrupted || !rb.converged) {
+    R.verdict = rb.interrupted ? "interrupted" : "baseline not converged";
     J["verdict"] = R.verdict;
     text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
     return R;
