@@ -28,11 +28,11 @@ def where_heatmap(where, path, rows=30):
 
     worst = {}
     for c in where:
-        worst[c["channel"]] = max(worst.get(c["channel"], 0.0), c["relative"])
+        worst[c["channel"]] = max(worst.get(c["channel"], 0.0), c["relative"] if c["relative"] is not None else 0.0)
     channels = sorted(worst, key=lambda ch: -worst[ch])[:rows]
     grid = np.full((len(channels), len(PHASES)), np.nan)
     for c in where:
-        if c["channel"] in channels:
+        if c["channel"] in channels and c["relative"] is not None:
             grid[channels.index(c["channel"]), PHASES.index(c["phase"])] = c["relative"]
     fig, ax = plt.subplots(figsize=(6.0, 0.8 + 0.25 * len(channels)))
     im = ax.imshow(grid, aspect="auto", cmap="magma_r", vmin=0, vmax=max(1e-9, float(np.nanmax(grid))))

@@ -33,7 +33,7 @@ std::vector<Candidate> candidate_registry(const study::Study& base, double model
                    for (size_t t = 0; t < s.trials.size(); ++t) s.trials[t].grf_time_offset = base.trials[t].grf_time_offset + v;
                  }});
   if (base.mtp_spring && !base.mtp_calibrate)
-    out.push_back({"mtp_spring.stiffness", "N m/rad", base.mtp_stiffness, 0.0, 500.0, 0.5,
+    out.push_back({"mtp_spring.stiffness", "N m/rad", base.mtp_stiffness, 0.0, std::max(500.0, 2 * base.mtp_stiffness), 0.5,
                    [](study::Study& s, double v) { s.mtp_stiffness = v; }});
   // The contact's shared stiffness and dissipation when the study does not calibrate them: the
   // null value and range are the prepared problem's (the layout file's, with the study's keys).
@@ -45,7 +45,7 @@ std::vector<Candidate> candidate_registry(const study::Study& base, double model
       const auto& p = contact->parameter(name);
       v = p.value, lo = p.lower, hi = p.upper;
     }
-    out.push_back({std::string("contact.") + name, k ? "N/m^2" : "s/m", v, lo, hi, 1e-3 * (k ? v : 1.0),
+    out.push_back({std::string("contact.") + name, k ? "N/m^2" : "s/m", v, lo, hi, 1e-3 * (k ? std::max(v, lo) : 1.0),
                    [k](study::Study& s, double x) { (k ? s.contact_stiffness : s.contact_dissipation).value = x; }});
   }
   // Segment masses (inverse dynamics is linear in them): each group's masses and inertias, and
@@ -64,6 +64,11 @@ std::vector<Candidate> candidate_registry(const study::Study& base, double model
     out.push_back({"muscle_strength.scale", "-", 1.0, 0.5, 2.0, 1e-3, [base](study::Study& s, double v) {
                      s.strength_scale = base.strength_scale * v;
                    }});
+  // A candidate needs a positive step that fits its range twice (the stencil, eq. 161).
+  out.erase(std::remove_if(out.begin(), out.end(), [](const Candidate& c) {
+              return !(c.step > 0) || !(c.upper - c.lower >= 2 * c.step) || c.null_value < c.lower || c.null_value > c.upper;
+            }),
+            out.end());
   return out;
 }
 

@@ -56,7 +56,10 @@ double data_fit(study::Study s, const Eigen::VectorXd& x, const std::string& scr
 }
 
 /// The inner x and λ of a run's solve, and its where-table, from the study it solved.
-SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, const std::string& scratch) {
+/// `td`, `to`: the phases' touchdown and take-off (the reference's, so that every where-table has
+/// the same cells, also when a candidate moves the GRF record's events); NaN: the problem's own.
+SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, const std::string& scratch,
+                         double td = kNaN, double to = kNaN) {
   study::RunOptions ro;
   const auto ps = study::prepare_study(s, study::StudyMode::Track, ro, scratch);
   const auto& P = *ps.problem;
@@ -77,7 +80,8 @@ SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, cons
   for (size_t c = 0; c < names.size(); ++c)
     moment_tracked.push_back(!groups.mtp[c] && groups.group[c] != model::CoordinateGroup::PelvisRotation &&
                              groups.group[c] != model::CoordinateGroup::PelvisTranslation);
-  sp.where = where_table(P.solution(sp.x, 0), t.touchdown, t.takeoff, names, tr, moment_tracked);
+  sp.where = where_table(P.solution(sp.x, 0), std::isnan(td) ? t.touchdown : td, std::isnan(to) ? t.takeoff : to, names,
+                         tr, moment_tracked);
   sp.fit = data_fit(s, sp.x, scratch);
   return sp;
 }
@@ -128,7 +132,7 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   std::ostringstream m;
   m << "# Gap diagnosis\n\nStudy: `" << study_file << "`. Reference objective (the baseline re-solved at the null values) " << fmt(r.baseline_objective, 6)
     << (r.baseline_converged ? " (converged)" : " (NOT converged)") << ".\n\n**Verdict: " << r.verdict << ".**\n\n";
-  if (r.better_reference_objective < r.baseline_objective * 0.98)
+  if (r.better_reference_objective < r.baseline_objective - r.null_threshold_objective)
     m << "**Warning**: the null model reaches objective " << fmt(r.better_reference_objective, 6) << " (`"
       << r.better_reference << "`), lower than the baseline's: the baseline is a poorer local optimum, and predictions "
       << "made at it may name the wrong effect. Diagnose again with `--baseline " << r.better_reference << "`.\n\n";
@@ -202,6 +206,9 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
   if (study.trials.size() != 1)
     throw InputError(study.file + ": diagnose takes a study of one trial; this one has " + std::to_string(study.trials.size()));
   if (o.output.empty()) throw InputError("diagnose needs --output DIR");
+  if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10) throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
+  if (!(o.null_threshold >= 0 && o.null_threshold < 1))
+    throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
   std::ostream* log = o.progress;
   select(candidate_registry(study, 70.0), o.candidates);  // names checked before any work
   check_folder_writable(o.output, "the diagnosis folder");
@@ -281,11 +288,12 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     study::RunOptions quiet;
     const auto ps = study::prepare_study(pinned, study::StudyMode::Track, quiet, scratch);
     const KktSystem kkt(*ps.problem, ps.problem->row_scale(), ref.solve);
+    const double ev_td = ps.problem->trials().front().touchdown, ev_to = ps.problem->trials().front().takeoff;
     if (log)
       *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
            << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
     {
-      const auto sp = solved_point(pinned, ref, scratch);
+      const auto sp = solved_point(pinned, ref, scratch, ev_td, ev_to);
       R.where = sp.where;
       R.reference_fit = sp.fit;
     }
@@ -300,7 +308,12 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       cr.null_value = c.null_value;
       cr.lower = c.lower;
       cr.upper = c.upper;
-      cr.prediction = predict(pinned, c, kkt, scratch);
+      try {
+        cr.prediction = predict(pinned, c, kkt, scratch);
+      } catch (const InputError& e) {  // e.g. a GRF record moved so far that its stance leaves the window
+        cr.prediction = {0, kNaN, 0, 0};
+        cr.note = std::string("could not be evaluated: ") + e.what();
+      }
       if (log)
         *log << "diagnose: " << c.name << ": slope " << fmt(cr.prediction.slope) << ", curvature " << fmt(cr.prediction.curvature)
              << ", predicted decrease " << fmt(cr.prediction.decrease) << " at " << fmt(c.null_value + cr.prediction.step) << " "
@@ -314,6 +327,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     });
     V0 = ref.objective;
     tau = o.null_threshold * V0;
+    R.null_threshold_objective = tau;
     kkt_ok = kkt.ok();
     stationarity = kkt.stationarity();
 
@@ -322,7 +336,8 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       auto& cr = R.candidates[order[r]];
       const auto& c = registry[order[r]];
       cr.rank = static_cast<int>(r) + 1;
-      if (cr.prediction.slope == 0 && cr.prediction.curvature == 0) {
+      if (!cr.note.empty()) continue;  // not evaluated
+      if (cr.prediction.slope == 0 && (cr.prediction.curvature == 0 || !std::isfinite(cr.prediction.curvature))) {
         cr.note = "no effect in this study: the objective does not depend on it (e.g. wind while the drag is off)";
         continue;
       }
@@ -335,6 +350,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
       std::vector<WhereCell> best_where = R.where;
       std::string best_folder;
+      bool converged_any = false;
       double best_fit = R.reference_fit;
       for (int k = 1; k <= o.resolves; ++k) {
         study::Study sk = pinned;
@@ -346,13 +362,18 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
         const auto rr = study::run_study(sk, study::StudyMode::Track, rk);
         if (rr.interrupted) return interrupted();
-        const auto sp = solved_point(sk, rr, scratch);
+        const auto sp = solved_point(sk, rr, scratch, ev_td, ev_to);
         const double slope = slope_at(pinned, c, p, sp.x, sp.lambda, scratch);
         if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
         cr.resolved = true;
         cr.resolved_values.push_back(p);
         cr.resolved_objectives.push_back(rr.objective);
         cr.resolved_slopes.push_back(slope);
+        if (!rr.converged) {  // its point does not enter the estimate
+          cr.note = "a re-solve did not converge (" + rr.status + "): " + rk.output;
+          break;
+        }
+        converged_any = true;
         if (rr.converged && rr.objective < best) {
           best = rr.objective;
           best_where = sp.where;
@@ -367,13 +388,15 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
         p = next;
       }
-      const double s_last = cr.resolved_slopes.back(), p_last = cr.resolved_values.back();
-      cr.estimate = std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
+      // The estimate from the last converged re-solve (p_prev, s_prev hold it).
+      const double s_last = s_prev, p_last = p_prev;
+      cr.estimate = !converged_any ? kNaN : std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
       // The null return: the best re-solve's solution re-solved with the effect back at its null
       // value. A re-solve may have left the reference's basin for a better optimum that the null
       // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
       // within the basin it found (docs/diagnosis.md, "The null return").
       double reference = V0, reference_fit = R.reference_fit;
+      bool null_return_failed = false;
       std::vector<WhereCell> reference_where = R.where;
       if (!best_folder.empty()) {
         study::Study s0 = pinned;
@@ -386,7 +409,8 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         const auto rz = study::run_study(s0, study::StudyMode::Track, r0);
         if (rz.interrupted) return interrupted();
         if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
-        cr.null_return_objective = rz.objective;
+        if (rz.converged) cr.null_return_objective = rz.objective;
+        else null_return_failed = true;
         if (rz.converged && rz.objective < R.better_reference_objective) {
           R.better_reference_objective = rz.objective;
           R.better_reference = r0.output;
@@ -394,7 +418,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         if (rz.converged) {
           reference = std::min(V0, rz.objective);
           if (rz.objective < V0) {
-            const auto sz = solved_point(s0, rz, scratch);
+            const auto sz = solved_point(s0, rz, scratch, ev_td, ev_to);
             reference_where = sz.where;
             reference_fit = sz.fit;
           }
@@ -411,10 +435,12 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
       const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
                             std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
-      const bool fits = cr.fit_decrease >= o.null_threshold * reference_fit;
+      const bool fits = cr.fit_decrease >= o.null_threshold * reference_fit && !null_return_failed && converged_any;
     cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && fits &&
                   std::abs(cr.estimate - c.null_value) > half;
-      if (!cr.identifiable)
+      if (!converged_any || null_return_failed) {
+        if (cr.note.empty()) cr.note = "the null return did not converge: the gain cannot be told from a change of basin";
+      } else if (!cr.identifiable)
         cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
       else if (at_bound)
         cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";

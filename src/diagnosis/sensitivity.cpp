@@ -81,7 +81,8 @@ KktSystem::KktSystem(const nlp::SparseNlp& P, const Eigen::VectorXd& row_scale, 
   for (int j = 0; j < m_; ++j) {
     double d = 0;
     if (gu[j] - gl[j] > 1e-12 * std::max(1.0, std::abs(gl[j]))) {  // an inequality row
-      const double slack = std::min(L.g[j] - gl[j], gu[j] - L.g[j]);
+      // The side the multiplier says is active: λ > 0 at the upper bound, λ < 0 at the lower (L = f + λᵀg).
+      const double slack = lambda_[j] > 0 ? gu[j] - L.g[j] : L.g[j] - gl[j];
       const double mult = std::abs(lambda_[j]);
       if (mult <= 1e-14 || slack / mult > 1e12) dropped_[j] = 1;
       else d = std::max(slack, 0.0) / mult;

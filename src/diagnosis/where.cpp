@@ -1,6 +1,7 @@
 // Where a run misses its data: each tracked channel's RMSD in each phase window of the trial
 // (docs/diagnosis.md, "Where"), at the mesh points.
 #include <cmath>
+#include <limits>
 
 #include "sprintsim/diagnosis/diagnosis.hpp"
 
@@ -37,7 +38,7 @@ std::vector<WhereCell> where_table(const problem::TrialSolution& s, double td, d
         }
       if (c.samples == 0) continue;
       c.rmsd = std::sqrt(ss / c.samples);
-      c.relative = range > 0 ? c.rmsd / range : 0.0;
+      c.relative = range > 0 ? c.rmsd / range : std::numeric_limits<double>::quiet_NaN();  // no range: not comparable
       out.push_back(c);
     }
   };

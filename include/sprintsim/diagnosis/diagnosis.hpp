@@ -128,6 +128,7 @@ struct DiagnoseResult {
   std::vector<WhereCell> where;
   double baseline_objective = 0;  ///< the reference's (the baseline re-solved at the null values)
   double reference_fit = 0;       ///< its data terms alone
+  double null_threshold_objective = 0;  ///< τ in objective units
   bool baseline_converged = false;
   /// The lowest null return, when below the reference: the null model's better optimum.
   std::string better_reference;
