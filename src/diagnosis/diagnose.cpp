@@ -197,6 +197,10 @@ study::Study pinned_study(const study::Study& s, const std::vector<problem::Trac
   p.solver.mu_strategy = "monotone";
   for (const auto& [k, v] : {std::pair{"mu_init", "1e-6"}, {"bound_push", "1e-8"}, {"bound_frac", "1e-8"}})
     p.solver.ipopt.emplace(k, v);
+  // Ipopt's "acceptable" stop at the study's own tolerance when the tighter one stalls (the dual
+  // infeasibility of a full-model track can level off near 1e-4): such a reference still counts.
+  p.solver.ipopt.emplace("acceptable_tol", text::format_number(p.solver.tolerance));
+  p.solver.ipopt.emplace("acceptable_iter", "10");
   p.solver.tolerance = std::min(p.solver.tolerance, 1e-6);
   p.solver.max_iterations = std::min(p.solver.max_iterations, 1000);
   return p;
@@ -279,6 +283,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     J["rounds"].push_back(J["reference"]);
     if (!ref.converged) {
       R.verdict = "baseline not converged";
+      R.baseline_converged = false;  // the reference is the diagnosis's baseline
       J["verdict"] = R.verdict;
       text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
       return R;
