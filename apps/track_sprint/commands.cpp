@@ -370,11 +370,7 @@ int run_study(const StudyArgs& a, study::StudyMode mode) {
 int diagnose(const DiagnoseArgs& a) {
   const auto s = study::read_study(a.study, a.overrides);
   auto o = a.options;
-  o.candidates = a.candidates;
-  if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10)
-    throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
-  if (!(o.null_threshold >= 0 && o.null_threshold < 1))
-    throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
+  o.candidates = a.candidates;  // the options are checked by diagnosis::diagnose
   o.progress = &std::cerr;
   o.interrupt = &g_interrupt;
   std::signal(SIGINT, on_interrupt);
