@@ -116,6 +116,17 @@ nlohmann::ordered_json to_json(const CandidateResult& c) {
     j["fit_decrease"] = num(c.fit_decrease);
     j["gap_closure"] = num(c.gap_closure);
   }
+  if (c.mesh.done) {
+    j["mesh_check"] = {{"intervals", c.mesh.intervals},
+                       {"estimate", num(c.mesh.estimate)},
+                       {"interval", {num(c.mesh.interval_low), num(c.mesh.interval_high)}},
+                       {"objective_decrease", num(c.mesh.objective_decrease)},
+                       {"fit_decrease", num(c.mesh.fit_decrease)},
+                       {"accepted_there", c.mesh.accepted_there},
+                       {"extrapolated", num(c.mesh.extrapolated)},
+                       {"reference", c.mesh.reference}};
+    if (!c.mesh.note.empty()) j["mesh_check"]["note"] = c.mesh.note;
+  }
   j["accepted"] = c.accepted;
   if (!c.note.empty()) j["note"] = c.note;
   return j;
@@ -152,6 +163,19 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   }
   for (const auto& c : r.candidates)
     if (!c.note.empty()) m << "\n- " << c.effect << "." << c.parameter << ": " << c.note;
+  bool checked = false;
+  for (const auto& c : r.candidates) {
+    if (!c.mesh.done) continue;
+    if (!checked)
+      m << "\n\n## Mesh check\n\nEvery effect accepted on the study's mesh, confirmed again on a finer one (docs/theory.md "
+           "eq. 165a): a discretisation error moves toward the null value as the mesh is refined, an effect does not.\n\n"
+           "| candidate | intervals | estimate there | interval | objective decrease | extrapolated (h → 0) | confirmed |\n"
+           "|---|---|---|---|---|---|---|\n";
+    checked = true;
+    m << "| " << c.effect << "." << c.parameter << " | " << c.mesh.intervals << " | " << fmt(c.mesh.estimate) << " | ["
+      << fmt(c.mesh.interval_low) << ", " << fmt(c.mesh.interval_high) << "] | " << fmt(c.mesh.objective_decrease) << " | "
+      << fmt(c.mesh.extrapolated) << " | " << (c.accepted ? "**yes**" : "no") << " |\n";
+  }
   m << "\n\n## Where\n\nRMSD per tracked channel and phase (mesh points), and relative to the channel's range "
        "over the window; the 15 largest relative cells:\n\n| channel | phase | samples | RMSD | relative |\n"
        "|---|---|---|---|---|\n";
@@ -206,79 +230,260 @@ study::Study pinned_study(const study::Study& s, const std::vector<problem::Trac
   return p;
 }
 
-DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
-  if (study.trials.size() != 1)
-    throw InputError(study.file + ": diagnose takes a study of one trial; this one has " + std::to_string(study.trials.size()));
-  if (o.output.empty()) throw InputError("diagnose needs --output DIR");
-  if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10) throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
-  if (!(o.null_threshold >= 0 && o.null_threshold < 1))
-    throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
-  std::ostream* log = o.progress;
-  select(candidate_registry(study, 70.0), o.candidates);  // names checked before any work
-  check_folder_writable(o.output, "the diagnosis folder");
-  if (fs::exists(o.output) && !fs::is_directory(o.output)) throw InputError("output " + o.output + " exists and is not a folder");
-  if (!o.force && fs::exists(o.output + "/diagnosis.json"))
-    throw InputError("output folder " + o.output + " already holds a diagnosis (diagnosis.json); use --force to replace it");
-  fs::create_directories(o.output);
-  const std::string scratch = o.output + "/work";
-  fs::create_directories(scratch);
+namespace {
 
-  // The baseline.
-  study::Study base = study;
-  auto solution_file = [](const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; };
-  if (!o.baseline.empty()) base.warm_start = {solution_file(o.baseline)};
-  study::RunOptions ro;
-  ro.output = o.output + "/baseline";
-  ro.force = o.force;
-  ro.progress = log;
-  ro.interrupt = o.interrupt;
-  if (log) *log << "diagnose: the baseline track\n";
-  const study::RunResult rb = study::run_study(base, study::StudyMode::Track, ro);
-  DiagnoseResult R;
-  R.baseline_objective = rb.objective;
-  R.baseline_converged = rb.converged;
-  nlohmann::ordered_json J = {{"study", study.file}, {"baseline", ro.output}, {"baseline_converged", rb.converged},
-                              {"baseline_objective", rb.objective}};
-  if (rb.interrupted || !rb.converged) {
-    R.verdict = rb.interrupted ? "interrupted" : "baseline not converged";
-    J["verdict"] = R.verdict;
-    text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
-    return R;
+/// Thrown when the user interrupts a solve; diagnose() writes the verdict "interrupted".
+struct Interrupted {};
+
+/// The lowest null return seen: the null model's better optimum, when below the reference.
+struct BetterReference {
+  std::string folder;
+  double objective = std::numeric_limits<double>::infinity();
+};
+
+/// One mesh of the diagnosis: the study pinned on it (warm start: its reference's solution), its
+/// reference's objective, data fit and where-table, the threshold in objective units, the folder
+/// of its re-solves.
+struct Level {
+  study::Study pinned;
+  double V0 = 0, tau = 0, fit = 0;
+  std::vector<WhereCell> where;
+  std::string dir;
+  Eigen::VectorXd x, lambda;  ///< the reference's inner point
+};
+
+struct Context {
+  const DiagnoseOptions& o;
+  std::string scratch;
+  double td = kNaN, to = kNaN;  ///< the first reference's touchdown and take-off (every where-table's phases)
+};
+
+std::string solution_file(const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; }
+
+study::RunResult run(const study::Study& s, const std::string& folder, const Context& X) {
+  study::RunOptions r;
+  r.output = folder;
+  r.force = true;
+  r.interrupt = X.o.interrupt;
+  auto rr = study::run_study(s, study::StudyMode::Track, r);
+  if (rr.interrupted) throw Interrupted{};
+  return rr;
+}
+
+/// The reference of a level: `pinned` re-solved from `start` at the null values, as every
+/// candidate's re-solve is (same start, settings and tolerance), so that a decrease is the
+/// effect's and not the re-solve's. Returns the run; fills L when it converged.
+study::RunResult reference(study::Study pinned, const std::string& start, const std::string& dir, Context& X, Level& L) {
+  std::ostream* log = X.o.progress;
+  pinned.warm_start = {start};
+  if (log) *log << "diagnose: the baseline re-solved at the null values (the reference) ... " << std::flush;
+  auto ref = run(pinned, dir + "/null", X);
+  if (log) *log << ref.status << ", objective " << fmt(ref.objective, 8) << " in " << ref.iterations << " iterations\n";
+  if (!ref.converged) return ref;
+  L.pinned = pinned;
+  L.pinned.warm_start = {solution_file(dir + "/null")};
+  L.dir = dir;
+  L.V0 = ref.objective;
+  L.tau = X.o.null_threshold * L.V0;
+  const auto sp = solved_point(L.pinned, ref, X.scratch, X.td, X.to);
+  L.where = sp.where;
+  L.fit = sp.fit;
+  L.x = sp.x;
+  L.lambda = sp.lambda;
+  return ref;
+}
+
+/// Confirms candidate c on level L (docs/theory.md eqs. 163–164c): re-solves from p, secant steps
+/// on V'(p) = 0 from the point (p_prev, s_prev) and curvature h; the null return from the best
+/// re-solve; the estimate, its interval and the acceptance rules. Fills cr's confirmation fields.
+void confirm(const Level& L, const Candidate& c, double p, double p_prev, double s_prev, double h, const Context& X,
+             CandidateResult& cr, BetterReference* better) {
+  std::ostream* log = X.o.progress;
+  double best = L.V0, best_fit = L.fit;
+  std::vector<WhereCell> best_where = L.where;
+  std::string best_folder;
+  bool converged_any = false;
+  for (int k = 1; k <= X.o.resolves; ++k) {
+    study::Study sk = L.pinned;
+    c.apply(sk, p);
+    const std::string folder = L.dir + "/" + c.name + "_" + std::to_string(k);
+    if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
+    const auto rr = run(sk, folder, X);
+    const auto sp = solved_point(sk, rr, X.scratch, X.td, X.to);
+    const double slope = slope_at(L.pinned, c, p, sp.x, sp.lambda, X.scratch);
+    if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
+    cr.resolved = true;
+    cr.resolved_values.push_back(p);
+    cr.resolved_objectives.push_back(rr.objective);
+    cr.resolved_slopes.push_back(slope);
+    if (!rr.converged) {  // its point does not enter the estimate
+      cr.note = "a re-solve did not converge (" + rr.status + "): " + folder;
+      break;
+    }
+    converged_any = true;
+    if (rr.objective < best) {
+      best = rr.objective;
+      best_where = sp.where;
+      best_folder = folder;
+      best_fit = sp.fit;
+    }
+    // The secant step on V'(p) = 0 (the curvature between the last two points).
+    if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
+    const double next = std::isfinite(h) && h > 0 ? std::clamp(p - slope / h, c.lower, c.upper) : p;
+    p_prev = p;
+    s_prev = slope;
+    if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
+    p = next;
   }
+  // The estimate from the last converged re-solve (p_prev, s_prev hold it).
+  cr.estimate = !converged_any ? kNaN : std::isfinite(h) && h > 0 ? std::clamp(p_prev - s_prev / h, c.lower, c.upper) : p_prev;
+  // The null return: the best re-solve's solution re-solved with the effect back at its null
+  // value. A re-solve may have left the reference's basin for a better optimum that the null
+  // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
+  // within the basin it found (docs/diagnosis.md, "The null return").
+  double ref_objective = L.V0, ref_fit = L.fit;
+  bool null_return_failed = false;
+  std::vector<WhereCell> ref_where = L.where;
+  if (!best_folder.empty()) {
+    study::Study s0 = L.pinned;
+    s0.warm_start = {solution_file(best_folder)};
+    const std::string folder = L.dir + "/" + c.name + "_null_return";
+    if (log) *log << "diagnose: null return of " << c.name << " from its best re-solve ... " << std::flush;
+    const auto rz = run(s0, folder, X);
+    if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
+    null_return_failed = !rz.converged;
+    if (rz.converged) {
+      cr.null_return_objective = rz.objective;
+      if (better && rz.objective < better->objective) *better = {folder, rz.objective};
+      ref_objective = std::min(L.V0, rz.objective);
+      if (rz.objective < L.V0) {
+        const auto sz = solved_point(s0, rz, X.scratch, X.td, X.to);
+        ref_where = sz.where;
+        ref_fit = sz.fit;
+      }
+    }
+  }
+  cr.objective_decrease = ref_objective - best;
+  cr.fit_decrease = ref_fit - best_fit;
+  const double ref_rel = mean_relative(ref_where);
+  cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
+  // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
+  const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * L.tau / h) : kNaN;
+  cr.interval_low = cr.estimate - half;
+  cr.interval_high = cr.estimate + half;
+  cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
+  const double span = c.upper - c.lower;
+  const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * span || std::abs(cr.estimate - c.upper) <= 1e-9 * span;
+  const bool fits = cr.fit_decrease >= X.o.null_threshold * ref_fit && !null_return_failed && converged_any;
+  cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= L.tau && fits && std::abs(cr.estimate - c.null_value) > half;
+  if (!converged_any || null_return_failed) {
+    if (cr.note.empty()) cr.note = "the null return did not converge: the gain cannot be told from a change of basin";
+  } else if (!cr.identifiable)
+    cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
+  else if (at_bound)
+    cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
+  else if (!fits && cr.objective_decrease >= L.tau)
+    cr.note = "the objective falls but the fit to the measured kinematics and GRF does not (by less than the null "
+              "threshold): the effect changes the effort or the model's own moments, not the fit";
+}
 
+}  // namespace
+
+MeshVerdict mesh_verdict(double null_value, double coarse, double fine, int factor, double fine_half_width,
+                         bool accepted_on_fine) {
+  if (factor < 2) throw std::invalid_argument("mesh_verdict: the finer mesh must have at least twice the intervals");
+  MeshVerdict v;
+  v.extrapolated = fine + (fine - coarse) / (factor - 1);
+  const double d = v.extrapolated - null_value;
+  v.persists = accepted_on_fine && std::isfinite(d) && std::isfinite(fine_half_width) && d * (fine - null_value) > 0 &&
+               std::abs(d) > fine_half_width;
+  return v;
+}
+
+namespace {
+
+/// The mesh check of the accepted candidates (docs/theory.md eq. 165a): the reference and each
+/// accepted candidate confirmed again on a mesh `factor` times finer, warm-started from the
+/// study's mesh. An effect stays accepted when it is accepted there too and its estimate
+/// extrapolated to h → 0 (a first-order discretisation error) still lies off the null value by
+/// more than the finer mesh's interval.
+void mesh_check(const Level& coarse, const std::vector<Candidate>& registry, DiagnoseResult& R, Context& X,
+                nlohmann::ordered_json& J) {
+  const DiagnoseOptions& o = X.o;
+  std::ostream* log = o.progress;
+  study::Study fine = coarse.pinned;
+  for (auto& t : fine.trials) t.intervals *= o.mesh_check;
+  const int intervals = fine.trials.front().intervals;
+  if (log) *log << "diagnose: the mesh check on " << intervals << " intervals\n";
+  Level F;
+  const std::string dir = o.output + "/mesh_check";
+  const auto ref = reference(fine, solution_file(coarse.dir + "/null"), dir, X, F);
+  J["mesh_check"] = {{"factor", o.mesh_check}, {"intervals", intervals},
+                     {"reference", {{"folder", dir + "/null"}, {"converged", ref.converged}, {"objective", ref.objective}}}};
+  for (auto& cr : R.candidates) {
+    if (!cr.accepted) continue;
+    const auto& c = *std::find_if(registry.begin(), registry.end(),
+                                  [&](const Candidate& k) { return k.name == cr.effect + "." + cr.parameter; });
+    cr.mesh.done = true;
+    cr.mesh.intervals = intervals;
+    cr.mesh.reference = dir + "/null";
+    if (!ref.converged) {
+      cr.accepted = false;
+      cr.mesh.note = "the finer mesh's reference did not converge (" + ref.status + "): the effect is not confirmed";
+      cr.note = cr.mesh.note;
+      continue;
+    }
+    const double s0 = slope_at(F.pinned, c, c.null_value, F.x, F.lambda, X.scratch);
+    CandidateResult fr;
+    confirm(F, c, cr.estimate, c.null_value, s0, cr.prediction.curvature, X, fr, nullptr);
+    cr.mesh.estimate = fr.estimate;
+    cr.mesh.interval_low = fr.interval_low;
+    cr.mesh.interval_high = fr.interval_high;
+    cr.mesh.objective_decrease = fr.objective_decrease;
+    cr.mesh.fit_decrease = fr.fit_decrease;
+    cr.mesh.accepted_there = fr.accepted;
+    const auto mv = mesh_verdict(c.null_value, cr.estimate, fr.estimate, o.mesh_check,
+                                 0.5 * (fr.interval_high - fr.interval_low), fr.accepted);
+    cr.mesh.extrapolated = mv.extrapolated;
+    const bool persists = mv.persists;
+    if (!persists) {
+      cr.accepted = false;
+      cr.mesh.note = !fr.accepted ? "not accepted on the finer mesh" + (fr.note.empty() ? "" : " (" + fr.note + ")")
+                                  : "its estimate moves toward the null value as the mesh is refined (" + fmt(cr.estimate) +
+                                        " → " + fmt(fr.estimate) + ", extrapolated " + fmt(cr.mesh.extrapolated) +
+                                        "): a discretisation error, not an effect";
+      cr.note = "not confirmed on " + std::to_string(intervals) + " intervals: " + cr.mesh.note;
+    }
+    if (log)
+      *log << "diagnose: " << c.name << " on " << intervals << " intervals: estimate " << fmt(fr.estimate) << ", extrapolated "
+           << fmt(cr.mesh.extrapolated) << ", decrease " << fmt(fr.objective_decrease) << ": "
+           << (persists ? "confirmed" : "not confirmed") << "\n";
+  }
+}
+
+/// The rounds of a diagnosis after its baseline `rb` (docs/diagnosis.md): the reference, every
+/// candidate's prediction, the confirmations, the mesh check; writes diagnosis.json and .md.
+DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& rb, Context& X, DiagnoseResult& R,
+                             nlohmann::ordered_json& J) {
+  const DiagnoseOptions& o = X.o;
+  std::ostream* log = o.progress;
   // Rounds: a null return that finds a better optimum of the null model (by more than the
   // threshold) restarts the diagnosis from it, at most kRounds times: predictions made at a poorer
   // local optimum may name the wrong effect (docs/diagnosis.md, "Rounds").
   constexpr int kRounds = 3;
-  std::string start = solution_file(ro.output);
-  double V0 = rb.objective, tau = o.null_threshold * V0, stationarity = kNaN;
+  std::string start = solution_file(o.output + "/baseline");
+  Level L;
   bool kkt_ok = false;
+  double stationarity = kNaN;
+  BetterReference better;
+  std::vector<Candidate> registry;
   J["rounds"] = nlohmann::ordered_json::array();
-  auto interrupted = [&] {
-    R.verdict = "interrupted";
-    J["verdict"] = R.verdict;
-    text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
-    return R;
-  };
   for (int round = 1;; ++round) {
     const std::string dir = round == 1 ? o.output + "/resolves" : o.output + "/round" + std::to_string(round) + "/resolves";
     R.candidates.clear();
-    R.better_reference.clear();
-    R.better_reference_objective = std::numeric_limits<double>::infinity();
-    study::Study pinned = pinned_study(study, rb.tracked);
-    pinned.warm_start = {start};
-    // The reference: the baseline re-solved at the null values as every candidate's re-solve is
-    // (same start, settings and tolerance), so that a decrease is the effect's and not the
-    // re-solve's; its KKT point gives the predictions.
-    study::RunOptions rn;
-    rn.output = dir + "/null";
-    rn.force = true;
-    rn.interrupt = o.interrupt;
-    if (log) *log << "diagnose: the baseline re-solved at the null values (the reference) ... " << std::flush;
-    const study::RunResult ref = study::run_study(pinned, study::StudyMode::Track, rn);
-    if (ref.interrupted) return interrupted();
-    if (log) *log << ref.status << ", objective " << fmt(ref.objective, 8) << " in " << ref.iterations << " iterations\n";
-    J["reference"] = {{"folder", rn.output}, {"converged", ref.converged}, {"objective", ref.objective},
+    better = {};
+    const auto ref = reference(pinned_study(study, rb.tracked), start, dir, X, L);
+    J["reference"] = {{"folder", dir + "/null"}, {"converged", ref.converged}, {"objective", ref.objective},
                       {"iterations", ref.iterations}, {"round", round}};
     J["rounds"].push_back(J["reference"]);
     if (!ref.converged) {
@@ -288,22 +493,20 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
       return R;
     }
-    R.baseline_objective = ref.objective;
-    pinned.warm_start = {solution_file(rn.output)};
+    R.baseline_objective = L.V0;
+    R.where = L.where;
+    R.reference_fit = L.fit;
     study::RunOptions quiet;
-    const auto ps = study::prepare_study(pinned, study::StudyMode::Track, quiet, scratch);
+    const auto ps = study::prepare_study(L.pinned, study::StudyMode::Track, quiet, X.scratch);
     const KktSystem kkt(*ps.problem, ps.problem->row_scale(), ref.solve);
-    const double ev_td = ps.problem->trials().front().touchdown, ev_to = ps.problem->trials().front().takeoff;
+    if (round == 1) {
+      X.td = ps.problem->trials().front().touchdown;
+      X.to = ps.problem->trials().front().takeoff;
+    }
     if (log)
       *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
            << "; stationarity " << std::scientific << std::setprecision(2) << kkt.stationarity() << std::defaultfloat << "\n";
-    {
-      const auto sp = solved_point(pinned, ref, scratch, ev_td, ev_to);
-      R.where = sp.where;
-      R.reference_fit = sp.fit;
-    }
-
-    auto registry = select(candidate_registry(study, ps.model->spec().total_mass(), &ps.problem->contact_with(kkt.x())), o.candidates);
+    registry = select(candidate_registry(study, ps.model->spec().total_mass(), &ps.problem->contact_with(kkt.x())), o.candidates);
 
     // Which: every candidate's prediction, ranked by predicted decrease.
     for (const auto& c : registry) {
@@ -314,7 +517,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
       cr.lower = c.lower;
       cr.upper = c.upper;
       try {
-        cr.prediction = predict(pinned, c, kkt, scratch);
+        cr.prediction = predict(L.pinned, c, kkt, X.scratch);
       } catch (const InputError& e) {  // e.g. a GRF record moved so far that its stance leaves the window
         cr.prediction = {0, kNaN, 0, 0};
         cr.note = std::string("could not be evaluated: ") + e.what();
@@ -330,9 +533,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
       return R.candidates[a].prediction.decrease > R.candidates[b].prediction.decrease;
     });
-    V0 = ref.objective;
-    tau = o.null_threshold * V0;
-    R.null_threshold_objective = tau;
+    R.null_threshold_objective = L.tau;
     kkt_ok = kkt.ok();
     stationarity = kkt.stationarity();
 
@@ -346,133 +547,38 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
         cr.note = "no effect in this study: the objective does not depend on it (e.g. wind while the drag is off)";
         continue;
       }
-      if (cr.prediction.step == 0 || cr.prediction.decrease <= 1e-9 * V0) {
+      if (cr.prediction.step == 0 || cr.prediction.decrease <= 1e-9 * L.V0) {
         cr.note = "the reference is at this candidate's optimum within its range (no decrease predicted)";
         continue;
       }
-      if (static_cast<int>(r) >= o.confirm && cr.prediction.decrease < tau) continue;
-      double p_prev = c.null_value, s_prev = cr.prediction.slope;
-      double p = c.null_value + cr.prediction.step, best = V0, h = cr.prediction.curvature;
-      std::vector<WhereCell> best_where = R.where;
-      std::string best_folder;
-      bool converged_any = false;
-      double best_fit = R.reference_fit;
-      for (int k = 1; k <= o.resolves; ++k) {
-        study::Study sk = pinned;
-        c.apply(sk, p);
-        study::RunOptions rk;
-        rk.output = dir + "/" + c.name + "_" + std::to_string(k);
-        rk.force = true;
-        rk.interrupt = o.interrupt;
-        if (log) *log << "diagnose: re-solve " << k << " of " << c.name << " at " << fmt(p) << " " << c.unit << " ... " << std::flush;
-        const auto rr = study::run_study(sk, study::StudyMode::Track, rk);
-        if (rr.interrupted) return interrupted();
-        const auto sp = solved_point(sk, rr, scratch, ev_td, ev_to);
-        const double slope = slope_at(pinned, c, p, sp.x, sp.lambda, scratch);
-        if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << ", slope " << fmt(slope) << "\n";
-        cr.resolved = true;
-        cr.resolved_values.push_back(p);
-        cr.resolved_objectives.push_back(rr.objective);
-        cr.resolved_slopes.push_back(slope);
-        if (!rr.converged) {  // its point does not enter the estimate
-          cr.note = "a re-solve did not converge (" + rr.status + "): " + rk.output;
-          break;
-        }
-        converged_any = true;
-        if (rr.converged && rr.objective < best) {
-          best = rr.objective;
-          best_where = sp.where;
-          best_folder = rk.output;
-          best_fit = sp.fit;
-        }
-        // The secant step on V'(p) = 0 (the curvature between the last two points).
-        if (p != p_prev && slope != s_prev) h = (slope - s_prev) / (p - p_prev);
-        const double next = std::isfinite(h) && h > 0 ? std::clamp(p - slope / h, c.lower, c.upper) : p;
-        p_prev = p;
-        s_prev = slope;
-        if (std::abs(next - p) <= 1e-6 * (c.upper - c.lower)) break;
-        p = next;
-      }
-      // The estimate from the last converged re-solve (p_prev, s_prev hold it).
-      const double s_last = s_prev, p_last = p_prev;
-      cr.estimate = !converged_any ? kNaN : std::isfinite(h) && h > 0 ? std::clamp(p_last - s_last / h, c.lower, c.upper) : p_last;
-      // The null return: the best re-solve's solution re-solved with the effect back at its null
-      // value. A re-solve may have left the reference's basin for a better optimum that the null
-      // model reaches as well (a multimodal tracking problem); the effect's own gain is measured
-      // within the basin it found (docs/diagnosis.md, "The null return").
-      double reference = V0, reference_fit = R.reference_fit;
-      bool null_return_failed = false;
-      std::vector<WhereCell> reference_where = R.where;
-      if (!best_folder.empty()) {
-        study::Study s0 = pinned;
-        s0.warm_start = {solution_file(best_folder)};
-        study::RunOptions r0;
-        r0.output = dir + "/" + c.name + "_null_return";
-        r0.force = true;
-        r0.interrupt = o.interrupt;
-        if (log) *log << "diagnose: null return of " << c.name << " from its best re-solve ... " << std::flush;
-        const auto rz = study::run_study(s0, study::StudyMode::Track, r0);
-        if (rz.interrupted) return interrupted();
-        if (log) *log << rz.status << ", objective " << fmt(rz.objective, 6) << "\n";
-        if (rz.converged) cr.null_return_objective = rz.objective;
-        else null_return_failed = true;
-        if (rz.converged && rz.objective < R.better_reference_objective) {
-          R.better_reference_objective = rz.objective;
-          R.better_reference = r0.output;
-        }
-        if (rz.converged) {
-          reference = std::min(V0, rz.objective);
-          if (rz.objective < V0) {
-            const auto sz = solved_point(s0, rz, scratch, ev_td, ev_to);
-            reference_where = sz.where;
-            reference_fit = sz.fit;
-          }
-        }
-      }
-      cr.objective_decrease = reference - best;
-    cr.fit_decrease = reference_fit - best_fit;
-      const double ref_rel = mean_relative(reference_where);
-      cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
-      // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
-      const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * tau / h) : kNaN;
-      cr.interval_low = cr.estimate - half;
-      cr.interval_high = cr.estimate + half;
-      cr.identifiable = std::isfinite(half) && 2 * half < 0.5 * (c.upper - c.lower);
-      const bool at_bound = std::abs(cr.estimate - c.lower) <= 1e-9 * (c.upper - c.lower) ||
-                            std::abs(cr.estimate - c.upper) <= 1e-9 * (c.upper - c.lower);
-      const bool fits = cr.fit_decrease >= o.null_threshold * reference_fit && !null_return_failed && converged_any;
-    cr.accepted = cr.identifiable && !at_bound && cr.objective_decrease >= tau && fits &&
-                  std::abs(cr.estimate - c.null_value) > half;
-      if (!converged_any || null_return_failed) {
-        if (cr.note.empty()) cr.note = "the null return did not converge: the gain cannot be told from a change of basin";
-      } else if (!cr.identifiable)
-        cr.note = "not identifiable from this trial (the objective changes by less than the null threshold across half its range)";
-      else if (at_bound)
-        cr.note = "the estimate is at the bound of the plausible range: not an estimate of this effect";
-      else if (!fits && cr.objective_decrease >= tau)
-        cr.note = "the objective falls but the fit to the measured kinematics and GRF does not (by less than the null "
-                  "threshold): the effect changes the effort or the model's own moments, not the fit";
+      if (static_cast<int>(r) >= o.confirm && cr.prediction.decrease < L.tau) continue;
+      confirm(L, c, c.null_value + cr.prediction.step, c.null_value, cr.prediction.slope, cr.prediction.curvature, X, cr,
+              &better);
     }
-    if (!(R.better_reference_objective < V0 - tau) || round == kRounds) break;
+    R.better_reference = better.folder;
+    R.better_reference_objective = better.objective;
+    if (!(better.objective < L.V0 - L.tau) || round == kRounds) break;
     if (log)
-      *log << "diagnose: the null model reaches " << fmt(R.better_reference_objective, 6) << " from " << R.better_reference
-           << ", below the reference's " << fmt(V0, 6) << ": round " << round + 1 << " starts there\n";
-    start = solution_file(R.better_reference);
+      *log << "diagnose: the null model reaches " << fmt(better.objective, 6) << " from " << better.folder
+           << ", below the reference's " << fmt(L.V0, 6) << ": round " << round + 1 << " starts there\n";
+    start = solution_file(better.folder);
   }
   std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
+  if (o.mesh_check > 1 && std::any_of(R.candidates.begin(), R.candidates.end(), [](const auto& c) { return c.accepted; }))
+    mesh_check(L, registry, R, X, J);
   R.verdict = "no effect found";
   for (const auto& c : R.candidates)
     if (c.accepted) R.verdict = "effect found";
 
   J["verdict"] = R.verdict;
-  if (R.better_reference_objective < V0 - tau) {
+  if (R.better_reference_objective < L.V0 - L.tau) {
     J["better_reference"] = {{"folder", R.better_reference}, {"objective", R.better_reference_objective}};
     if (log)
       *log << "diagnose: warning: the null model reaches a lower objective (" << fmt(R.better_reference_objective, 6)
-           << ") than the baseline's (" << fmt(V0, 6) << ") from " << R.better_reference
+           << ") than the baseline's (" << fmt(L.V0, 6) << ") from " << R.better_reference
            << ": the baseline is a poorer local optimum; diagnose again with --baseline " << R.better_reference << "\n";
   }
-  J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", tau}, {"fit", o.null_threshold * R.reference_fit}};
+  J["null_threshold"] = {{"relative", o.null_threshold}, {"objective", L.tau}, {"fit", o.null_threshold * R.reference_fit}};
   J["reference_fit"] = R.reference_fit;
   J["kkt"] = {{"factorised", kkt_ok}, {"stationarity", stationarity}};
   J["candidates"] = nlohmann::ordered_json::array();
@@ -483,6 +589,56 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
   text::write_file_atomic(o.output + "/diagnosis.md", markdown(R, study.file));
   if (log) *log << "diagnose: " << R.verdict << "; " << o.output << "/diagnosis.md\n";
   return R;
+}
+
+}  // namespace
+
+DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
+  if (study.trials.size() != 1)
+    throw InputError(study.file + ": diagnose takes a study of one trial; this one has " + std::to_string(study.trials.size()));
+  if (o.output.empty()) throw InputError("diagnose needs --output DIR");
+  if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10) throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
+  if (!(o.null_threshold >= 0 && o.null_threshold < 1))
+    throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
+  if (o.mesh_check < 1 || o.mesh_check > 8)
+    throw InputError("diagnose: --mesh-check must be in [1, 8] (the finer mesh's intervals per study interval; 1: no check)");
+  std::ostream* log = o.progress;
+  select(candidate_registry(study, 70.0), o.candidates);  // names checked before any work
+  check_folder_writable(o.output, "the diagnosis folder");
+  if (fs::exists(o.output) && !fs::is_directory(o.output)) throw InputError("output " + o.output + " exists and is not a folder");
+  if (!o.force && fs::exists(o.output + "/diagnosis.json"))
+    throw InputError("output folder " + o.output + " already holds a diagnosis (diagnosis.json); use --force to replace it");
+  fs::create_directories(o.output);
+  Context X{o, o.output + "/work"};
+  fs::create_directories(X.scratch);
+
+  // The baseline.
+  study::Study base = study;
+  if (!o.baseline.empty()) base.warm_start = {solution_file(o.baseline)};
+  study::RunOptions ro;
+  ro.output = o.output + "/baseline";
+  ro.force = o.force;
+  ro.progress = log;
+  ro.interrupt = o.interrupt;
+  if (log) *log << "diagnose: the baseline track\n";
+  const study::RunResult rb = study::run_study(base, study::StudyMode::Track, ro);
+  DiagnoseResult R;
+  R.baseline_objective = rb.objective;
+  R.baseline_converged = rb.converged;
+  nlohmann::ordered_json J = {{"study", study.file}, {"baseline", ro.output}, {"baseline_converged", rb.converged},
+                              {"baseline_objective", rb.objective}};
+  auto stop = [&](const std::string& verdict) {
+    R.verdict = verdict;
+    J["verdict"] = R.verdict;
+    text::write_file_atomic(o.output + "/diagnosis.json", J.dump(2) + "\n");
+    return R;
+  };
+  if (rb.interrupted || !rb.converged) return stop(rb.interrupted ? "interrupted" : "baseline not converged");
+  try {
+    return diagnose_from(study, rb, X, R, J);
+  } catch (const Interrupted&) {
+    return stop("interrupted");
+  }
 }
 
 }  // namespace sprintsim::diagnosis

@@ -455,6 +455,7 @@ expect ik_lock_twice "names coordinate 'lumbar_bending' twice" ik --model "$M" -
 expect diagnose_unknown_candidate "--candidates: 'nosuch' is not a candidate of this study" diagnose in/validate_base.toml --output out/dg --candidates drag.drag_area,nosuch
 expect diagnose_resolves_zero "--resolves in [1, 10]" diagnose in/validate_base.toml --output out/dg --resolves 0
 expect diagnose_threshold_nan "--null-threshold must be in [0, 1)" diagnose in/validate_base.toml --output out/dg --null-threshold nan
+expect diagnose_mesh_check_zero "--mesh-check must be in [1, 8]" diagnose in/validate_base.toml --output out/dg --mesh-check 0
 expect diagnose_output_is_a_file "the diagnosis folder: in/kin.mot is not a folder" diagnose in/validate_base.toml --output in/kin.mot
 printf '[effects.drag]\ndrag_coefficient = 0.8\narea = 3\n' >in/effects_key.toml
 expect synth_effects_unknown_key "effects_key.toml:3: 'effects.drag.area' is not a settable effect" synth --phase max-velocity --output out/se --effects in/effects_key.toml

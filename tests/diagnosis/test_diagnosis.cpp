@@ -121,3 +121,28 @@ TEST_CASE("the where-table splits a trial into its five phases and measures each
   CHECK(cell("grf.fy", "push_off").rmsd == 0);
   for (const auto& c : cells) CHECK(c.channel.rfind("moment.", 0) != 0);  // no moment data: no moment channel
 }
+
+TEST_CASE("the mesh check keeps an effect that stays and drops one that shrinks with the mesh", "[diagnosis]") {
+  // An estimate p(h) = p_true + a h on meshes of h and h/factor: the extrapolation recovers p_true.
+  for (int factor : {2, 3}) {
+    const double h = 0.02, a = 0.3;
+    auto p = [&](double p_true, double step) { return p_true + a * step; };
+    // A first-order discretisation error alone (p_true at the null value 0): not an effect.
+    auto v = diagnosis::mesh_verdict(0.0, p(0.0, h), p(0.0, h / factor), factor, 1e-4, true);
+    CHECK(v.extrapolated == Approx(0.0).margin(1e-12));
+    CHECK_FALSE(v.persists);
+    // A true offset of 5 ms with the same error on top: kept, and extrapolated to its value.
+    v = diagnosis::mesh_verdict(0.0, p(0.005, h), p(0.005, h / factor), factor, 1e-4, true);
+    CHECK(v.extrapolated == Approx(0.005));
+    CHECK(v.persists);
+    // The same, but its interval on the finer mesh reaches the null value: not kept.
+    CHECK_FALSE(diagnosis::mesh_verdict(0.0, p(0.005, h), p(0.005, h / factor), factor, 0.006, true).persists);
+    // Not accepted on the finer mesh (e.g. its decrease fell under the threshold): not kept.
+    CHECK_FALSE(diagnosis::mesh_verdict(0.0, p(0.005, h), p(0.005, h / factor), factor, 1e-4, false).persists);
+  }
+  // An estimate that crosses the null value when extrapolated is not kept (null value 1).
+  CHECK_FALSE(diagnosis::mesh_verdict(1.0, 0.7, 0.9, 2, 0.01, true).persists);  // p₀ = 1.1
+  CHECK(diagnosis::mesh_verdict(1.0, 0.7, 0.9, 2, 0.01, true).extrapolated == Approx(1.1));
+  CHECK(diagnosis::mesh_verdict(1.0, 0.8, 0.8, 2, 0.01, true).persists);  // mesh-independent
+  CHECK_THROWS_AS(diagnosis::mesh_verdict(0.0, 1.0, 1.0, 1, 0.01, true), std::invalid_argument);
+}

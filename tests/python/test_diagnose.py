@@ -102,19 +102,27 @@ def test_segment_mass_keys_scale_the_groups_masses(demo_study, tmp_path):
     assert r.returncode == 2 and "model.mass_scale names group 'arms'" in r.stderr.strip().splitlines()[-1]
 
 
-def test_a_withheld_drag_is_seen_by_the_sensitivities(tmp_path):
-    """The suite's small case: a trial whose truth has drag, tracked by a study without it. The
-    optimal objective's slope in the drag area is negative (adding the drag helps the fit)."""
+@pytest.fixture(scope="module")
+def withheld_drag_trial(tmp_path_factory):
+    """The suite's small case: a trial whose truth has drag (on 15 intervals), tracked by a study
+    without it (on 5)."""
     if not TRACK_SPRINT.exists():
         pytest.skip("build/track_sprint not built")
-    effects = tmp_path / "effects.toml"
-    effects.write_text("[effects.drag]\ndrag_coefficient = 1.2\n")
-    trial = tmp_path / "trial"
+    d = tmp_path_factory.mktemp("withheld")
+    effects = d / "effects.toml"
+    effects.write_text("[effects.drag]\ndrag_coefficient = 0.8295\n")
+    trial = d / "trial"
     subprocess.run([str(TRACK_SPRINT), "synth", "--phase", "max-velocity", "--model", str(MODEL), "--output", str(trial),
                     "--effects", str(effects), "--intervals", "15", "--tracking-intervals", "5"],
                    check=True, capture_output=True)
+    return trial
+
+
+def test_a_withheld_drag_is_seen_by_the_sensitivities(withheld_drag_trial, tmp_path):
+    """The optimal objective's slope in the drag area is negative (adding the drag helps the fit)."""
+    trial = withheld_drag_trial
     truth = (trial / "truth.toml").read_text()
-    assert "drag_coefficient = 1.2" in truth and "effects_file" in truth
+    assert "drag_coefficient = 0.8295" in truth and "effects_file" in truth
     assert "enabled = false" in (trial / "study.toml").read_text().split("[effects.drag]")[1].split("[")[0]
     out = tmp_path / "dg"
     r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(trial / "study.toml"), "--output", str(out),
@@ -123,3 +131,32 @@ def test_a_withheld_drag_is_seen_by_the_sensitivities(tmp_path):
     d = json.loads((out / "diagnosis.json").read_text())
     drag = next(c for c in d["candidates"] if c["parameter"] == "drag_area")
     assert drag["null_value"] == 0 and drag["predicted_slope"] < 0 and drag["predicted_value"] > 0
+
+
+def test_an_accepted_effect_is_confirmed_again_on_a_finer_mesh(withheld_drag_trial, tmp_path):
+    """On 5 intervals the GRF time offset passes every acceptance rule; the mesh check re-solves the
+    reference and the candidate on 10 and keeps it only where its estimate extrapolated to h -> 0
+    stays off the null value (docs/theory.md eq. 165a)."""
+    out = tmp_path / "mc"
+    r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(withheld_drag_trial / "study.toml"), "--output", str(out),
+                        "--candidates", "grf_time_offset.seconds", "--confirm", "1", "--null-threshold", "0.01"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    d = json.loads((out / "diagnosis.json").read_text())
+    assert d["mesh_check"]["intervals"] == 10 and d["mesh_check"]["reference"]["converged"]
+    assert (out / "mesh_check" / "null" / "solution.csv").exists()
+    c = d["candidates"][0]
+    m = c["mesh_check"]
+    assert m["intervals"] == 10 and len(c["resolved_values"]) >= 1
+    assert m["extrapolated"] == pytest.approx(m["estimate"] + (m["estimate"] - c["estimate"]))
+    half = 0.5 * (m["interval"][1] - m["interval"][0])
+    kept = m["accepted_there"] and m["extrapolated"] * m["estimate"] > 0 and abs(m["extrapolated"]) > half
+    assert c["accepted"] == kept and d["verdict"] == ("effect found" if kept else "no effect found")
+    assert "## Mesh check" in (out / "diagnosis.md").read_text()
+    # Without the check the same run accepts it on the study's mesh alone.
+    r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(withheld_drag_trial / "study.toml"), "--output", str(out),
+                        "--force", "--candidates", "grf_time_offset.seconds", "--confirm", "1", "--null-threshold", "0.01",
+                        "--mesh-check", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    d = json.loads((out / "diagnosis.json").read_text())
+    assert "mesh_check" not in d and d["candidates"][0]["accepted"] and "mesh_check" not in d["candidates"][0]

@@ -75,6 +75,22 @@ private:
   int n_ = 0, m_ = 0;
 };
 
+/// The same confirmation on a mesh `factor` times finer (docs/theory.md eq. 165a): an effect the
+/// data really hold keeps its estimate as the mesh is refined; a parameter that absorbs the
+/// transcription's discretisation error moves toward its null value with h.
+struct MeshCheck {
+  bool done = false;
+  int intervals = 0;              ///< of the finer mesh
+  double estimate = std::numeric_limits<double>::quiet_NaN();
+  double interval_low = std::numeric_limits<double>::quiet_NaN(), interval_high = std::numeric_limits<double>::quiet_NaN();
+  double objective_decrease = std::numeric_limits<double>::quiet_NaN(), fit_decrease = std::numeric_limits<double>::quiet_NaN();
+  bool accepted_there = false;    ///< every acceptance rule on the finer mesh alone
+  /// Richardson's extrapolation to h → 0 for a first-order error: p_f + (p_f − p_c)/(factor − 1).
+  double extrapolated = std::numeric_limits<double>::quiet_NaN();
+  std::string reference;          ///< the finer mesh's reference folder
+  std::string note;
+};
+
 struct CandidateResult {
   std::string effect, parameter, unit;
   double null_value = 0, lower = 0, upper = 0;
@@ -93,6 +109,7 @@ struct CandidateResult {
   double gap_closure = 0;         ///< over the tracked channels, floor 0 (docs/diagnosis.md)
   bool accepted = false;
   std::string note;
+  MeshCheck mesh;
 };
 
 /// One tracked channel × phase window of a run.
@@ -117,6 +134,9 @@ struct DiagnoseOptions {
   /// An effect is accepted when its re-solved objective decrease is at least this fraction of
   /// the baseline objective (docs/diagnosis.md, "The null threshold").
   double null_threshold = 0.02;
+  /// An effect accepted on the study's mesh is confirmed again on a mesh this many times finer
+  /// (MeshCheck); 1: not checked.
+  int mesh_check = 2;
   bool force = false;
   std::ostream* progress = nullptr;
   const std::atomic<bool>* interrupt = nullptr;
@@ -134,6 +154,18 @@ struct DiagnoseResult {
   std::string better_reference;
   double better_reference_objective = std::numeric_limits<double>::infinity();
 };
+
+/// The mesh check's rule (docs/theory.md eq. 165a) for one candidate: its estimates on the study's
+/// mesh (`coarse`) and on a mesh `factor` times finer (`fine`, with its interval's half-width and
+/// whether every acceptance rule held there). Extrapolated to h → 0 for a first-order error,
+/// p₀ = p_f + (p_f − p_c)/(factor − 1); the effect persists when it was accepted on the finer
+/// mesh and p₀ lies on the same side of the null value as p_f, farther from it than the half-width.
+struct MeshVerdict {
+  double extrapolated = 0;
+  bool persists = false;
+};
+MeshVerdict mesh_verdict(double null_value, double coarse, double fine, int factor, double fine_half_width,
+                         bool accepted_on_fine);
 
 /// Runs the diagnosis of a one-trial study: the baseline track, the where-table, every
 /// candidate's prediction, re-solves of the top ones; writes DIR/diagnosis.json, DIR/diagnosis.md
