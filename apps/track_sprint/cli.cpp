@@ -146,6 +146,8 @@ void add_study_commands(CLI::App& app, Cli& c) {
   add(c.diagnose, "--resolves", c.dg.options.resolves, "K", "Re-solves per confirmed candidate")->capture_default_str();
   add(c.diagnose, "--null-threshold", c.dg.options.null_threshold, "F",
       "Accept an effect whose objective decrease is at least F x the baseline's")->capture_default_str();
+  add(c.diagnose, "--probe-wrench", c.dg.options.probe_wrench, "B",
+      "The free-wrench probe: pelvis residuals freed within +-B body weights (0: no probe)")->capture_default_str();
   add(c.diagnose, "--mesh-check", c.dg.options.mesh_check, "M",
       "Confirm accepted effects again on M times the study's intervals (1: no check)")->capture_default_str();
   flag(c.diagnose, "--force", c.dg.options.force, "Replace an existing diagnosis folder's files");

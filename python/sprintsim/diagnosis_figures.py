@@ -1,7 +1,7 @@
 """Figures of a diagnosis folder (docs/diagnosis.md): the where-table as a heat map (channel x phase,
 RMSD over the channel's range) and every candidate's predicted against re-solved objective decrease.
 
-    python -m sprintsim.diagnosis_figures DIR      # writes DIR/where_heatmap.png, DIR/candidates.png
+    python -m sprintsim.diagnosis_figures DIR      # DIR/where_heatmap.png, candidates.png, probe_wrench.png
 """
 import json
 import math
@@ -71,6 +71,47 @@ def candidates_figure(candidates, threshold, path):
     plt.close(fig)
 
 
+def _read_sto(path):
+    """(column names, rows) of an OpenSim .sto/.mot table."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    start = next(k for k, line in enumerate(lines) if line.strip() == "endheader") + 1
+    names = lines[start].split("\t")
+    rows = [[float(v) for v in line.split("\t")] for line in lines[start + 1:] if line.strip()]
+    return names, rows
+
+
+def probe_figure(folder, events, path):
+    """The free-wrench probe's pelvis residuals over time (forces and moments), the stance shaded."""
+    import glob
+
+    files = sorted(glob.glob(os.path.join(folder, "probe", "*_actuators.sto")))
+    if not files:
+        return False
+    names, rows = _read_sto(files[0])
+    t = [r[0] for r in rows]
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.0), sharex=True)
+    for k, name in enumerate(names):
+        if not (name.startswith("pelvis_") and name.endswith("_reserve")):
+            continue
+        coord = name[: -len("_reserve")]
+        ax = axes[0] if coord in ("pelvis_tx", "pelvis_ty", "pelvis_tz") else axes[1]
+        ax.plot(t, [r[k] for r in rows], marker="o", ms=3, lw=1.2, label=coord)
+    for ax, unit in zip(axes, ("force [N]", "moment [N m]")):
+        if events and events.get("touchdown") is not None:
+            ax.axvspan(events["touchdown"], events["takeoff"], color="#dddddd", zorder=0, label="stance")
+        ax.axhline(0, color="black", lw=0.6)
+        ax.set_ylabel(unit)
+        ax.legend(fontsize=7, ncol=2)
+    axes[0].set_title("Free-wrench probe: what the data demand at the pelvis beyond the model", fontsize=9)
+    axes[1].set_xlabel("time [s] (mesh points)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return True
+
+
 def main(argv):
     if len(argv) != 2:
         print("usage: python -m sprintsim.diagnosis_figures DIR", file=sys.stderr)
@@ -88,6 +129,8 @@ def main(argv):
     if d.get("candidates"):
         candidates_figure(d["candidates"], d.get("null_threshold", {}).get("objective", 0.0),
                           os.path.join(folder, "candidates.png"))
+    if d.get("probe", {}).get("converged"):
+        probe_figure(folder, d.get("events"), os.path.join(folder, "probe_wrench.png"))
     return 0
 
 

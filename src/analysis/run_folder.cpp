@@ -94,7 +94,7 @@ void write_trial_series(const std::string& base, const RunInputs& in, const prob
   for (const auto& c : P.torque_coordinates()) al.push_back(c + "_actuator");
   Eigen::MatrixXd A(s.time.size(), static_cast<Eigen::Index>(al.size()));
   A << s.reserves, s.torques;
-  trial::write_storage(base + "_actuators.sto", table("Reserve and upper-limb actuators [N m]" + mark, al, s.time, A, false));
+  trial::write_storage(base + "_actuators.sto", table("Reserve and upper-limb actuators [N m; N on translations]" + mark, al, s.time, A, false));
   // The processed data at their own (motion-capture) sampling rate over the window.
   const preprocess::Trial& T = *rt.data;
   trial::write_storage(base + "_kinematics_measured.mot", table("Coordinates (processed data)", names, T.time, to_degrees(T.q, spec), true));

@@ -42,6 +42,7 @@ struct SolvedPoint {
   Eigen::VectorXd x, lambda;
   std::vector<WhereCell> where;
   double fit = 0;  ///< the data terms of the objective alone (eq. 164c)
+  WrenchSummary wrench;  ///< the pelvis residuals by phase (the probe's wrench when it frees them)
 };
 
 /// The objective's data terms at x (eq. 164c): the kinematics and GRF tracking, without the
@@ -66,7 +67,7 @@ SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, cons
   if (rr.solve.x.size() != P.num_variables() || rr.solve.lambda.size() != P.num_constraints())
     throw std::logic_error("diagnosis: a re-solve's layout differs from its study's");
   const auto scaled = nlp::ScaledNlp::from_bounds(P, P.row_scale());
-  SolvedPoint sp{scaled.to_inner(rr.solve.x), scaled.inner_multipliers(rr.solve.lambda), {}};
+  SolvedPoint sp{scaled.to_inner(rr.solve.x), scaled.inner_multipliers(rr.solve.lambda), {}, 0, {}};
   const auto& spec = ps.model->spec();
   std::vector<std::string> names;
   std::vector<bool> tr;
@@ -80,8 +81,16 @@ SolvedPoint solved_point(const study::Study& s, const study::RunResult& rr, cons
   for (size_t c = 0; c < names.size(); ++c)
     moment_tracked.push_back(!groups.mtp[c] && groups.group[c] != model::CoordinateGroup::PelvisRotation &&
                              groups.group[c] != model::CoordinateGroup::PelvisTranslation);
-  sp.where = where_table(P.solution(sp.x, 0), std::isnan(td) ? t.touchdown : td, std::isnan(to) ? t.takeoff : to, names,
-                         tr, moment_tracked);
+  const auto sol = P.solution(sp.x, 0);
+  const double ptd = std::isnan(td) ? t.touchdown : td, pto = std::isnan(to) ? t.takeoff : to;
+  sp.where = where_table(sol, ptd, pto, names, tr, moment_tracked);
+  std::vector<std::string> root_names;
+  std::vector<bool> root_tr;
+  for (int c : spec.joints.front().coordinates) {
+    root_names.push_back(names[static_cast<size_t>(c)]);
+    root_tr.push_back(tr[static_cast<size_t>(c)]);
+  }
+  sp.wrench = wrench_summary(sol, ptd, pto, root_names, root_tr);
   sp.fit = data_fit(s, sp.x, scratch);
   return sp;
 }
@@ -115,6 +124,8 @@ nlohmann::ordered_json to_json(const CandidateResult& c) {
     j["objective_decrease"] = num(c.objective_decrease);
     j["fit_decrease"] = num(c.fit_decrease);
     j["gap_closure"] = num(c.gap_closure);
+    j["reference_relative"] = num(c.reference_relative);
+    j["relative"] = num(c.relative);
   }
   if (c.mesh.done) {
     j["mesh_check"] = {{"intervals", c.mesh.intervals},
@@ -184,8 +195,37 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   for (size_t k = 0; k < std::min<size_t>(15, cells.size()); ++k)
     m << "| " << cells[k].channel << " | " << cells[k].phase << " | " << cells[k].samples << " | " << fmt(cells[k].rmsd, 3)
       << " " << cells[k].unit << " | " << fmt(cells[k].relative, 3) << " |\n";
-  m << "\nEvery cell is in diagnosis.json (`where`).\n\n## Figures\n\n![Where: relative RMSD per channel and phase]"
+  m << "\nEvery cell is in diagnosis.json (`where`).\n\n";
+  if (!r.wrench.cells.empty()) {
+    m << "## Free-wrench probe\n\nThe reference's problem with the pelvis's residual forces and moments freed and penalised "
+         "(docs/theory.md eq. 165b): the wrench the data demand beyond the model, mean (RMS) per phase. A force in flight "
+         "points to a missing external force (drag, wind); one at the stance's edges to contact or timing; one "
+         "proportional to the GRF to a mass. Its tracking error, mean relative RMSD "
+      << fmt(r.floor_relative, 3) << ", is the floor of every gap closure.\n\n"
+      << "Residual force RMS in flight " << fmt(r.wrench.flight_force_rms, 3) << " N, in stance " << fmt(r.wrench.stance_force_rms, 3)
+      << " N; best fit to the simulated GRF r ≈ k G: k = " << fmt(r.wrench.grf_fraction, 3) << " (R² " << fmt(r.wrench.grf_fraction_r2, 2)
+      << ").\n\n| component | unit | flight_before | impact | mid_stance | push_off | flight_after |\n|---|---|---|---|---|---|---|\n";
+    std::vector<std::string> comps;
+    for (const auto& c : r.wrench.cells)
+      if (std::find(comps.begin(), comps.end(), c.component) == comps.end()) comps.push_back(c.component);
+    for (const auto& comp : comps) {
+      std::string unit;
+      std::ostringstream row;
+      for (const char* ph : {"flight_before", "impact", "mid_stance", "push_off", "flight_after"}) {
+        row << " | ";
+        for (const auto& c : r.wrench.cells)
+          if (c.component == comp && c.phase == ph) {
+            row << fmt(c.mean, 3) << " (" << fmt(c.rms, 3) << ")";
+            unit = c.unit;
+          }
+      }
+      m << "| " << comp << " | " << unit << row.str() << " |\n";
+    }
+    m << "\n";
+  }
+  m << "## Figures\n\n![Where: relative RMSD per channel and phase]"
        "(where_heatmap.png)\n\n![Which: predicted and re-solved objective decrease per candidate](candidates.png)\n";
+  if (!r.wrench.cells.empty()) m << "\n![The free-wrench probe's pelvis residuals over time](probe_wrench.png)\n";
   return m.str();
 }
 
@@ -257,6 +297,14 @@ struct Context {
   std::string scratch;
   double td = kNaN, to = kNaN;  ///< the first reference's touchdown and take-off (every where-table's phases)
 };
+
+/// G = (r_ref − r_with)/(r_ref − r_floor) over the where-table's mean relative RMSD, the floor
+/// the free-wrench probe's (0 when there is none or it is not below the reference; eq. 165).
+double gap_closure(const CandidateResult& c, double floor) {
+  if (!(c.reference_relative > 0)) return 0.0;
+  const double f = std::isfinite(floor) && floor < c.reference_relative ? floor : 0.0;
+  return (c.reference_relative - c.relative) / (c.reference_relative - f);
+}
 
 std::string solution_file(const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; }
 
@@ -365,8 +413,9 @@ void confirm(const Level& L, const Candidate& c, double p, double p_prev, double
   }
   cr.objective_decrease = ref_objective - best;
   cr.fit_decrease = ref_fit - best_fit;
-  const double ref_rel = mean_relative(ref_where);
-  cr.gap_closure = ref_rel > 0 ? (ref_rel - mean_relative(best_where)) / ref_rel : 0.0;
+  cr.reference_relative = mean_relative(ref_where);
+  cr.relative = mean_relative(best_where);
+  cr.gap_closure = gap_closure(cr, kNaN);
   // The interval: where the quadratic model stays within τ of its minimum (eq. 164).
   const double half = std::isfinite(h) && h > 0 ? std::sqrt(2 * L.tau / h) : kNaN;
   cr.interval_low = cr.estimate - half;
@@ -461,6 +510,42 @@ void mesh_check(const Level& coarse, const std::vector<Candidate>& registry, Dia
   }
 }
 
+/// The free-wrench probe (docs/theory.md eq. 165b): the reference's problem with the pelvis's
+/// residual forces and moments freed within ±probe_wrench body weights and penalised as the
+/// reserves, warm-started from the reference. Its wrench says what the data demand beyond the
+/// model; its where-table is the attainable floor of every gap closure.
+void probe(const Level& L, const Context& X, DiagnoseResult& R, nlohmann::ordered_json& J) {
+  const DiagnoseOptions& o = X.o;
+  std::ostream* log = o.progress;
+  study::Study s = L.pinned;
+  s.options.pelvis_wrench = o.probe_wrench;
+  const std::string folder = o.output + "/probe";
+  if (log) *log << "diagnose: the free-wrench probe (the pelvis residuals freed) ... " << std::flush;
+  const auto rr = run(s, folder, X);
+  if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << "\n";
+  J["probe"] = {{"folder", folder}, {"converged", rr.converged}, {"objective", rr.objective}, {"bound_bw", o.probe_wrench}};
+  R.probe_converged = rr.converged;
+  if (!rr.converged) return;
+  const auto sp = solved_point(s, rr, X.scratch, X.td, X.to);
+  R.floor_relative = mean_relative(sp.where);
+  R.wrench = sp.wrench;
+  for (auto& c : R.candidates)
+    if (c.resolved) c.gap_closure = gap_closure(c, R.floor_relative);
+  auto num = [](double v) -> nlohmann::ordered_json { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  J["probe"]["floor_relative"] = num(R.floor_relative);
+  J["probe"]["reference_relative"] = num(mean_relative(L.where));
+  J["probe"]["flight_force_rms"] = num(sp.wrench.flight_force_rms);
+  J["probe"]["stance_force_rms"] = num(sp.wrench.stance_force_rms);
+  J["probe"]["grf_fraction"] = num(sp.wrench.grf_fraction);
+  J["probe"]["grf_fraction_r2"] = num(sp.wrench.grf_fraction_r2);
+  J["probe"]["wrench"] = nlohmann::ordered_json::array();
+  for (const auto& c : sp.wrench.cells)
+    J["probe"]["wrench"].push_back({{"component", c.component}, {"unit", c.unit}, {"phase", c.phase}, {"samples", c.samples},
+                                    {"mean", c.mean}, {"rms", c.rms}});
+  J["probe"]["where"] = nlohmann::ordered_json::array();
+  for (const auto& c : sp.where) J["probe"]["where"].push_back(to_json(c));
+}
+
 /// The rounds of a diagnosis after its baseline `rb` (docs/diagnosis.md): the reference, every
 /// candidate's prediction, the confirmations, the mesh check; writes diagnosis.json and .md.
 DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& rb, Context& X, DiagnoseResult& R,
@@ -502,6 +587,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     if (round == 1) {
       X.td = ps.problem->trials().front().touchdown;
       X.to = ps.problem->trials().front().takeoff;
+      J["events"] = {{"touchdown", X.td}, {"takeoff", X.to}};
     }
     if (log)
       *log << "diagnose: the baseline's KKT matrix " << (kkt.ok() ? "factorised" : "could not be factorised (curvatures unknown)")
@@ -564,6 +650,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     start = solution_file(better.folder);
   }
   std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
+  if (o.probe_wrench > 0) probe(L, X, R, J);
   if (o.mesh_check > 1 && std::any_of(R.candidates.begin(), R.candidates.end(), [](const auto& c) { return c.accepted; }))
     mesh_check(L, registry, R, X, J);
   R.verdict = "no effect found";
@@ -600,6 +687,8 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
   if (o.confirm < 0 || o.resolves < 1 || o.resolves > 10) throw InputError("diagnose: --confirm must be >= 0 and --resolves in [1, 10]");
   if (!(o.null_threshold >= 0 && o.null_threshold < 1))
     throw InputError("diagnose: --null-threshold must be in [0, 1), a fraction of the baseline objective");
+  if (!(o.probe_wrench >= 0 && o.probe_wrench <= 2))
+    throw InputError("diagnose: --probe-wrench must be in [0, 2] body weights (0: no free-wrench probe)");
   if (o.mesh_check < 1 || o.mesh_check > 8)
     throw InputError("diagnose: --mesh-check must be in [1, 8] (the finer mesh's intervals per study interval; 1: no check)");
   std::ostream* log = o.progress;

@@ -58,4 +58,50 @@ std::vector<WhereCell> where_table(const problem::TrialSolution& s, double td, d
   return out;
 }
 
+WrenchSummary wrench_summary(const problem::TrialSolution& s, double td, double to,
+                             const std::vector<std::string>& root_names, const std::vector<bool>& translation) {
+  const std::vector<std::string> phases = {"flight_before", "impact", "mid_stance", "push_off", "flight_after"};
+  WrenchSummary w;
+  const Eigen::Index rows = s.time.size();
+  for (size_t k = 0; k < root_names.size(); ++k) {
+    const auto col = s.pelvis_residuals.col(static_cast<Eigen::Index>(k));
+    for (const auto& ph : phases) {
+      WrenchCell c{root_names[k], translation[k] ? "N" : "N m", ph, 0, 0, 0};
+      for (Eigen::Index i = 0; i < rows; ++i)
+        if (ph == phase_of(s.time[i], td, to)) {
+          c.mean += col[i];
+          c.rms += col[i] * col[i];
+          ++c.samples;
+        }
+      if (c.samples == 0) continue;
+      c.mean /= c.samples;
+      c.rms = std::sqrt(c.rms / c.samples);
+      w.cells.push_back(c);
+    }
+  }
+  // Signatures over the translations: flight against stance, and the least-squares fit of the
+  // residual force to the simulated GRF through the origin, r ≈ k G (a mass error, eq. 165b).
+  double ff = 0, fs = 0, rg = 0, gg = 0, rr = 0;
+  int nf = 0, ns = 0;
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    double r2 = 0;
+    for (size_t k = 0, a = 0; k < root_names.size(); ++k) {
+      if (!translation[k]) continue;
+      const double r = s.pelvis_residuals(i, static_cast<Eigen::Index>(k)), g = s.grf_force(i, static_cast<Eigen::Index>(a++));
+      r2 += r * r;
+      rg += r * g;
+      gg += g * g;
+      rr += r * r;
+    }
+    const bool flight = s.time[i] < td || s.time[i] >= to;
+    (flight ? ff : fs) += r2;
+    ++(flight ? nf : ns);
+  }
+  w.flight_force_rms = nf ? std::sqrt(ff / nf) : std::numeric_limits<double>::quiet_NaN();
+  w.stance_force_rms = ns ? std::sqrt(fs / ns) : std::numeric_limits<double>::quiet_NaN();
+  w.grf_fraction = gg > 0 ? rg / gg : std::numeric_limits<double>::quiet_NaN();
+  w.grf_fraction_r2 = gg > 0 && rr > 0 ? rg * rg / (gg * rr) : std::numeric_limits<double>::quiet_NaN();
+  return w;
+}
+
 }  // namespace sprintsim::diagnosis

@@ -40,10 +40,8 @@ void TrackingProblem::bounds(VectorXd& xl, VectorXd& xu, VectorXd& gl, VectorXd&
       xl.segment(b.da0 + i * nm_, nm_).setConstant(-1.0 / o_.tau_deact);
       xu.segment(b.da0 + i * nm_, nm_).setConstant(1.0 / o_.tau_act);
       for (int k = 0; k < nr; ++k) {
-        const bool mtp = mtp_[static_cast<size_t>(reserve_[static_cast<size_t>(k)])];
-        const double bound = mtp ? o_.mtp_reserve_bound : o_.reserve_bound;
-        xl[b.res0 + i * nr + k] = -bound;
-        xu[b.res0 + i * nr + k] = bound;
+        xl[b.res0 + i * nr + k] = -reserve_scale_[static_cast<size_t>(k)];
+        xu[b.res0 + i * nr + k] = reserve_scale_[static_cast<size_t>(k)];
       }
       for (int k = 0; k < nt; ++k) {
         xl[b.tq0 + i * nt + k] = -b.torque_bound[k];

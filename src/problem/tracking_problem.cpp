@@ -93,10 +93,22 @@ TrackingProblem::TrackingProblem(const model::Multibody& model, const muscle::Mu
   // The MTP joints from the model's tree (docs/theory.md, "Coordinate groups"): their moments
   // are not tracked and their reserves have their own bound.
   mtp_ = model::find_coordinate_groups(model).mtp;
+  if (!(o_.pelvis_wrench >= 0 && o_.pelvis_wrench <= 2))
+    throw InputError("tracking: the free pelvis wrench (bounds.pelvis_wrench) must be in [0, 2] body weights, found " +
+                     std::to_string(o_.pelvis_wrench));
   for (int c = 0; c < n_; ++c) {
-    if (std::find(root_.begin(), root_.end(), c) != root_.end()) continue;
-    (spanned[static_cast<size_t>(c)] ? reserve_ : torque_).push_back(c);
-    if (!mtp_[static_cast<size_t>(c)]) tracked_moment_.push_back(c);
+    const auto cs = static_cast<size_t>(c);
+    if (std::find(root_.begin(), root_.end(), c) != root_.end()) {
+      if (o_.pelvis_wrench > 0) {  // the free-wrench probe: the pelvis's residuals become reserves
+        reserve_.push_back(c);
+        const bool force = spec.coordinates[cs].motion == model::MotionType::Translational;
+        reserve_scale_.push_back(o_.pelvis_wrench * weight_ * (force ? 1.0 : o_.height));
+      }
+      continue;
+    }
+    (spanned[cs] ? reserve_ : torque_).push_back(c);
+    if (spanned[cs]) reserve_scale_.push_back(mtp_[cs] ? o_.mtp_reserve_bound : o_.reserve_bound);
+    if (!mtp_[cs]) tracked_moment_.push_back(c);
   }
 
   // Shared parameters: the calibrated ones of the contact, then of each effect.
@@ -435,10 +447,7 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
       J += wc * weight * d * d;
       if (grad) (*grad)[idx] += wc * weight * 2 * d / scale;
     };
-    for (int r = 0; r < nr; ++r) {
-      const bool mtp = mtp_[static_cast<size_t>(reserve_[static_cast<size_t>(r)])];
-      sq(b.res0 + i * nr + r, mtp ? o_.mtp_reserve_bound : o_.reserve_bound, w[3]);
-    }
+    for (int r = 0; r < nr; ++r) sq(b.res0 + i * nr + r, reserve_scale_[static_cast<size_t>(r)], w[3]);
     for (int c = 0; c < n_; ++c) sq(b.vd0 + i * n_ + c, b.a_scale[c], w[4]);
     for (int m = 0; m < nm_; ++m) {
       sq(b.dF0 + i * nm_ + m, o_.tendon_force_rate_bound, w[4]);
@@ -583,7 +592,14 @@ TrialSolution TrackingProblem::solution(const VectorXd& x, int t) const {
     s.grf_moment.row(i) = e.moment.transpose();
     s.grf_force_model.row(i) = e.force_model.rowwise().sum().transpose();
     s.joint_moments.row(i) = e.tau_sim.transpose();
-    for (size_t k = 0; k < root_.size(); ++k) s.pelvis_residuals(i, static_cast<Eigen::Index>(k)) = e.dyn[root_[k]];
+    // The pelvis's residuals: what the skeleton needs at the root beyond the model's forces (the
+    // constraint's violation, plus the probe's wrench where the probe frees it).
+    for (size_t k = 0; k < root_.size(); ++k) {
+      double r = e.dyn[root_[k]];
+      for (int j = 0; j < nr; ++j)
+        if (reserve_[static_cast<size_t>(j)] == root_[k]) r += x[b.res0 + ii * nr + j];
+      s.pelvis_residuals(i, static_cast<Eigen::Index>(k)) = r;
+    }
   }
   s.q_exp = b.q_mesh;
   s.grf_force_exp = b.f_mesh;

@@ -383,6 +383,9 @@ static std::vector<Field> bounds_fields() {
   using T = StudyTrial&;
   return {
     number("bounds.reserve", [](S s, T) -> double& { return s.options.reserve_bound; }, Range{0, 1e4, true}, "[N m] lower-limb and trunk reserves"),
+    number("bounds.pelvis_wrench", [](S s, T) -> double& { return s.options.pelvis_wrench; }, Range{0, 2},
+           "the free-wrench probe: the pelvis residuals freed within +-this x body weight (moments: x height), penalised "
+           "as reserves; 0: zero residuals (docs/theory.md eq. 108a)"),
     number("bounds.mtp_reserve", [](S s, T) -> double& { return s.options.mtp_reserve_bound; }, Range{0, 1e4, true}, "[N m] MTP reserves"),
     number("bounds.margin", [](S s, T) -> double& { return s.options.bound_margin; }, Range{0, 10},
            "skeletal bounds: fraction of the experimental range beyond min and max"),

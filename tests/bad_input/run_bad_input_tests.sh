@@ -456,6 +456,8 @@ expect diagnose_unknown_candidate "--candidates: 'nosuch' is not a candidate of 
 expect diagnose_resolves_zero "--resolves in [1, 10]" diagnose in/validate_base.toml --output out/dg --resolves 0
 expect diagnose_threshold_nan "--null-threshold must be in [0, 1)" diagnose in/validate_base.toml --output out/dg --null-threshold nan
 expect diagnose_mesh_check_zero "--mesh-check must be in [1, 8]" diagnose in/validate_base.toml --output out/dg --mesh-check 0
+expect diagnose_probe_negative "--probe-wrench must be in [0, 2]" diagnose in/validate_base.toml --output out/dg --probe-wrench -1
+expect study_pelvis_wrench_range "bounds.pelvis_wrench" track in/validate_base.toml --no-report --set bounds.pelvis_wrench=5
 expect diagnose_output_is_a_file "the diagnosis folder: in/kin.mot is not a folder" diagnose in/validate_base.toml --output in/kin.mot
 printf '[effects.drag]\ndrag_coefficient = 0.8\narea = 3\n' >in/effects_key.toml
 expect synth_effects_unknown_key "effects_key.toml:3: 'effects.drag.area' is not a settable effect" synth --phase max-velocity --output out/se --effects in/effects_key.toml

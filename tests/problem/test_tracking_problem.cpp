@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <random>
 
@@ -159,6 +160,53 @@ TEST_CASE("tracking weights per coordinate and on the GRF: exact derivatives, ea
   check_rejected(f, bad, "coordinate weight names 'hip_flex_r'");
   bad.coordinate_weights = {{"hip_flexion_r", -1.0}};
   check_rejected(f, bad, "'hip_flexion_r' must be >= 0");
+}
+
+TEST_CASE("free-wrench probe: the pelvis residuals as penalised reserves, exact derivatives, reported as the root's wrench", "[derivative]") {
+  Fixture f(2);
+  problem::TrackingOptions o;
+  o.pelvis_wrench = 0.5;
+  problem::TrackingProblem p(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, o);
+  const problem::TrackingProblem p0(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial});
+  const auto& spec = f.mb.spec();
+  const auto& root = spec.joints.front().coordinates;
+  REQUIRE(p.reserve_coordinates().size() == p0.reserve_coordinates().size() + root.size());
+  VectorXd x = contact_point(p, 11);
+  const VectorXd lambda = VectorXd::LinSpaced(p.num_constraints(), -1, 1);
+  check_exact_derivatives(p, x, lambda);
+  // Bounds: ±0.5 BW on the translations, ±0.5 BW × height on the rotations.
+  VectorXd xl, xu, gl, gu;
+  p.bounds(xl, xu, gl, gu);
+  const double BW = spec.total_mass() * spec.gravity.norm();
+  for (int c : root) {
+    const auto& name = spec.coordinates[static_cast<size_t>(c)].name;
+    const int j = p.layout().variable("reserve", "demo", 1, name);
+    const bool force = spec.coordinates[static_cast<size_t>(c)].motion == model::MotionType::Translational;
+    CHECK(xu[j] == Approx(0.5 * BW * (force ? 1.0 : o.height)));
+    CHECK(xl[j] == -xu[j]);
+  }
+  // A pelvis reserve r costs w₄ (h/T) (r/bound)² at its interval start, and the reported residual
+  // (the root's wrench need) does not change with it while the constraint row does.
+  const auto& ty = spec.coordinates[static_cast<size_t>(root.back())];
+  const int j = p.layout().variable("reserve", "demo", 0, ty.name);
+  x[j] = 0;
+  const double J0 = p.objective(x);
+  const auto s0 = p.solution(x, 0);
+  VectorXd g0(p.num_constraints()), g1(p.num_constraints());
+  p.constraints(x, g0);
+  x[j] = 0.1 * xu[j];
+  const double J1 = p.objective(x);
+  const auto s1 = p.solution(x, 0);
+  p.constraints(x, g1);
+  INFO(std::setprecision(12) << J1 - J0);
+  CHECK(J1 - J0 == Approx(o.weights.w[3] * 0.5 * 0.01).epsilon(1e-6));  // J itself is O(1): roundoff  // h/T = 1/2 on two intervals
+  const auto k = static_cast<Eigen::Index>(root.size() - 1);
+  CHECK(s1.pelvis_residuals(0, k) == Approx(s0.pelvis_residuals(0, k)).epsilon(1e-12).margin(1e-9 * BW));
+  CHECK((g1 - g0).cwiseAbs().maxCoeff() == Approx(0.1 * xu[j]).epsilon(1e-9));
+  // Without the probe the residuals are the violated pelvis rows.
+  problem::TrackingOptions bad;
+  bad.pelvis_wrench = 3;
+  check_rejected(f, bad, "bounds.pelvis_wrench) must be in [0, 2]");
 }
 
 TEST_CASE("centre-of-mass tracking: exact derivatives, zero on the data's own q, linear in its multiplier", "[derivative]") {

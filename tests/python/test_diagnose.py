@@ -153,10 +153,25 @@ def test_an_accepted_effect_is_confirmed_again_on_a_finer_mesh(withheld_drag_tri
     kept = m["accepted_there"] and m["extrapolated"] * m["estimate"] > 0 and abs(m["extrapolated"]) > half
     assert c["accepted"] == kept and d["verdict"] == ("effect found" if kept else "no effect found")
     assert "## Mesh check" in (out / "diagnosis.md").read_text()
+    # The free-wrench probe: the reference's problem with the pelvis residuals freed, started at
+    # the reference (where the residuals are zero), can only end at or below its objective; its
+    # tracking error is the floor of the gap closure.
+    p = d["probe"]
+    assert p["converged"] and p["objective"] <= d["reference"]["objective"] * (1 + 1e-6)
+    assert {w["component"] for w in p["wrench"]} == {"pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx",
+                                                     "pelvis_ty", "pelvis_tz"}
+    assert all(abs(w["mean"]) <= w["rms"] * (1 + 1e-12) for w in p["wrench"])
+    assert 0 <= p["floor_relative"] < p["reference_relative"]
+    assert c["gap_closure"] == pytest.approx((c["reference_relative"] - c["relative"]) /
+                                             (c["reference_relative"] - p["floor_relative"]))
+    assert (out / "probe" / "sprint_actuators.sto").exists() and "## Free-wrench probe" in (out / "diagnosis.md").read_text()
     # Without the check the same run accepts it on the study's mesh alone.
     r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(withheld_drag_trial / "study.toml"), "--output", str(out),
                         "--force", "--candidates", "grf_time_offset.seconds", "--confirm", "1", "--null-threshold", "0.01",
-                        "--mesh-check", "1"], capture_output=True, text=True)
+                        "--mesh-check", "1", "--probe-wrench", "0"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     d = json.loads((out / "diagnosis.json").read_text())
     assert "mesh_check" not in d and d["candidates"][0]["accepted"] and "mesh_check" not in d["candidates"][0]
+    assert "probe" not in d  # --probe-wrench 0: no probe, the gap closure's floor 0
+    c = d["candidates"][0]
+    assert c["gap_closure"] == pytest.approx((c["reference_relative"] - c["relative"]) / c["reference_relative"])

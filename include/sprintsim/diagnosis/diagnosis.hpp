@@ -106,7 +106,9 @@ struct CandidateResult {
   double objective_decrease = 0;
   /// The same for the objective's data terms alone (kinematics and GRF, eq. 164c).
   double fit_decrease = 0;
-  double gap_closure = 0;         ///< over the tracked channels, floor 0 (docs/diagnosis.md)
+  double gap_closure = 0;         ///< over the tracked channels, floor: the probe's (docs/diagnosis.md)
+  /// The where-table's mean relative RMSD of the reference (or the null return) and of the best re-solve.
+  double reference_relative = std::numeric_limits<double>::quiet_NaN(), relative = std::numeric_limits<double>::quiet_NaN();
   bool accepted = false;
   std::string note;
   MeshCheck mesh;
@@ -125,6 +127,24 @@ std::vector<WhereCell> where_table(const problem::TrialSolution& s, double touch
                                    const std::vector<std::string>& coordinate_names, const std::vector<bool>& translation,
                                    const std::vector<bool>& moment_tracked);
 
+/// The free-wrench probe's wrench (docs/theory.md eq. 165b): per pelvis coordinate and phase the
+/// mean and RMS of its residual (the translations' forces in the ground frame [N], the
+/// rotations' moments [N m]); over the translations the RMS force in flight and in stance, and
+/// the fraction k of the simulated GRF that fits the residual force best (r ≈ k G) with its R².
+struct WrenchCell {
+  std::string component, unit, phase;
+  int samples = 0;
+  double mean = 0, rms = 0;
+};
+struct WrenchSummary {
+  std::vector<WrenchCell> cells;
+  double flight_force_rms = 0, stance_force_rms = 0, grf_fraction = 0, grf_fraction_r2 = 0;
+};
+/// `root_names`, `translation`: the pelvis coordinates in the model's order (the columns of
+/// s.pelvis_residuals), the translations in x, y, z order.
+WrenchSummary wrench_summary(const problem::TrialSolution& s, double td, double to,
+                             const std::vector<std::string>& root_names, const std::vector<bool>& translation);
+
 struct DiagnoseOptions {
   std::string output;                 ///< DIR
   std::string baseline;               ///< an existing run folder to warm-start the baseline from
@@ -137,6 +157,8 @@ struct DiagnoseOptions {
   /// An effect accepted on the study's mesh is confirmed again on a mesh this many times finer
   /// (MeshCheck); 1: not checked.
   int mesh_check = 2;
+  /// The free-wrench probe's bound [body weights] (bounds.pelvis_wrench); 0: no probe.
+  double probe_wrench = 0.5;
   bool force = false;
   std::ostream* progress = nullptr;
   const std::atomic<bool>* interrupt = nullptr;
@@ -153,6 +175,11 @@ struct DiagnoseResult {
   /// The lowest null return, when below the reference: the null model's better optimum.
   std::string better_reference;
   double better_reference_objective = std::numeric_limits<double>::infinity();
+  /// The free-wrench probe: converged or not, its where-table's mean relative RMSD (the floor of
+  /// the gap closure), its wrench.
+  bool probe_converged = false;
+  double floor_relative = std::numeric_limits<double>::quiet_NaN();
+  WrenchSummary wrench;
 };
 
 /// The mesh check's rule (docs/theory.md eq. 165a) for one candidate: its estimates on the study's

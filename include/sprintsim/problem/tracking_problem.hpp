@@ -69,6 +69,10 @@ struct TrackingOptions {
   /// staircase that alternates from mesh point to mesh point (the held u_GRF). 0 (the default): off.
   double grf_step_weight = 0.0;
   double reserve_bound = 10;      ///< [N m] lower-limb and trunk reserves
+  /// The free-wrench probe (docs/theory.md eq. 108a): > 0 frees the pelvis's residual forces and
+  /// moments within ±this × body weight (forces) and ±this × body weight × height (moments),
+  /// penalised like the reserves (w₄ (u/bound)²). 0 (the default): the residuals are zero.
+  double pelvis_wrench = 0;
   double mtp_reserve_bound = 40;  ///< [N m]
   double bound_margin = 0.25;     ///< skeletal bounds: this fraction of the range beyond min and max
   /// Coordinate limits [rad or m] the q bounds never exceed, besides the model's
@@ -227,6 +231,7 @@ private:
   int n_ = 0, nm_ = 0, ns_ = 0, np_ = 0;
   std::vector<int> root_, reserve_, torque_, tracked_moment_;
   std::vector<bool> mtp_;  ///< per coordinate: an MTP joint of the model's tree
+  std::vector<double> reserve_scale_;  ///< per reserve: its bound and the scale of its penalty
   std::vector<std::vector<int>> spanned_;          ///< per MTU: coordinates
   std::vector<double> max_force_;                  ///< per MTU, for the effort weights
   double weight_ = 0;
