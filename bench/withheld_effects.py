@@ -2,14 +2,17 @@
 from the study that tracks them by known effects (or none), each diagnosed blind, scored.
 
     python3 bench/withheld_effects.py OUT [--cases NAME,...] [--intervals N] [--tracking-intervals N]
-                                          [--model MODEL.osim] [--timeout S]
+                                          [--model MODEL.osim] [--timeout S] [--rediagnose]
 
 Each case is its own folder OUT/CASE (effects.toml, trial/ from `track_sprint synth --effects`,
 diagnosis/ from `track_sprint diagnose trial/study.toml`, status.json); a rerun skips what a case
 already has, so the suite runs case by case across sittings. OUT/table.md is collected from the
 folders every time: per case the truth, the top candidate, whether it is right, the estimate's
 error, the gap closure; then top-1 accuracy, pairs with both effects in the top three, false
-alarms on the null cases.
+alarms on the null cases, and the null threshold's calibration: the largest objective decrease
+(relative to the reference) that any candidate other than a true effect reached in its re-solves,
+on the study's mesh and, where the mesh check ran, on the finer one. `--rediagnose` diagnoses again
+(with the current build) cases that already have a diagnosis; status.json records the commit.
 """
 import argparse
 import json
@@ -79,6 +82,28 @@ def truths(case, truth_toml):
     return t
 
 
+def commit():
+    p = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    return p.stdout.strip() or "unknown"
+
+
+def spurious(diag, true_names):
+    """The largest relative objective decrease of a candidate that is not a true effect, on the
+    study's mesh and on the mesh check's (None where none was re-solved)."""
+    ref = (diag.get("reference") or {}).get("objective") or math.nan
+    fine_ref = ((diag.get("mesh_check") or {}).get("reference") or {}).get("objective") or math.nan
+    coarse, fine = None, None
+    for c in diag.get("candidates", []):
+        if c["effect"] + "." + c["parameter"] in true_names or not c.get("resolved"):
+            continue
+        if c.get("objective_decrease") is not None:
+            coarse = max(coarse or 0.0, c["objective_decrease"] / ref)
+        m = c.get("mesh_check") or {}
+        if m.get("objective_decrease") is not None:
+            fine = max(fine or 0.0, m["objective_decrease"] / fine_ref)
+    return coarse, fine
+
+
 def run(args, log, timeout):
     with open(log, "w") as f:
         try:
@@ -103,13 +128,16 @@ def run_case(out, case, a):
             args += ["--model", a.model]
         status["synth"] = {"exit": run(args, d / "synth.log", a.timeout), "seconds": round(time.time() - t0, 1)}
         status_file.write_text(json.dumps(status, indent=2))
+    if a.rediagnose:
+        status.pop("diagnose", None)
     if "diagnose" not in status and status["synth"]["exit"] in (0, 1):
         t0 = time.time()
         args = [str(TRACK_SPRINT), "diagnose", str(d / "trial" / "study.toml"), "--output", str(d / "diagnosis"),
                 "--force", "--set", f"trial.0.intervals={a.tracking_intervals}"]
         for s in case["sets"]:
             args += ["--set", s]
-        status["diagnose"] = {"exit": run(args, d / "diagnose.log", a.timeout), "seconds": round(time.time() - t0, 1)}
+        status["diagnose"] = {"exit": run(args, d / "diagnose.log", a.timeout), "seconds": round(time.time() - t0, 1),
+                              "commit": commit()}
         status_file.write_text(json.dumps(status, indent=2))
     return status
 
@@ -118,6 +146,7 @@ def collect(out, all_cases):
     import tomllib
 
     rows, top1, singles, pairs, pairs_ok, nulls, false_alarms = [], 0, 0, 0, 0, 0, 0
+    spur = []
     for case in all_cases:
         d = out / case["name"]
         dj = d / "diagnosis" / "diagnosis.json"
@@ -147,6 +176,8 @@ def collect(out, all_cases):
             ok = all(k in top3 for k in t)
             pairs_ok += ok
             right = "both in the top 3" if ok else "no"
+        sc, sf = spurious(diag, t)
+        spur.append((case["name"], sc, sf))
         err, closure = "", ""
         for c in cands:
             if name(c) in t and t[name(c)] is not None and c.get("resolved"):
@@ -159,7 +190,11 @@ def collect(out, all_cases):
              "| case | phase | withheld (truth) | ranked first | accepted | right | estimate error | gap closure |",
              "|---|---|---|---|---|---|---|---|", *rows, "",
              f"top-1 on single-effect cases: {top1} of {singles}; pairs with both in the top three: {pairs_ok} of "
-             f"{pairs}; false alarms on null cases: {false_alarms} of {nulls}.", ""]
+             f"{pairs}; false alarms on null cases: {false_alarms} of {nulls}.", "",
+             "The null threshold's calibration: the largest objective decrease (fraction of the reference) that a "
+             "candidate other than a true effect reached, per case (on the study's mesh; on the mesh check's):", "",
+             "| case | study's mesh | finer mesh |", "|---|---|---|",
+             *[f"| {n} | {'–' if c is None else f'{c:.4f}'} | {'–' if f is None else f'{f:.4f}'} |" for n, c, f in spur], ""]
     (out / "table.md").write_text("\n".join(lines))
     return "\n".join(lines)
 
@@ -172,6 +207,7 @@ def main():
     p.add_argument("--tracking-intervals", type=int, default=10, help="the diagnosis's mesh")
     p.add_argument("--model", default="")
     p.add_argument("--timeout", type=float, default=3600, help="seconds per synth or diagnose")
+    p.add_argument("--rediagnose", action="store_true", help="diagnose again cases that already have a diagnosis")
     a = p.parse_args()
     out = pathlib.Path(a.out)
     all_cases = cases()

@@ -1,7 +1,7 @@
 """Figures of a diagnosis folder (docs/diagnosis.md): the where-table as a heat map (channel x phase,
 RMSD over the channel's range) and every candidate's predicted against re-solved objective decrease.
 
-    python -m sprintsim.diagnosis_figures DIR      # DIR/where_heatmap.png, candidates.png, probe_wrench.png
+    python -m sprintsim.diagnosis_figures DIR  # DIR/where_heatmap.png, candidates.png, before_after.png, probe_wrench.png
 """
 import json
 import math
@@ -112,6 +112,72 @@ def probe_figure(folder, events, path):
     return True
 
 
+def _series(folder, kind):
+    """{channel: (times, values)} of a run folder's simulated (kind "") or tracked ("_experimental")
+    or measured ("_measured") kinematics [deg, m] and GRF forces [N]."""
+    import glob
+
+    out = {}
+    for stem, prefix in (("_kinematics", "q."), ("_grf", "grf.")):
+        files = [f for f in glob.glob(os.path.join(folder, "*" + stem + kind + ".mot"))]
+        if not files:
+            continue
+        names, rows = _read_sto(files[0])
+        t = [r[0] for r in rows]
+        for k, n in enumerate(names[1:], start=1):
+            if stem == "_grf" and not n.endswith(("_vx", "_vy", "_vz")):
+                continue
+            label = prefix + ("f" + n[-1] if stem == "_grf" else n)
+            out[label] = (t, [r[k] for r in rows])
+    return out
+
+
+def before_after_figure(folder, diag, path, channels=4):
+    """The candidate that gained most (an accepted one first): its re-solve against the reference
+    and the data, for the channels whose RMSD over the data's range changed most."""
+    cands = [c for c in diag.get("candidates", []) if c.get("resolved") and c.get("folder")]
+    if not cands:
+        return False
+    c = max(cands, key=lambda c: (bool(c.get("accepted")), c.get("objective_decrease") or 0.0))
+    ref_folder = (diag.get("reference") or {}).get("folder", "")
+    ref_dir = ref_folder if os.path.isdir(ref_folder) else os.path.join(folder, "resolves", "null")
+    cand_dir = c["folder"] if os.path.isdir(c["folder"]) else os.path.join(folder, "resolves", os.path.basename(c["folder"]))
+    ref, with_, exp = _series(ref_dir, ""), _series(cand_dir, ""), _series(ref_dir, "_experimental")
+    measured = _series(ref_dir, "_measured")
+    change = []
+    for ch, (t, e) in exp.items():
+        if ch not in ref or ch not in with_ or len(ref[ch][1]) != len(e) or len(with_[ch][1]) != len(e):
+            continue
+        span = max(e) - min(e)
+        if span <= 0:
+            continue
+        rms = lambda s: math.sqrt(sum((a - b) ** 2 for a, b in zip(s, e)) / len(e))  # noqa: E731
+        change.append((abs(rms(ref[ch][1]) - rms(with_[ch][1])) / span, ch))
+    if not change:
+        return False
+    top = [ch for _, ch in sorted(change, reverse=True)[:channels]]
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(top), 1, figsize=(6.5, 1.9 * len(top) + 0.6), sharex=True, squeeze=False)
+    events = diag.get("events") or {}
+    for ax, ch in zip(axes[:, 0], top):
+        if ch in measured:
+            ax.plot(*measured[ch], color="black", lw=0.8, label="data (own rate)")
+        ax.plot(*exp[ch], "k.", ms=4, label="data at the mesh points")
+        ax.plot(*ref[ch], color="#888888", marker="o", ms=3, lw=1.0, label="reference (null value)")
+        ax.plot(*with_[ch], color="#c8102e", marker="o", ms=3, lw=1.2, label=f"with {c['effect']}.{c['parameter']}")
+        if events.get("touchdown") is not None:
+            ax.axvspan(events["touchdown"], events["takeoff"], color="#eeeeee", zorder=0)
+        ax.set_ylabel(ch + (" [N]" if ch.startswith("grf.") else ""), fontsize=8)
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    axes[0, 0].set_title(f"Before and after: {c['effect']}.{c['parameter']} at {c.get('estimate'):.4g} "
+                         f"{c.get('unit', '')} (stance shaded)", fontsize=9)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return True
+
+
 def main(argv):
     if len(argv) != 2:
         print("usage: python -m sprintsim.diagnosis_figures DIR", file=sys.stderr)
@@ -129,6 +195,7 @@ def main(argv):
     if d.get("candidates"):
         candidates_figure(d["candidates"], d.get("null_threshold", {}).get("objective", 0.0),
                           os.path.join(folder, "candidates.png"))
+    before_after_figure(folder, d, os.path.join(folder, "before_after.png"))
     if d.get("probe", {}).get("converged"):
         probe_figure(folder, d.get("events"), os.path.join(folder, "probe_wrench.png"))
     return 0

@@ -124,6 +124,7 @@ nlohmann::ordered_json to_json(const CandidateResult& c) {
     j["objective_decrease"] = num(c.objective_decrease);
     j["fit_decrease"] = num(c.fit_decrease);
     j["gap_closure"] = num(c.gap_closure);
+    j["folder"] = c.folder;
     j["reference_relative"] = num(c.reference_relative);
     j["relative"] = num(c.relative);
   }
@@ -225,6 +226,8 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   }
   m << "## Figures\n\n![Where: relative RMSD per channel and phase]"
        "(where_heatmap.png)\n\n![Which: predicted and re-solved objective decrease per candidate](candidates.png)\n";
+  if (std::any_of(r.candidates.begin(), r.candidates.end(), [](const CandidateResult& c) { return !c.folder.empty(); }))
+    m << "\n![Before and after: the candidate that gained most, against the reference and the data](before_after.png)\n";
   if (!r.wrench.cells.empty()) m << "\n![The free-wrench probe's pelvis residuals over time](probe_wrench.png)\n";
   return m.str();
 }
@@ -411,6 +414,7 @@ void confirm(const Level& L, const Candidate& c, double p, double p_prev, double
       }
     }
   }
+  cr.folder = best_folder;
   cr.objective_decrease = ref_objective - best;
   cr.fit_decrease = ref_fit - best_fit;
   cr.reference_relative = mean_relative(ref_where);

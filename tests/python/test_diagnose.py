@@ -165,6 +165,7 @@ def test_an_accepted_effect_is_confirmed_again_on_a_finer_mesh(withheld_drag_tri
     assert c["gap_closure"] == pytest.approx((c["reference_relative"] - c["relative"]) /
                                              (c["reference_relative"] - p["floor_relative"]))
     assert (out / "probe" / "sprint_actuators.sto").exists() and "## Free-wrench probe" in (out / "diagnosis.md").read_text()
+    assert c["folder"] and (out / "probe_wrench.png").stat().st_size > 0 and (out / "before_after.png").stat().st_size > 0
     # Without the check the same run accepts it on the study's mesh alone.
     r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(withheld_drag_trial / "study.toml"), "--output", str(out),
                         "--force", "--candidates", "grf_time_offset.seconds", "--confirm", "1", "--null-threshold", "0.01",

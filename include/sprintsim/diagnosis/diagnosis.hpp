@@ -111,6 +111,7 @@ struct CandidateResult {
   double reference_relative = std::numeric_limits<double>::quiet_NaN(), relative = std::numeric_limits<double>::quiet_NaN();
   bool accepted = false;
   std::string note;
+  std::string folder;  ///< the best re-solve's run folder (empty: none converged below the reference)
   MeshCheck mesh;
 };
 
