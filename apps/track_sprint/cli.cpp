@@ -148,6 +148,8 @@ void add_study_commands(CLI::App& app, Cli& c) {
       "Accept an effect whose objective decrease is at least F x the baseline's")->capture_default_str();
   add(c.diagnose, "--probe-wrench", c.dg.options.probe_wrench, "B",
       "The free-wrench probe: pelvis residuals freed within +-B body weights (0: no probe)")->capture_default_str();
+  c.diagnose->add_flag("--no-ablation{false}", c.dg.options.ablation,
+                       "Skip the layer ablation (ideal joint torques in place of the muscles)");
   add(c.diagnose, "--mesh-check", c.dg.options.mesh_check, "M",
       "Confirm accepted effects again on M times the study's intervals (1: no check)")->capture_default_str();
   flag(c.diagnose, "--force", c.dg.options.force, "Replace an existing diagnosis folder's files");

@@ -184,7 +184,7 @@ PYBIND11_MODULE(_core, m) {
       "diagnose",
       [](const std::string& study, const std::string& output, const std::string& baseline,
          const std::vector<std::string>& candidates, int confirm, int resolves, double null_threshold, bool force,
-         const std::vector<std::string>& overrides, int mesh_check, double probe_wrench) {
+         const std::vector<std::string>& overrides, int mesh_check, double probe_wrench, bool ablation) {
         const auto st = sprintsim::study::read_study(study, overrides);
         sprintsim::diagnosis::DiagnoseOptions o;
         o.output = output;
@@ -195,13 +195,14 @@ PYBIND11_MODULE(_core, m) {
         o.null_threshold = null_threshold;
         o.mesh_check = mesh_check;
         o.probe_wrench = probe_wrench;
+        o.ablation = ablation;
         o.force = force;
         const auto r = sprintsim::diagnosis::diagnose(st, o);
         return r.verdict;
       },
       py::arg("study"), py::arg("output"), py::arg("baseline") = "", py::arg("candidates") = std::vector<std::string>{},
       py::arg("confirm") = 3, py::arg("resolves") = 2, py::arg("null_threshold") = 0.02, py::arg("force") = false,
-      py::arg("overrides") = std::vector<std::string>{}, py::arg("mesh_check") = 2, py::arg("probe_wrench") = 0.5);
+      py::arg("overrides") = std::vector<std::string>{}, py::arg("mesh_check") = 2, py::arg("probe_wrench") = 0.5, py::arg("ablation") = true);
   m.def(
       "synth",
       [](const std::string& phase, const std::string& output, std::uint64_t seed, const std::string& model,

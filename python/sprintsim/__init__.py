@@ -57,7 +57,7 @@ def run_study(study, mode="track", output="", force=False, parameters="", overri
 
 
 def diagnose(study, output, baseline="", candidates=(), confirm=3, resolves=2, null_threshold=0.02, force=False,
-             overrides=(), mesh_check=2, probe_wrench=0.5):
+             overrides=(), mesh_check=2, probe_wrench=0.5, ablation=True):
     """The gap diagnosis of a one-trial study, as `track_sprint diagnose` (docs/diagnosis.md). Returns
     diagnosis.json as a dict, with two pandas DataFrames added: "candidates_table" (one row per
     candidate, by rank) and "where_table" (channel x phase: RMSD and relative RMSD); the figures
@@ -68,7 +68,7 @@ def diagnose(study, output, baseline="", candidates=(), confirm=3, resolves=2, n
     import pandas as pd
 
     _diagnose(str(study), str(output), str(baseline), list(candidates), int(confirm), int(resolves),
-              float(null_threshold), bool(force), list(overrides), int(mesh_check), float(probe_wrench))
+              float(null_threshold), bool(force), list(overrides), int(mesh_check), float(probe_wrench), bool(ablation))
     from .diagnosis_figures import main as _figures
 
     _figures(["diagnosis_figures", str(output)])

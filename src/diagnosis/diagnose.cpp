@@ -224,6 +224,12 @@ std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
     }
     m << "\n";
   }
+  if (std::isfinite(r.muscle_share))
+    m << "## Layer ablation\n\nWith ideal joint torques in place of the muscles the mean relative RMSD falls by "
+      << fmt(100 * r.muscle_share, 3) << " % of the reference's distance to the probe's floor (docs/theory.md eq. 165c): "
+      << (r.muscle_share > 0.5 ? "most of the gap is in the muscle layer (strength, paths, activation)."
+                               : "the gap is mostly outside the muscle layer (skeleton, contact, external forces, data).")
+      << "\n\n";
   m << "## Figures\n\n![Where: relative RMSD per channel and phase]"
        "(where_heatmap.png)\n\n![Which: predicted and re-solved objective decrease per candidate](candidates.png)\n";
   if (std::any_of(r.candidates.begin(), r.candidates.end(), [](const CandidateResult& c) { return !c.folder.empty(); }))
@@ -550,6 +556,36 @@ void probe(const Level& L, const Context& X, DiagnoseResult& R, nlohmann::ordere
   for (const auto& c : sp.where) J["probe"]["where"].push_back(to_json(c));
 }
 
+/// The layer ablation (docs/theory.md eq. 165c): the reference's problem with ideal joint torques in
+/// place of the muscles (model.muscles = false), warm-started from the reference. The fall of the
+/// where-table's mean relative RMSD, over the reference's distance to the probe's floor, is the
+/// share of the gap the muscle layer holds.
+void ablation(const Level& L, const Context& X, DiagnoseResult& R, nlohmann::ordered_json& J) {
+  std::ostream* log = X.o.progress;
+  if (!L.pinned.muscles) {
+    J["ablation"] = {{"torques", {{"skipped", "the study is torque-driven (model.muscles = false)"}}}};
+    return;
+  }
+  study::Study s = L.pinned;
+  s.muscles = false;
+  const std::string folder = X.o.output + "/ablation_torques";
+  if (log) *log << "diagnose: the layer ablation (ideal joint torques in place of the muscles) ... " << std::flush;
+  const auto rr = run(s, folder, X);
+  if (log) *log << rr.status << ", objective " << fmt(rr.objective, 6) << "\n";
+  auto num = [](double v) -> nlohmann::ordered_json { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+  nlohmann::ordered_json a = {{"folder", folder}, {"converged", rr.converged}, {"objective", rr.objective}};
+  if (rr.converged) {
+    const auto sp = solved_point(s, rr, X.scratch, X.td, X.to);
+    const double ref = mean_relative(L.where), with = mean_relative(sp.where);
+    const double floor = std::isfinite(R.floor_relative) && R.floor_relative < ref ? R.floor_relative : 0.0;
+    R.muscle_share = ref > floor ? (ref - with) / (ref - floor) : kNaN;
+    a["relative"] = num(with);
+    a["muscle_share"] = num(R.muscle_share);
+    a["fit"] = num(sp.fit);
+  }
+  J["ablation"] = {{"torques", a}};
+}
+
 /// The rounds of a diagnosis after its baseline `rb` (docs/diagnosis.md): the reference, every
 /// candidate's prediction, the confirmations, the mesh check; writes diagnosis.json and .md.
 DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& rb, Context& X, DiagnoseResult& R,
@@ -655,6 +691,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
   }
   std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
   if (o.probe_wrench > 0) probe(L, X, R, J);
+  if (o.ablation) ablation(L, X, R, J);
   if (o.mesh_check > 1 && std::any_of(R.candidates.begin(), R.candidates.end(), [](const auto& c) { return c.accepted; }))
     mesh_check(L, registry, R, X, J);
   R.verdict = "no effect found";

@@ -165,14 +165,15 @@ def test_an_accepted_effect_is_confirmed_again_on_a_finer_mesh(withheld_drag_tri
     assert c["gap_closure"] == pytest.approx((c["reference_relative"] - c["relative"]) /
                                              (c["reference_relative"] - p["floor_relative"]))
     assert (out / "probe" / "sprint_actuators.sto").exists() and "## Free-wrench probe" in (out / "diagnosis.md").read_text()
+    assert d["ablation"]["torques"]["skipped"].startswith("the study is torque-driven")  # nothing to ablate
     assert c["folder"] and (out / "probe_wrench.png").stat().st_size > 0 and (out / "before_after.png").stat().st_size > 0
     # Without the check the same run accepts it on the study's mesh alone.
     r = subprocess.run([str(TRACK_SPRINT), "diagnose", str(withheld_drag_trial / "study.toml"), "--output", str(out),
                         "--force", "--candidates", "grf_time_offset.seconds", "--confirm", "1", "--null-threshold", "0.01",
-                        "--mesh-check", "1", "--probe-wrench", "0"], capture_output=True, text=True)
+                        "--mesh-check", "1", "--probe-wrench", "0", "--no-ablation"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     d = json.loads((out / "diagnosis.json").read_text())
     assert "mesh_check" not in d and d["candidates"][0]["accepted"] and "mesh_check" not in d["candidates"][0]
-    assert "probe" not in d  # --probe-wrench 0: no probe, the gap closure's floor 0
+    assert "probe" not in d and "ablation" not in d  # --probe-wrench 0: no probe, the gap closure's floor 0
     c = d["candidates"][0]
     assert c["gap_closure"] == pytest.approx((c["reference_relative"] - c["relative"]) / c["reference_relative"])

@@ -160,6 +160,8 @@ struct DiagnoseOptions {
   int mesh_check = 2;
   /// The free-wrench probe's bound [body weights] (bounds.pelvis_wrench); 0: no probe.
   double probe_wrench = 0.5;
+  /// The layer ablation: the reference re-solved with ideal joint torques in place of the muscles.
+  bool ablation = true;
   bool force = false;
   std::ostream* progress = nullptr;
   const std::atomic<bool>* interrupt = nullptr;
@@ -181,6 +183,8 @@ struct DiagnoseResult {
   bool probe_converged = false;
   double floor_relative = std::numeric_limits<double>::quiet_NaN();
   WrenchSummary wrench;
+  /// The layer ablation's share of the gap held by the muscle layer (NaN: not run or not converged).
+  double muscle_share = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The mesh check's rule (docs/theory.md eq. 165a) for one candidate: its estimates on the study's
