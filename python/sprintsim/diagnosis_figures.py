@@ -50,7 +50,8 @@ def candidates_figure(candidates, threshold, path):
     plt = _pyplot()
     names = [c["effect"] + "." + c["parameter"] for c in candidates]
     pred = [c.get("predicted_decrease") or 0.0 for c in candidates]
-    res = [c.get("objective_decrease") if c.get("resolved") else math.nan for c in candidates]
+    res = [c.get("objective_decrease") if c.get("resolved") and c.get("objective_decrease") is not None else math.nan
+           for c in candidates]
     fig, ax = plt.subplots(figsize=(7.0, 0.9 + 0.35 * len(names)))
     y = range(len(names))
     ax.barh([k - 0.2 for k in y], pred, height=0.4, color="#999999", label="predicted (KKT point)")

@@ -421,8 +421,8 @@ void confirm(const Level& L, const Candidate& c, double p, double p_prev, double
     }
   }
   cr.folder = best_folder;
-  cr.objective_decrease = ref_objective - best;
-  cr.fit_decrease = ref_fit - best_fit;
+  cr.objective_decrease = converged_any ? ref_objective - best : kNaN;  // no converged re-solve: unknown
+  cr.fit_decrease = converged_any ? ref_fit - best_fit : kNaN;
   cr.reference_relative = mean_relative(ref_where);
   cr.relative = mean_relative(best_where);
   cr.gap_closure = gap_closure(cr, kNaN);

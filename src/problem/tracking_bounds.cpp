@@ -184,6 +184,22 @@ void TrackingProblem::fill_trial_data(const TrackedTrial& tr, TrialBlock& b) con
     b.f_scale[k] = std::max(0.1 * range_of(b.f_mesh, k), 10.0);
     b.m_scale[k] = std::max(0.1 * range_of(b.m_mesh, k), 1.0);
   }
+  // The reserves' cost w₄/bound²; the probe's pelvis residuals cost as much as a GRF error of the
+  // same size (eq. 108a): w₁ ω_G/s_a² for the force along axis a, and for a moment that of a
+  // fore-aft GRF error acting at the pelvis's height above the ground (half the body height).
+  b.res_cost.resize(static_cast<Eigen::Index>(reserve_.size()));
+  int axis = 0;
+  for (size_t r = 0; r < reserve_.size(); ++r) {
+    const int c = reserve_[r];
+    const bool root = std::find(root_.begin(), root_.end(), c) != root_.end();
+    double cost = o_.weights.w[3] / (reserve_scale_[r] * reserve_scale_[r]);
+    if (root) {
+      const bool force = spec.coordinates[static_cast<size_t>(c)].motion == model::MotionType::Translational;
+      const double s = force ? b.f_scale[std::min(axis++, 2)] : b.f_scale[0] * 0.5 * o_.height;
+      cost = o_.weights.w[0] * o_.grf_weight / (s * s);
+    }
+    b.res_cost[static_cast<Eigen::Index>(r)] = cost;
+  }
   b.torque_bound.resize(static_cast<Eigen::Index>(torque_.size()));
   for (size_t k = 0; k < torque_.size(); ++k)
     b.torque_bound[static_cast<Eigen::Index>(k)] = 1.5 * tr.joint_moments.col(torque_[k]).cwiseAbs().maxCoeff() + 10.0;

@@ -447,7 +447,11 @@ double TrackingProblem::trial_objective(const VectorXd& x, int t, VectorXd* grad
       J += wc * weight * d * d;
       if (grad) (*grad)[idx] += wc * weight * 2 * d / scale;
     };
-    for (int r = 0; r < nr; ++r) sq(b.res0 + i * nr + r, reserve_scale_[static_cast<size_t>(r)], w[3]);
+    for (int r = 0; r < nr; ++r) {
+      const int idx = b.res0 + i * nr + r;
+      J += wc * b.res_cost[r] * x[idx] * x[idx];
+      if (grad) (*grad)[idx] += wc * 2 * b.res_cost[r] * x[idx];
+    }
     for (int c = 0; c < n_; ++c) sq(b.vd0 + i * n_ + c, b.a_scale[c], w[4]);
     for (int m = 0; m < nm_; ++m) {
       sq(b.dF0 + i * nm_ + m, o_.tendon_force_rate_bound, w[4]);

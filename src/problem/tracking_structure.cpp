@@ -214,8 +214,7 @@ void TrackingProblem::build_hessian_pattern() {
           hes_diag_.emplace_back(at(b.act0 + p * nm_ + m, b.act0 + p * nm_ + m), 2 * wq * w[2] * max_force_[static_cast<size_t>(m)] / Fsum);
       }
       for (int r = 0; r < nr; ++r) {
-        const double s = reserve_scale_[static_cast<size_t>(r)];
-        hes_diag_.emplace_back(at(b.res0 + i * nr + r, b.res0 + i * nr + r), 2 * wc * w[3] / (s * s));
+        hes_diag_.emplace_back(at(b.res0 + i * nr + r, b.res0 + i * nr + r), 2 * wc * b.res_cost[r]);
       }
       for (int c = 0; c < n_; ++c) hes_diag_.emplace_back(at(b.vd0 + i * n_ + c, b.vd0 + i * n_ + c), 2 * wc * w[4] / (b.a_scale[c] * b.a_scale[c]));
       for (int m = 0; m < nm_; ++m) {

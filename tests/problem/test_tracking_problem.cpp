@@ -185,21 +185,35 @@ TEST_CASE("free-wrench probe: the pelvis residuals as penalised reserves, exact 
     CHECK(xu[j] == Approx(0.5 * BW * (force ? 1.0 : o.height)));
     CHECK(xl[j] == -xu[j]);
   }
-  // A pelvis reserve r costs w₄ (h/T) (r/bound)² at its interval start, and the reported residual
-  // (the root's wrench need) does not change with it while the constraint row does.
+  // A pelvis reserve u costs as a GRF error of the same size (eq. 108a): quadratic in u, scaled by
+  // w₁ and not by the reserves' w₄; the reported residual (the root's wrench need) does not change
+  // with it while the constraint row does.
   const auto& ty = spec.coordinates[static_cast<size_t>(root.back())];
   const int j = p.layout().variable("reserve", "demo", 0, ty.name);
+  auto cost = [&](const problem::TrackingOptions& oo, double u) {
+    const problem::TrackingProblem q(f.mb, &f.muscles, f.contact(true), f.calibrated_effects(), {f.trial}, oo);
+    VectorXd y = x;
+    y[j] = 0;
+    const double J0 = q.objective(y);
+    y[j] = u;
+    return q.objective(y) - J0;
+  };
+  const double u = 0.1 * xu[j], c1 = cost(o, u);
+  CHECK(c1 > 0);
+  CHECK(cost(o, 2 * u) == Approx(4 * c1).epsilon(1e-6));
+  problem::TrackingOptions o2 = o;
+  o2.weights.w[0] *= 2;
+  CHECK(cost(o2, u) == Approx(2 * c1).epsilon(1e-6));
+  o2 = o;
+  o2.weights.w[3] *= 2;
+  CHECK(cost(o2, u) == Approx(c1).epsilon(1e-6));
   x[j] = 0;
-  const double J0 = p.objective(x);
   const auto s0 = p.solution(x, 0);
   VectorXd g0(p.num_constraints()), g1(p.num_constraints());
   p.constraints(x, g0);
-  x[j] = 0.1 * xu[j];
-  const double J1 = p.objective(x);
+  x[j] = u;
   const auto s1 = p.solution(x, 0);
   p.constraints(x, g1);
-  INFO(std::setprecision(12) << J1 - J0);
-  CHECK(J1 - J0 == Approx(o.weights.w[3] * 0.5 * 0.01).epsilon(1e-6));  // J itself is O(1): roundoff  // h/T = 1/2 on two intervals
   const auto k = static_cast<Eigen::Index>(root.size() - 1);
   CHECK(s1.pelvis_residuals(0, k) == Approx(s0.pelvis_residuals(0, k)).epsilon(1e-12).margin(1e-9 * BW));
   CHECK((g1 - g0).cwiseAbs().maxCoeff() == Approx(0.1 * xu[j]).epsilon(1e-9));

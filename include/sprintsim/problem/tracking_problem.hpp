@@ -204,6 +204,7 @@ private:
     Eigen::MatrixXd com_mesh;  ///< (N + 1) × 3: the COM of the data's q at the mesh points (eq. 107b)
     Eigen::Vector3d com_scale = Eigen::Vector3d::Ones();
     Eigen::VectorXd q_lo, q_hi, v_lo, v_hi, a_lo, a_hi, torque_bound;
+    Eigen::VectorXd res_cost;  ///< per reserve: c in its objective term (h/T) c u² (eqs. 107, 108a)
     std::vector<int> jac_start;            ///< per interval: first Jacobian entry of the node block
     std::vector<int> untracked;            ///< coordinates the data hold constant (not measured)
     bool is_untracked(int c) const { return std::find(untracked.begin(), untracked.end(), c) != untracked.end(); }
