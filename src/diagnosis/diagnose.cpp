@@ -568,6 +568,10 @@ void ablation(const Level& L, const Context& X, DiagnoseResult& R, nlohmann::ord
   }
   study::Study s = L.pinned;
   s.muscles = false;
+  for (auto& t : s.trials) {  // no muscles: no EMG to compare activations with
+    t.emg.clear();
+    t.emg_muscles.clear();
+  }
   const std::string folder = X.o.output + "/ablation_torques";
   if (log) *log << "diagnose: the layer ablation (ideal joint torques in place of the muscles) ... " << std::flush;
   const auto rr = run(s, folder, X);
@@ -690,8 +694,17 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     start = solution_file(better.folder);
   }
   std::sort(R.candidates.begin(), R.candidates.end(), [](const CandidateResult& a, const CandidateResult& b) { return a.rank < b.rank; });
-  if (o.probe_wrench > 0) probe(L, X, R, J);
-  if (o.ablation) ablation(L, X, R, J);
+  // The probe and the ablation inform the reading; one that cannot run is noted, not an abort.
+  auto attempt = [&](const char* key, auto&& step) {
+    try {
+      step();
+    } catch (const InputError& e) {
+      J[key] = {{"error", e.what()}};
+      if (log) *log << "diagnose: " << key << ": not run: " << e.what() << "\n";
+    }
+  };
+  if (o.probe_wrench > 0) attempt("probe", [&] { probe(L, X, R, J); });
+  if (o.ablation) attempt("ablation", [&] { ablation(L, X, R, J); });
   if (o.mesh_check > 1 && std::any_of(R.candidates.begin(), R.candidates.end(), [](const auto& c) { return c.accepted; }))
     mesh_check(L, registry, R, X, J);
   R.verdict = "no effect found";
