@@ -270,10 +270,14 @@ study::Study pinned_study(const study::Study& s, const std::vector<problem::Trac
   p.solver.mu_strategy = "monotone";
   for (const auto& [k, v] : {std::pair{"mu_init", "1e-6"}, {"bound_push", "1e-8"}, {"bound_frac", "1e-8"}})
     p.solver.ipopt.emplace(k, v);
-  // Ipopt's "acceptable" stop at the study's own tolerance when the tighter one stalls (the dual
-  // infeasibility of a full-model track can level off near 1e-4): such a reference still counts.
-  p.solver.ipopt.emplace("acceptable_tol", text::format_number(p.solver.tolerance));
-  p.solver.ipopt.emplace("acceptable_iter", "10");
+  // Ipopt's "acceptable" stop when the tighter tolerance stalls (the dual infeasibility of a
+  // full-model track can level off at 1e-4 to 1e-3 while the line search crawls): feasible to
+  // 1e-6, an NLP error under 1e-2 and the objective changing by less than 1e-6 of itself for 15
+  // iterations in a row. The diagnosis compares objectives at the null threshold (percent of the
+  // objective), which such a point settles (docs/theory.md eq. 164).
+  for (const auto& [k, v] : {std::pair{"acceptable_tol", "1e-2"}, {"acceptable_constr_viol_tol", "1e-6"},
+                             {"acceptable_obj_change_tol", "1e-6"}, {"acceptable_iter", "15"}})
+    p.solver.ipopt.emplace(k, v);
   p.solver.tolerance = std::min(p.solver.tolerance, 1e-6);
   p.solver.max_iterations = std::min(p.solver.max_iterations, 1000);
   return p;
