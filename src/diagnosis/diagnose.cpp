@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -154,7 +155,9 @@ std::string fmt(double v, int digits = 4) {
 std::string markdown(const DiagnoseResult& r, const std::string& study_file) {
   std::ostringstream m;
   m << "# Gap diagnosis\n\nStudy: `" << study_file << "`. Reference objective (the baseline re-solved at the null values) " << fmt(r.baseline_objective, 6)
-    << (r.baseline_converged ? " (converged)" : " (NOT converged)") << ".\n\n**Verdict: " << r.verdict << ".**\n\n";
+    << (r.baseline_converged ? " (converged)" : " (NOT converged)") << ".\n\n**Verdict: " << r.verdict << ".**\n\n"
+    << "Wall time " << fmt(r.wall_seconds, 4) << " s, " << fmt(r.wall_seconds / r.baseline_seconds, 3) << "× the baseline track's "
+    << fmt(r.baseline_seconds, 4) << " s (each step in diagnosis.json `timing`).\n\n";
   if (r.better_reference_objective < r.baseline_objective - r.null_threshold_objective)
     m << "**Warning**: the null model reaches objective " << fmt(r.better_reference_objective, 6) << " (`"
       << r.better_reference << "`), lower than the baseline's: the baseline is a poorer local optimum, and predictions "
@@ -306,9 +309,24 @@ struct Level {
 };
 
 struct Context {
+  Context(const DiagnoseOptions& options, std::string scratch_folder) : o(options), scratch(std::move(scratch_folder)) {}
   const DiagnoseOptions& o;
   std::string scratch;
   double td = kNaN, to = kNaN;  ///< the first reference's touchdown and take-off (every where-table's phases)
+  /// Wall time per step (diagnosis.json `timing`): `lap(step)` adds the time since the last lap.
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), last = start;
+  std::vector<std::pair<std::string, double>> laps;
+  void lap(const std::string& step) {
+    const auto now = std::chrono::steady_clock::now();
+    laps.emplace_back(step, std::chrono::duration<double>(now - last).count());
+    last = now;
+  }
+  nlohmann::ordered_json timing() const {
+    nlohmann::ordered_json t = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : laps) t[k] = t.contains(k) ? t[k].get<double>() + v : v;
+    t["total"] = std::chrono::duration<double>(last - start).count();
+    return t;
+  }
 };
 
 /// G = (r_ref − r_with)/(r_ref − r_floor) over the where-table's mean relative RMSD, the floor
@@ -616,6 +634,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     R.candidates.clear();
     better = {};
     const auto ref = reference(pinned_study(study, rb.tracked), start, dir, X, L);
+    X.lap("reference");
     J["reference"] = {{"folder", dir + "/null"}, {"converged", ref.converged}, {"objective", ref.objective},
                       {"iterations", ref.iterations}, {"round", round}};
     J["rounds"].push_back(J["reference"]);
@@ -667,6 +686,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
       return R.candidates[a].prediction.decrease > R.candidates[b].prediction.decrease;
     });
+    X.lap("predictions");
     R.null_threshold_objective = L.tau;
     kkt_ok = kkt.ok();
     stationarity = kkt.stationarity();
@@ -689,6 +709,7 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
       confirm(L, c, c.null_value + cr.prediction.step, c.null_value, cr.prediction.slope, cr.prediction.curvature, X, cr,
               &better);
     }
+    X.lap("confirmations");
     R.better_reference = better.folder;
     R.better_reference_objective = better.objective;
     if (!(better.objective < L.V0 - L.tau) || round == kRounds) break;
@@ -708,9 +729,15 @@ DiagnoseResult diagnose_from(const study::Study& study, const study::RunResult& 
     }
   };
   if (o.probe_wrench > 0) attempt("probe", [&] { probe(L, X, R, J); });
+  X.lap("probe");
   if (o.ablation) attempt("ablation", [&] { ablation(L, X, R, J); });
+  X.lap("ablation");
   if (o.mesh_check > 1 && std::any_of(R.candidates.begin(), R.candidates.end(), [](const auto& c) { return c.accepted; }))
     mesh_check(L, registry, R, X, J);
+  X.lap("mesh_check");
+  J["timing"] = X.timing();
+  R.wall_seconds = J["timing"]["total"].get<double>();
+  R.baseline_seconds = J["timing"]["baseline"].get<double>();
   R.verdict = "no effect found";
   for (const auto& c : R.candidates)
     if (c.accepted) R.verdict = "effect found";
@@ -769,6 +796,7 @@ DiagnoseResult diagnose(const study::Study& study, const DiagnoseOptions& o) {
   ro.interrupt = o.interrupt;
   if (log) *log << "diagnose: the baseline track\n";
   const study::RunResult rb = study::run_study(base, study::StudyMode::Track, ro);
+  X.lap("baseline");
   DiagnoseResult R;
   R.baseline_objective = rb.objective;
   R.baseline_converged = rb.converged;

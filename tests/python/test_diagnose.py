@@ -144,6 +144,9 @@ def test_an_accepted_effect_is_confirmed_again_on_a_finer_mesh(withheld_drag_tri
     assert r.returncode == 0, r.stderr
     d = json.loads((out / "diagnosis.json").read_text())
     assert d["mesh_check"]["intervals"] == 10 and d["mesh_check"]["reference"]["converged"]
+    t = d["timing"]
+    assert set(t) == {"baseline", "reference", "predictions", "confirmations", "probe", "ablation", "mesh_check", "total"}
+    assert t["total"] == pytest.approx(sum(v for k, v in t.items() if k != "total"), rel=1e-9) and t["mesh_check"] > 0
     assert (out / "mesh_check" / "null" / "solution.csv").exists()
     c = d["candidates"][0]
     m = c["mesh_check"]

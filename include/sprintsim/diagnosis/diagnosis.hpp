@@ -183,6 +183,7 @@ struct DiagnoseResult {
   bool probe_converged = false;
   double floor_relative = std::numeric_limits<double>::quiet_NaN();
   WrenchSummary wrench;
+  double wall_seconds = 0, baseline_seconds = 0;  ///< the whole diagnosis's and its baseline track's
   /// The layer ablation's share of the gap held by the muscle layer (NaN: not run or not converged).
   double muscle_share = std::numeric_limits<double>::quiet_NaN();
 };
