@@ -146,3 +146,42 @@ TEST_CASE("the mesh check keeps an effect that stays and drops one that shrinks 
   CHECK(diagnosis::mesh_verdict(1.0, 0.8, 0.8, 2, 0.01, true).persists);  // mesh-independent
   CHECK_THROWS_AS(diagnosis::mesh_verdict(0.0, 1.0, 1.0, 1, 0.01, true), std::invalid_argument);
 }
+
+TEST_CASE("the probe's wrench summary: per phase, flight against stance, and the fit to the GRF", "[diagnosis]") {
+  problem::TrialSolution s;
+  const int n = 11;
+  s.time = Eigen::VectorXd::LinSpaced(n, 0.0, 0.2);  // stance 0.05–0.15 s: t = 0.06 … 0.14 (5 points)
+  s.grf_force = Eigen::MatrixXd::Zero(n, 3);
+  s.pelvis_residuals = Eigen::MatrixXd::Zero(n, 6);  // tilt, list, rotation, tx, ty, tz
+  for (int i = 3; i <= 7; ++i) {
+    s.grf_force(i, 0) = 100.0 * (i - 5);
+    s.grf_force(i, 1) = 1000.0 + 100 * i;
+    s.pelvis_residuals.row(i).segment(3, 3) = 0.05 * s.grf_force.row(i);  // a mass error: r = 5 % of G
+  }
+  const std::vector<std::string> names = {"pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz"};
+  const std::vector<bool> tr = {false, false, false, true, true, true};
+  auto w = diagnosis::wrench_summary(s, 0.05, 0.15, names, tr);
+  CHECK(w.grf_fraction == Approx(0.05));
+  CHECK(w.grf_fraction_r2 == Approx(1.0));
+  CHECK(w.flight_force_rms == 0);
+  CHECK(w.stance_force_rms > 0);
+  // A constant fore-aft force in every phase (a missing drag): the same in flight as in stance,
+  // and a poor fit to the GRF.
+  s.pelvis_residuals.setZero();
+  s.pelvis_residuals.col(3).setConstant(-20.0);
+  w = diagnosis::wrench_summary(s, 0.05, 0.15, names, tr);
+  CHECK(w.flight_force_rms == Approx(20.0));
+  CHECK(w.stance_force_rms == Approx(20.0));
+  CHECK(w.grf_fraction_r2 < 0.2);
+  int cells = 0;
+  for (const auto& c : w.cells)
+    if (c.component == "pelvis_tx") {
+      ++cells;
+      CHECK(c.mean == Approx(-20.0));
+      CHECK(c.rms == Approx(20.0));
+      CHECK(c.unit == "N");
+    } else {
+      CHECK(c.rms == 0);
+    }
+  CHECK(cells == 5);  // one per phase
+}
