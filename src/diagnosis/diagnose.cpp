@@ -337,6 +337,18 @@ double gap_closure(const CandidateResult& c, double floor) {
   return (c.reference_relative - c.relative) / (c.reference_relative - f);
 }
 
+}  // namespace
+
+bool objective_settled(const nlp::SolveResult& s, double null_threshold, int window) {
+  const auto& f = s.objective_history;
+  const auto& c = s.infeasibility_history;
+  if (static_cast<int>(f.size()) < window || c.empty() || !(c.back() <= 1e-6) || !std::isfinite(s.objective)) return false;
+  const auto [lo, hi] = std::minmax_element(f.end() - window, f.end());
+  return std::isfinite(*lo) && std::isfinite(*hi) && *hi - *lo <= 0.05 * null_threshold * std::abs(s.objective);
+}
+
+namespace {
+
 std::string solution_file(const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; }
 
 study::RunResult run(const study::Study& s, const std::string& folder, const Context& X) {
@@ -346,6 +358,10 @@ study::RunResult run(const study::Study& s, const std::string& folder, const Con
   r.interrupt = X.o.interrupt;
   auto rr = study::run_study(s, study::StudyMode::Track, r);
   if (rr.interrupted) throw Interrupted{};
+  if (!rr.converged && objective_settled(rr.solve, X.o.null_threshold)) {
+    rr.converged = true;
+    rr.status += " (objective settled)";
+  }
   return rr;
 }
 

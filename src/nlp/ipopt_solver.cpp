@@ -120,6 +120,10 @@ public:
                              Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
+    if (mode == Ipopt::RegularMode) {
+      result.objective_history.push_back(obj);
+      result.infeasibility_history.push_back(inf_pr);
+    }
     if (!o_.progress) return true;
     IterationInfo info;
     info.iteration = iter;

@@ -185,3 +185,24 @@ TEST_CASE("the probe's wrench summary: per phase, flight against stance, and the
     }
   CHECK(cells == 5);  // one per phase
 }
+
+TEST_CASE("a solve whose objective has settled counts although Ipopt did not reach its tolerance", "[diagnosis]") {
+  nlp::SolveResult s;
+  s.objective = 1.7191;
+  for (int k = 0; k < 200; ++k) {  // cycling by ±2.5e-5 around 1.7191, feasible at the end
+    s.objective_history.push_back(1.7191 + (k % 2 ? 2.5e-5 : -2.5e-5));
+    s.infeasibility_history.push_back(k % 3 ? 1e-5 : 1e-9);
+  }
+  s.infeasibility_history.back() = 2e-9;
+  CHECK(diagnosis::objective_settled(s, 0.02));  // spread 5e-5 ≤ 5 % × 2 % × 1.72
+  CHECK_FALSE(diagnosis::objective_settled(s, 0.0005));  // a threshold too fine for that spread
+  auto t = s;
+  t.infeasibility_history.back() = 1e-4;  // the last iterate infeasible
+  CHECK_FALSE(diagnosis::objective_settled(t, 0.02));
+  t = s;
+  for (int k = 150; k < 200; ++k) t.objective_history[static_cast<size_t>(k)] = 1.7191 - 1e-4 * (k - 150);  // still descending
+  CHECK_FALSE(diagnosis::objective_settled(t, 0.02));
+  t = s;
+  t.objective_history.resize(30);  // too few iterations to tell
+  CHECK_FALSE(diagnosis::objective_settled(t, 0.02));
+}

@@ -188,6 +188,12 @@ struct DiagnoseResult {
   double muscle_share = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// A solve the diagnosis may use although Ipopt did not stop at its tolerance (the dual
+/// infeasibility of a full-model track can cycle at 1e-3 to 1e-2 while the objective stands still;
+/// docs/theory.md eq. 164): over its last `window` regular iterations the objective stayed within
+/// 5 % of the null threshold (a fraction of the objective), and its last iterate is feasible to 1e-6.
+bool objective_settled(const nlp::SolveResult& s, double null_threshold, int window = 50);
+
 /// The mesh check's rule (docs/theory.md eq. 165a) for one candidate: its estimates on the study's
 /// mesh (`coarse`) and on a mesh `factor` times finer (`fine`, with its interval's half-width and
 /// whether every acceptance rule held there). Extrapolated to h → 0 for a first-order error,

@@ -69,6 +69,8 @@ struct SolveResult {
   bool converged = false;
   std::string status;          ///< Ipopt's status in words
   double elapsed_s = 0;
+  /// Per regular iteration (the restoration phase's left out): objective and constraint violation.
+  std::vector<double> objective_history, infeasibility_history;
 };
 
 /// Throws InputError naming the first pass-through Ipopt option (SolverOptions::ipopt) that Ipopt
