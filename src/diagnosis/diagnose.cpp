@@ -340,18 +340,16 @@ double gap_closure(const CandidateResult& c, double floor) {
 }  // namespace
 
 bool objective_settled(const nlp::SolveResult& s, double null_threshold, int window) {
-  const auto& f = s.objective_history;
-  const auto& c = s.infeasibility_history;
-  if (static_cast<int>(f.size()) < window || c.empty() || !(c.back() <= 1e-6) || !std::isfinite(s.objective)) return false;
-  const auto [lo, hi] = std::minmax_element(f.end() - window, f.end());
-  return std::isfinite(*lo) && std::isfinite(*hi) && *hi - *lo <= 0.05 * null_threshold * std::abs(s.objective);
+  return nlp::objective_settled(s.objective_history, s.infeasibility_history, 0.05 * null_threshold, window);
 }
 
 namespace {
 
 std::string solution_file(const std::string& run) { return fs::is_directory(run) ? run + "/solution.csv" : run; }
 
-study::RunResult run(const study::Study& s, const std::string& folder, const Context& X) {
+study::RunResult run(const study::Study& study, const std::string& folder, const Context& X) {
+  study::Study s = study;  // a solve cycling with its objective settled stops after 300 iterations (eq. 164)
+  s.solver.settle_tolerance = 0.05 * X.o.null_threshold;
   study::RunOptions r;
   r.output = folder;
   r.force = true;

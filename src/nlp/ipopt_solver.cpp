@@ -123,6 +123,11 @@ public:
     if (mode == Ipopt::RegularMode) {
       result.objective_history.push_back(obj);
       result.infeasibility_history.push_back(inf_pr);
+      if (o_.settle_tolerance > 0 && iter >= o_.settle_after &&
+          objective_settled(result.objective_history, result.infeasibility_history, o_.settle_tolerance, o_.settle_window)) {
+        settled_ = true;
+        return false;
+      }
     }
     if (!o_.progress) return true;
     IterationInfo info;
@@ -143,12 +148,13 @@ public:
     result.z_upper = Eigen::Map<const Eigen::VectorXd>(z_U, n);
     result.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
     result.objective = obj;
-    result.converged = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    result.converged = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT || settled_;
     result.iterations = iterations_;
   }
 
   SolveResult result;
   std::exception_ptr bug_;
+  bool settled_ = false;  ///< stopped by SolverOptions::settle_tolerance
 
 private:
   const SparseNlp& nlp_;
@@ -157,6 +163,16 @@ private:
   int iterations_ = 0;
   std::chrono::steady_clock::time_point start_;
 };
+
+}  // namespace
+
+bool objective_settled(const std::vector<double>& f, const std::vector<double>& c, double relative, int window) {
+  if (window < 2 || static_cast<int>(f.size()) < window || c.empty() || !(c.back() <= 1e-6)) return false;
+  const auto [lo, hi] = std::minmax_element(f.end() - window, f.end());
+  return std::isfinite(*lo) && std::isfinite(*hi) && *hi - *lo <= relative * std::abs(f.back());
+}
+
+namespace {
 
 const char* status_text(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
@@ -277,6 +293,10 @@ SolveResult solve(const SparseNlp& nlp, const SolverOptions& o) {
   SolveResult r = adapter->result;
   r.status = status_text(status);
   r.converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
+  if (adapter->settled_) {
+    r.converged = true;
+    r.status = "objective settled";
+  }
   r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (Ipopt::IsValid(app->Statistics())) r.iterations = app->Statistics()->IterationCount();
   return r;

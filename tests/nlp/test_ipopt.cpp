@@ -109,3 +109,27 @@ TEST_CASE("the NLP derivative checker passes on hs071 and catches a wrong entry"
   CHECK(bad.jacobian_error > 1e-3);
   CHECK(bad.worst.find("(1,1)") != std::string::npos);  // the wrong entry (it also spoils the Hessian FD)
 }
+
+TEST_CASE("a solve whose objective settles stops there, converged, with its history", "[unit]") {
+  Hs071 p;
+  nlp::SolverOptions o;
+  o.tolerance = 1e-12;
+  const auto full = nlp::solve(p, o);
+  REQUIRE(full.converged);
+  CHECK(static_cast<int>(full.objective_history.size()) == full.iterations + 1);  // iteration 0 included
+  CHECK(full.infeasibility_history.size() == full.objective_history.size());
+  // A loose settle rule stops it early, as converged, and says why.
+  o.settle_tolerance = 1e-2;
+  o.settle_window = 3;
+  o.settle_after = 3;
+  const auto r = nlp::solve(p, o);
+  CHECK(r.converged);
+  CHECK(r.status == "objective settled");
+  CHECK(r.iterations < full.iterations);
+  CHECK(nlp::objective_settled(r.objective_history, r.infeasibility_history, 1e-2, 3));
+  CHECK(r.objective == Approx(full.objective).epsilon(1e-2));
+  // The rule itself: too few iterations, or an infeasible last iterate, is not settled.
+  CHECK_FALSE(nlp::objective_settled({1.0, 1.0}, {0.0, 0.0}, 1e-2, 3));
+  CHECK_FALSE(nlp::objective_settled({1.0, 1.0, 1.0}, {0.0, 0.0, 1e-3}, 1e-2, 3));
+  CHECK(nlp::objective_settled({5.0, 1.0, 1.005, 1.0}, {1.0, 0.0, 0.0, 0.0}, 1e-2, 3));
+}

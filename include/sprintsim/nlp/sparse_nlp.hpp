@@ -59,6 +59,11 @@ struct SolverOptions {
   std::map<std::string, std::string> ipopt;
   /// Called every iteration; return false to stop the solve.
   std::function<bool(const IterationInfo&)> progress;
+  /// > 0: after `settle_after` iterations, stop (converged, status "objective settled") once
+  /// objective_settled(…, settle_tolerance, settle_window) holds: for solves whose dual
+  /// infeasibility cycles while the objective stands still (the diagnosis's re-solves).
+  double settle_tolerance = 0;
+  int settle_window = 50, settle_after = 300;
 };
 
 struct SolveResult {
@@ -72,6 +77,11 @@ struct SolveResult {
   /// Per regular iteration (the restoration phase's left out): objective and constraint violation.
   std::vector<double> objective_history, infeasibility_history;
 };
+
+/// Whether a solve's objective has settled: over the last `window` regular iterations it stayed
+/// within `relative` × |its last value|, and the last iterate is feasible to 1e-6.
+bool objective_settled(const std::vector<double>& objective, const std::vector<double>& infeasibility, double relative,
+                       int window);
 
 /// Throws InputError naming the first pass-through Ipopt option (SolverOptions::ipopt) that Ipopt
 /// refuses, before any solve; prints nothing.
