@@ -113,6 +113,9 @@ add_library(sprintsim ${SPRINTSIM_LIB_TYPE}
   src/diagnosis/sensitivity.cpp
   src/diagnosis/where.cpp
   src/diagnosis/diagnose.cpp
+  src/diagnosis/confirm.cpp
+  src/diagnosis/probe.cpp
+  src/diagnosis/report.cpp
   src/problem/tracking_structure.cpp
   src/problem/tracking_bounds.cpp
   src/problem/tracking_guess.cpp
