@@ -105,11 +105,19 @@ def spurious(diag, true_names):
 
 
 def run(args, log, timeout):
+    """Runs one step; past its timeout it is asked to stop (SIGTERM: diagnose then writes what it
+    has, verdict "interrupted"), and killed a minute later."""
     with open(log, "w") as f:
+        p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT)
         try:
-            p = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT, timeout=timeout)
-            return p.returncode
+            return p.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
+            p.terminate()
+            try:
+                p.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
             return "timeout"
 
 
@@ -131,13 +139,13 @@ def run_case(out, case, a):
     if a.rediagnose:
         status.pop("diagnose", None)
     if "diagnose" not in status and status["synth"]["exit"] in (0, 1):
-        t0 = time.time()
+        t0, build = time.time(), commit()
         args = [str(TRACK_SPRINT), "diagnose", str(d / "trial" / "study.toml"), "--output", str(d / "diagnosis"),
                 "--force", "--set", f"trial.0.intervals={a.tracking_intervals}"]
         for s in case["sets"]:
             args += ["--set", s]
         status["diagnose"] = {"exit": run(args, d / "diagnose.log", a.timeout), "seconds": round(time.time() - t0, 1),
-                              "commit": commit()}
+                              "commit": build}
         status_file.write_text(json.dumps(status, indent=2))
     return status
 
@@ -206,7 +214,8 @@ def main():
     p.add_argument("--intervals", type=int, default=30, help="truth mesh intervals")
     p.add_argument("--tracking-intervals", type=int, default=10, help="the diagnosis's mesh")
     p.add_argument("--model", default="")
-    p.add_argument("--timeout", type=float, default=3600, help="seconds per synth or diagnose")
+    p.add_argument("--timeout", type=float, default=14400,
+                   help="seconds per synth or diagnose (a full-model diagnosis with its mesh check can take over an hour)")
     p.add_argument("--rediagnose", action="store_true", help="diagnose again cases that already have a diagnosis")
     a = p.parse_args()
     out = pathlib.Path(a.out)
