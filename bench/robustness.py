@@ -24,9 +24,10 @@ import argparse
 import fnmatch
 import json
 import os
-import subprocess
 import sys
 import time
+
+from bench_steps import wait_or_stop
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.environ.get("SPRINTSIM_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
@@ -86,17 +87,7 @@ def run(cmd, log_path, timeout=None):
     with open(log_path, "a") as log:
         log.write("$ " + " ".join(cmd) + "\n")
         log.flush()
-        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
-        try:
-            code = p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            p.terminate()
-            try:
-                p.wait(timeout=120)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-            code = "timeout"
+        code = wait_or_stop(cmd, log, timeout, grace=120)
     return code, time.time() - t0
 
 

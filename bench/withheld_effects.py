@@ -23,6 +23,8 @@ import subprocess
 import sys
 import time
 
+from bench_steps import wait_or_stop
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TRACK_SPRINT = ROOT / "build" / "track_sprint"
 
@@ -108,17 +110,7 @@ def run(args, log, timeout):
     """Runs one step; past its timeout it is asked to stop (SIGTERM: diagnose then writes what it
     has, verdict "interrupted"), and killed a minute later."""
     with open(log, "w") as f:
-        p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT)
-        try:
-            return p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            p.terminate()
-            try:
-                p.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-            return "timeout"
+        return wait_or_stop(args, f, timeout, grace=60)
 
 
 def run_case(out, case, a):
