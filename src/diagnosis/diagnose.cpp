@@ -165,6 +165,7 @@ study::Study pinned_study(const study::Study& s, const std::vector<problem::Trac
   }
   p.contact_prefit = false;
   p.stages.clear();
+  p.continuation = "none";
   // Re-solves start at a solution: a small barrier parameter, monotone, iterates not pushed off
   // their bounds (a default μ₀ = 0.1 throws the start away and may end at another optimum), and
   // the tolerance the sensitivities need.

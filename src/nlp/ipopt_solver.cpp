@@ -117,7 +117,7 @@ public:
     });
   }
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj, Number inf_pr, Number inf_du, Number mu,
-                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Number, Number regularization, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (mode == Ipopt::RegularMode) {
@@ -136,6 +136,7 @@ public:
     info.infeasibility = inf_pr;
     info.dual_infeasibility = inf_du;
     info.mu = mu;
+    info.regularization = regularization;
     info.restoration = mode == Ipopt::RestorationPhaseMode;
     info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     return o_.progress(info);

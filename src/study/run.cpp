@@ -148,6 +148,35 @@ void check_study_inputs(const Study& s) {
   }
 }
 
+std::vector<SolverStage> solve_stages(const Study& study, bool* watched) {
+  if (watched) *watched = false;
+  if (!study.stages.empty()) return study.stages;
+  SolverStage one;
+  one.stop_at_infeasibility = study.stop_at_infeasibility;
+  if (study.continuation == "auto" && study.warm_start.empty() && study.hessian == "differenced" &&
+      study.stop_at_infeasibility <= 0) {
+    // δ_w ≥ 1e6 (the default) on the scaled problem, whose objective is of order 1-10: the step
+    // is a gradient step shortened a millionfold, and each such iteration costs several
+    // factorisations.
+    one.stop_at_regularization = study.damped_regularization;
+    if (watched) *watched = true;
+  }
+  return {one};
+}
+
+std::vector<SolverStage> continuation_stages(const Study& study) {
+  SolverStage gn;
+  gn.hessian = "gauss-newton";
+  gn.max_iterations = 300;
+  gn.stop_at_infeasibility = 0.05;
+  SolverStage exact;
+  exact.hessian = "differenced";
+  if (study.solver.mu_strategy == "adaptive") exact.mu_strategy = "monotone";
+  for (const auto& [k, v] : {std::pair{"mu_init", "1e-4"}, {"bound_push", "1e-8"}, {"bound_frac", "1e-8"}})
+    if (!study.solver.ipopt.count(k)) exact.ipopt[k] = v;
+  return {gn, exact};
+}
+
 RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   const auto t_start = std::chrono::steady_clock::now();
   std::ostream* log = ro.progress;
@@ -164,16 +193,11 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   std::ostringstream progress_log;
   const std::string header = " iter    objective     inf_pr     inf_du    elapsed";
   // The stages of a continuation (solver.stage), or one solve with the solver's settings.
-  std::vector<SolverStage> stages = study.stages;
-  if (stages.empty()) {
-    SolverStage one;
-    one.stop_at_infeasibility = study.stop_at_infeasibility;
-    stages.push_back(one);
-  }
+  std::vector<SolverStage> stages = solve_stages(study);
   bool interrupted = false;
   nlp::SolveResult res;
   for (size_t k = 0; k < stages.size() && !interrupted; ++k) {
-    const SolverStage& stage = stages[k];
+    const SolverStage stage = stages[k];
     nlp::SolverOptions so = study.solver;
     for (const auto& [key, v] : stage.ipopt) so.ipopt[key] = v;
     // solver.max_iterations caps every stage (so `--set solver.max_iterations=N` limits a staged study too).
@@ -190,6 +214,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
     if (!tag.empty()) progress_log << tag << " (hessian " << (stage.hessian.empty() ? study.hessian : stage.hessian) << ")\n";
     progress_log << header << "\n";
     bool stopped_early = false;
+    int damped = 0;  // regular iterations in a row with δ_w >= stage.stop_at_regularization
     if (log) {
       if (!tag.empty()) *log << tag << " (hessian " << (stage.hessian.empty() ? study.hessian : stage.hessian) << ")\n";
       *log << "solving: " << P.num_variables() << " variables, " << P.num_constraints() << " constraints\n" << header << "\n";
@@ -208,21 +233,35 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
         stopped_early = true;
         return false;
       }
+      if (stage.stop_at_regularization >= 0 && !it.restoration) {
+        damped = it.regularization >= stage.stop_at_regularization ? damped + 1 : 0;
+        if (damped >= SolverStage::kDampedIterations) return false;
+      }
       return true;
     };
     res = nlp::solve(scaled, so);
     if (interrupted) {
       res.status = "interrupted: the last iterate is written";
+    } else if (damped >= SolverStage::kDampedIterations) {
+      // Eq. 112a: continue from this iterate in the tool's stages.
+      std::ostringstream st;
+      st << "the differenced Hessian's steps are damped (Ipopt's inertia correction >= " << stage.stop_at_regularization
+         << " in " << damped << " iterations in a row, at iteration " << res.iterations
+         << "): continuing in the stages chosen by the tool (solver.continuation = \"auto\"): the Gauss-Newton Hessian "
+            "until inf_pr <= 0.05 (at most 300 iterations), then the differenced Hessian";
+      res.status = st.str();
+      for (const auto& s : continuation_stages(study)) stages.push_back(s);
     } else if (stopped_early) {
       std::ostringstream st;
       st << "stopped at inf_pr <= " << stage.stop_at_infeasibility
-         << (study.stages.empty() ? " (solver.stop_at_infeasibility)" : " (the stage's stop_at_infeasibility)");
+         << (stages.size() == 1 ? " (solver.stop_at_infeasibility)" : " (the stage's stop_at_infeasibility)");
       res.status = st.str();
     }
     if (log && ro.live) *log << "\r\033[K" << std::flush;  // the last in-place line
-    if (!tag.empty()) {
-      progress_log << tag << ": " << res.status << " in " << res.iterations << " iterations\n";
-      if (log) *log << tag << ": " << res.status << " in " << res.iterations << " iterations\n";
+    if (!tag.empty() || damped >= SolverStage::kDampedIterations) {
+      const std::string name = tag.empty() ? "stage 1" : tag;
+      progress_log << name << ": " << res.status << " in " << res.iterations << " iterations\n";
+      if (log) *log << name << ": " << res.status << " in " << res.iterations << " iterations\n";
     }
     if (k + 1 < stages.size()) ps.problem->set_initial_guess(scaled.to_inner(res.x));
   }

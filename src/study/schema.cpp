@@ -428,6 +428,13 @@ static std::vector<Field> solver_fields() {
           [](Study& s, StudyTrial&) { return list(s.warm_start); }, nullptr},
     string("solver.mu_strategy", [](S s, T) -> std::string& { return s.solver.mu_strategy; }, {"adaptive", "monotone"},
            "Ipopt mu_strategy"),
+    string("solver.continuation", [](S s, T) -> std::string& { return s.continuation; }, {"auto", "none"},
+           "\"auto\": a cold-started study without [[solver.stage]] on the differenced Hessian whose steps are damped "
+           "(solver.damped_regularization) continues in two stages the tool chooses (Gauss-Newton to inf_pr <= "
+           "0.05, then the differenced Hessian; the log names them); \"none\": one solve"),
+    number("solver.damped_regularization", [](S s, T) -> double& { return s.damped_regularization; }, kNonNegative,
+           "solver.continuation \"auto\": Ipopt's inertia correction (lg(rg) in its log) at which 5 iterations in a "
+           "row count as damped steps (0: every iteration counts)"),
     number("solver.stop_at_infeasibility", [](S s, T) -> double& { return s.stop_at_infeasibility; }, kAny,
            "stop (not converged) at the first iteration after the start with inf_pr at most this; <= 0: off (a "
            "continuation's first stage)"),

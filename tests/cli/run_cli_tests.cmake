@@ -154,6 +154,23 @@ string(FIND "${vt_layout}" "<friction_smoothing>0.02</friction_smoothing>" pos_f
 if(pos EQUAL -1 OR pos_fs EQUAL -1 OR EXISTS ${WORK_DIR}/run_vt/report)
   message(FATAL_ERROR "contact.transition_velocity = 0.05 or friction_smoothing = 0.02 not in run_vt/contact_layout.xml, or --no-report wrote a report:\n${vt_layout}")
 endif()
+# The tool's continuation (solver.continuation "auto"): damped steps (here every iteration
+# counts) continue in a Gauss-Newton stage and a differenced one, each logged.
+execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_damped --no-report --set solver.damped_regularization=0
+  --set solver.max_iterations=8 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err WORKING_DIRECTORY ${WORK_DIR})
+string(FIND "${err}" "stage 1: the differenced Hessian's steps are damped" pos_d)
+string(FIND "${err}" "stage 2 of 3 (hessian gauss-newton)" pos_g)
+string(FIND "${err}" "stage 3 of 3 (hessian differenced)" pos_x)
+if(NOT (rc EQUAL 0 OR rc EQUAL 1) OR pos_d EQUAL -1 OR pos_g EQUAL -1 OR pos_x EQUAL -1 OR NOT EXISTS ${WORK_DIR}/run_damped/ipopt_log_stage3.txt)
+  message(FATAL_ERROR "the auto continuation did not run its stages: exit ${rc}\n${out}\n${err}")
+endif()
+execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_none --no-report --set solver.damped_regularization=0
+  --set "solver.continuation=\"none\"" --set solver.max_iterations=8 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
+  WORKING_DIRECTORY ${WORK_DIR})
+string(FIND "${err}" "stage" pos_s)
+if(NOT (rc EQUAL 0 OR rc EQUAL 1) OR NOT pos_s EQUAL -1)
+  message(FATAL_ERROR "solver.continuation = \"none\" still ran stages: exit ${rc}\n${out}\n${err}")
+endif()
 # Warm start from the run folder just written (its solution.csv), and a missing one.
 if(NOT EXISTS ${WORK_DIR}/run/solution.csv)
   message(FATAL_ERROR "track on the demo did not write solution.csv")

@@ -109,3 +109,48 @@ TEST_CASE("a study value written as a study file reads back the same; overrides 
   CHECK_THROWS_WITH(study::apply_overrides(a, {"solver.max_iteration=3"}), Contains("did you mean 'solver.max_iterations'"));
   CHECK_THROWS_WITH(study::apply_overrides(a, {"trial.3.intervals=3"}), Contains("'3' is not an index of the 1 entries"));
 }
+
+TEST_CASE("the tool's continuation: which solves are watched for damped steps, and the stages that follow", "[unit]") {
+  study::Study s;  // a cold start without stages on the differenced Hessian
+  bool watched = false;
+  auto one = study::solve_stages(s, &watched);
+  REQUIRE(one.size() == 1);
+  CHECK(watched);
+  CHECK(one[0].stop_at_regularization == s.damped_regularization);
+  CHECK(one[0].hessian.empty());
+
+  for (const auto& change : {"none", "warm", "gn", "stop"}) {
+    study::Study t;
+    const std::string c = change;
+    if (c == "none") t.continuation = "none";
+    if (c == "warm") t.warm_start = {"run/solution.csv"};
+    if (c == "gn") t.hessian = "gauss-newton";
+    if (c == "stop") t.stop_at_infeasibility = 0.1;
+    auto st = study::solve_stages(t, &watched);
+    INFO(c);
+    REQUIRE(st.size() == 1);
+    CHECK_FALSE(watched);
+    CHECK(st[0].stop_at_regularization < 0);
+    CHECK(st[0].stop_at_infeasibility == t.stop_at_infeasibility);
+  }
+  study::Study staged;
+  staged.stages.resize(2);
+  staged.stages[0].hessian = "gauss-newton";
+  CHECK(study::solve_stages(staged, &watched).size() == 2);
+  CHECK_FALSE(watched);
+
+  auto next = study::continuation_stages(s);
+  REQUIRE(next.size() == 2);
+  CHECK(next[0].hessian == "gauss-newton");
+  CHECK(next[0].max_iterations == 300);
+  CHECK(next[0].stop_at_infeasibility == 0.05);
+  CHECK(next[1].hessian == "differenced");
+  CHECK(next[1].mu_strategy == "monotone");
+  CHECK(next[1].ipopt.at("mu_init") == "1e-4");
+  CHECK(next[1].ipopt.at("bound_push") == "1e-8");
+  s.solver.ipopt["mu_init"] = "1e-2";  // the study's own Ipopt option wins
+  s.solver.mu_strategy = "monotone";
+  next = study::continuation_stages(s);
+  CHECK(next[1].ipopt.count("mu_init") == 0);
+  CHECK(next[1].mu_strategy.empty());
+}

@@ -43,6 +43,7 @@ public:
 struct IterationInfo {
   int iteration = 0;
   double objective = 0, infeasibility = 0, dual_infeasibility = 0, mu = 0, elapsed_s = 0;
+  double regularization = 0;  ///< δ_w, the inertia correction Ipopt added to the Hessian's diagonal (0: none)
   bool restoration = false;  ///< an iteration of Ipopt's feasibility restoration phase
 };
 

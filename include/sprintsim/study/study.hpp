@@ -49,6 +49,10 @@ struct SolverStage {
   double stop_at_infeasibility = 0; ///< > 0: stop at the first iteration with inf_pr at most this
   std::string mu_strategy;          ///< "" : solver.mu_strategy
   std::map<std::string, std::string> ipopt;  ///< added to solver.ipopt
+  /// >= 0 (set by the tool's continuation, not read from a study): stop when Ipopt's inertia
+  /// correction δ_w is at least this in kDampedIterations regular iterations in a row; < 0: off.
+  double stop_at_regularization = -1;
+  static constexpr int kDampedIterations = 5;
 };
 
 struct Study {
@@ -96,10 +100,26 @@ struct Study {
   /// solver.stop_at_infeasibility: stop (not converged) at the first regular iteration after the
   /// start whose inf_pr is at most this; ≤ 0: off. For the first stage of a continuation.
   double stop_at_infeasibility = 0;
-  /// solver.stage: the continuation's stages, in order; empty: one solve with the solver's settings.
+  /// solver.stage: the continuation's stages, in order; empty: solver.continuation decides.
   std::vector<SolverStage> stages;
+  /// solver.continuation: "auto" (a cold-started study without stages on the differenced Hessian
+  /// continues in the tool's stages when its Newton steps are damped, continuation_stages) or
+  /// "none" (one solve with the solver's settings).
+  std::string continuation = "auto";
+  /// solver.damped_regularization: the δ_w at which the "auto" continuation counts a step as damped.
+  double damped_regularization = 1e6;
   std::string output = "run";  ///< output.folder, relative to the study file's folder
 };
+
+/// The stages run_study starts with: the study's own, else one with the solver's settings. Under
+/// solver.continuation "auto" (a cold start, the differenced Hessian, no stop_at_infeasibility)
+/// that one stops when its steps are damped (SolverStage::stop_at_regularization, 1e6), and
+/// continuation_stages follow. `watched` says whether they may.
+std::vector<SolverStage> solve_stages(const Study& study, bool* watched = nullptr);
+/// The tool's continuation after damped steps (docs/theory.md eq. 112a): the Gauss-Newton Hessian
+/// until inf_pr <= 0.05 (at most 300 iterations), then the differenced Hessian from its result
+/// with a small monotone barrier; the study's Ipopt options win.
+std::vector<SolverStage> continuation_stages(const Study& study);
 
 /// Reads and checks a study file. `overrides`: "key.path=value" (the value
 /// in TOML syntax, e.g. solver.max_iterations=50, trial.0.intervals=20).
