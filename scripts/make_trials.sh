@@ -19,14 +19,15 @@ JOBS=${SPRINTSIM_TRIAL_JOBS:-2}
 export OMP_NUM_THREADS=1
 TRACKING=${SPRINTSIM_TRACKING_INTERVALS:-5}
 mkdir -p "$OUT"
-trial() {  # name phase seed [--set KEY=VALUE ...]: the --set go to the truth solve
+trial() {  # name phase seed [truth_intervals tracking_intervals] [--set KEY=VALUE ...]: the --set go to the truth solve
   local dir="$OUT/$1"
   if [ -n "$ONLY" ] && [[ " $ONLY " != *" $1 "* ]]; then return 0; fi
-  local name=$1 phase=$2 seed=$3
+  local name=$1 phase=$2 seed=$3 truth_n=$INTERVALS track_n=$TRACKING
   shift 3
+  if [ $# -ge 2 ] && [[ $1 =~ ^[0-9]+$ ]]; then truth_n=$1 track_n=$2; shift 2; fi
   rc=0
-  "$T" synth --phase "$phase" --seed "$seed" --output "$dir" --force --intervals "$INTERVALS" \
-    --tracking-intervals "$TRACKING" "$@" > "$dir.log" 2>&1 || rc=$?
+  "$T" synth --phase "$phase" --seed "$seed" --output "$dir" --force --intervals "$truth_n" \
+    --tracking-intervals "$track_n" "$@" > "$dir.log" 2>&1 || rc=$?
   { echo "== $name: $phase, seed $seed =="; tail -n 12 "$dir.log" | grep -v '^  wrote' || true; }
   rm -rf "$dir/truth/stage1" "$dir/truth/stage2" "$dir/truth/template" "$dir/truth/study.toml" "$dir.log"
   return $rc
@@ -39,6 +40,9 @@ launch() {  # runs trial "$@" in the background, at most JOBS at a time
   pids+=($!)
 }
 launch max_velocity_1 max-velocity 1
+# The demo's trial (examples/demo_max_velocity.toml): seed 1's template on a 60-interval truth,
+# so that a 20-interval track has its mesh points on the truth's (every third).
+launch max_velocity_fine max-velocity 1 60 20
 # Seed 23's truth with half the template's force as the floor left the floor for 3 ms late in the
 # stance (two contacts); 0.8 of it keeps one (docs/synthetic.md §6).
 launch max_velocity_2 max-velocity 23 --set weights.grf_floor=100.0 --set weights.grf_floor_fraction=0.8
@@ -50,7 +54,7 @@ launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0 --set w
 launch early_acceleration early-acceleration 4 --set weights.grf_floor=100.0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 if [ "$OUT" = data/trials.check ]; then
-  names=${ONLY:-max_velocity_1 max_velocity_2 mid_acceleration early_acceleration}
+  names=${ONLY:-max_velocity_1 max_velocity_fine max_velocity_2 mid_acceleration early_acceleration}
   same=1
   for n in $names; do
     if diff -r "data/trials/$n" "data/trials.check/$n" > /dev/null; then echo "make_trials: $n regenerated bit for bit"

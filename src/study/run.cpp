@@ -246,9 +246,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       // Eq. 112a: continue from this iterate in the tool's stages.
       std::ostringstream st;
       st << "the differenced Hessian's steps are damped (Ipopt's inertia correction >= " << stage.stop_at_regularization
-         << " in " << damped << " iterations in a row, at iteration " << res.iterations
-         << "): continuing in the stages chosen by the tool (solver.continuation = \"auto\"): the Gauss-Newton Hessian "
-            "until inf_pr <= 0.05 (at most 300 iterations), then the differenced Hessian";
+         << " in " << damped << " iterations in a row)";
       res.status = st.str();
       for (const auto& s : continuation_stages(study)) stages.push_back(s);
     } else if (stopped_early) {
@@ -262,6 +260,13 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       const std::string name = tag.empty() ? "stage 1" : tag;
       progress_log << name << ": " << res.status << " in " << res.iterations << " iterations\n";
       if (log) *log << name << ": " << res.status << " in " << res.iterations << " iterations\n";
+    }
+    if (damped >= SolverStage::kDampedIterations) {
+      const std::string next = "continuing from its iterate in the stages the tool chooses (solver.continuation = \"auto\"): "
+                               "the Gauss-Newton Hessian until inf_pr <= 0.05 (at most 300 iterations), then the "
+                               "differenced Hessian\n";
+      progress_log << next;
+      if (log) *log << next;
     }
     if (k + 1 < stages.size()) ps.problem->set_initial_guess(scaled.to_inner(res.x));
   }
