@@ -40,9 +40,6 @@ launch() {  # runs trial "$@" in the background, at most JOBS at a time
   pids+=($!)
 }
 launch max_velocity_1 max-velocity 1
-# The demo's trial (examples/demo_max_velocity.toml): seed 1's template on a 60-interval truth,
-# so that a 20-interval track has its mesh points on the truth's (every third).
-launch max_velocity_fine max-velocity 1 60 20
 # Seed 23's truth with half the template's force as the floor left the floor for 3 ms late in the
 # stance (two contacts); 0.8 of it keeps one (docs/synthetic.md §6).
 launch max_velocity_2 max-velocity 23 --set weights.grf_floor=100.0 --set weights.grf_floor_fraction=0.8
@@ -54,7 +51,7 @@ launch mid_acceleration mid-acceleration 3 --set weights.grf_floor=100.0 --set w
 launch early_acceleration early-acceleration 4 --set weights.grf_floor=100.0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 if [ "$OUT" = data/trials.check ]; then
-  names=${ONLY:-max_velocity_1 max_velocity_fine max_velocity_2 mid_acceleration early_acceleration}
+  names=${ONLY:-max_velocity_1 max_velocity_2 mid_acceleration early_acceleration}
   same=1
   for n in $names; do
     if diff -r "data/trials/$n" "data/trials.check/$n" > /dev/null; then echo "make_trials: $n regenerated bit for bit"

@@ -8,7 +8,7 @@ import pytest
 import sprintsim
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-TRIALS = {"max_velocity_1": "max-velocity", "max_velocity_fine": "max-velocity", "max_velocity_2": "max-velocity",
+TRIALS = {"max_velocity_1": "max-velocity", "max_velocity_2": "max-velocity",
           "mid_acceleration": "mid-acceleration", "early_acceleration": "early-acceleration"}
 RANGES = {  # docs/synthetic.md, section 5 (the same numbers as sprint_phase() in src/synth/phase.cpp)
     "max-velocity": dict(speed=(8.5, 11.5), contact_time=(0.08, 0.12), flight_time=(0.10, 0.15),
