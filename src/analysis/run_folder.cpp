@@ -186,6 +186,8 @@ RunResults write_run_folder(const std::string& out, const RunInputs& in, const E
   summary["status"] = res.status;
   summary["mode"] = in.mode;
   summary["iterations"] = res.iterations;
+  json& st = summary["stages"] = json::array();
+  for (const auto& s : in.stages) st.push_back({{"hessian", s.hessian}, {"status", s.status}, {"iterations", s.iterations}});
   summary["objective"] = number(res.objective);
   summary["variables"] = P.num_variables();
   summary["constraints"] = P.num_constraints();

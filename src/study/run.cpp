@@ -196,6 +196,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   std::vector<SolverStage> stages = solve_stages(study);
   bool interrupted = false;
   nlp::SolveResult res;
+  std::vector<analysis::StageRecord> records;
   for (size_t k = 0; k < stages.size() && !interrupted; ++k) {
     const SolverStage stage = stages[k];
     nlp::SolverOptions so = study.solver;
@@ -268,6 +269,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       progress_log << next;
       if (log) *log << next;
     }
+    records.push_back({stage.hessian.empty() ? study.hessian : stage.hessian, res.status, res.iterations});
     if (k + 1 < stages.size()) ps.problem->set_initial_guess(scaled.to_inner(res.x));
   }
   const Eigen::VectorXd x = scaled.to_inner(res.x);
@@ -282,6 +284,7 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
   in.muscles = ps.muscles.get();
   in.mode = mode_name(mode);
   in.height = study.height;
+  in.stages = records;
   for (size_t t = 0; t < ps.trials.size(); ++t)
     in.trials.push_back({&ps.trials[t], study.trials[t].foot, study.trials[t].emg_muscles});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

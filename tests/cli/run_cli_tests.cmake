@@ -164,6 +164,12 @@ string(FIND "${err}" "stage 3 of 3 (hessian differenced)" pos_x)
 if(NOT (rc EQUAL 0 OR rc EQUAL 1) OR pos_d EQUAL -1 OR pos_g EQUAL -1 OR pos_x EQUAL -1 OR NOT EXISTS ${WORK_DIR}/run_damped/ipopt_log_stage3.txt)
   message(FATAL_ERROR "the auto continuation did not run its stages: exit ${rc}\n${out}\n${err}")
 endif()
+file(READ ${WORK_DIR}/run_damped/summary.json damped_summary)
+string(JSON n_stages LENGTH "${damped_summary}" stages)
+string(JSON stage2_hessian GET "${damped_summary}" stages 1 hessian)
+if(NOT n_stages EQUAL 3 OR NOT stage2_hessian STREQUAL "gauss-newton")
+  message(FATAL_ERROR "run_damped/summary.json: expected 3 stages, the second Gauss-Newton, found ${n_stages}:\n${damped_summary}")
+endif()
 execute_process(COMMAND ${TRACK_SPRINT} track study.toml --output run_none --no-report --set solver.damped_regularization=0
   --set "solver.continuation=\"none\"" --set solver.max_iterations=8 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err
   WORKING_DIRECTORY ${WORK_DIR})

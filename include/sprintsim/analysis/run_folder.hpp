@@ -36,6 +36,13 @@ struct RunTrial {
   std::map<std::string, std::vector<std::string>> emg_muscles;
 };
 
+/// One stage of the solve as run (a continuation's, or the one solve).
+struct StageRecord {
+  std::string hessian;  ///< "differenced" or "gauss-newton"
+  std::string status;   ///< Ipopt's status, or why the stage stopped
+  int iterations = 0;
+};
+
 struct RunInputs {
   const problem::TrackingProblem* problem = nullptr;
   const model::Multibody* model = nullptr;
@@ -43,6 +50,7 @@ struct RunInputs {
   std::vector<RunTrial> trials;                ///< in the problem's trial order
   std::string mode;                            ///< "track", "calibrate" or "validate"
   double height = 1.8;                         ///< [m] for the moment residual in BW × height
+  std::vector<StageRecord> stages;             ///< every stage in order (summary.json "stages")
 };
 
 struct RunResults {
