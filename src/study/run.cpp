@@ -148,8 +148,7 @@ void check_study_inputs(const Study& s) {
   }
 }
 
-std::vector<SolverStage> solve_stages(const Study& study, bool* watched) {
-  if (watched) *watched = false;
+std::vector<SolverStage> solve_stages(const Study& study) {
   if (!study.stages.empty()) return study.stages;
   SolverStage one;
   one.stop_at_infeasibility = study.stop_at_infeasibility;
@@ -159,7 +158,6 @@ std::vector<SolverStage> solve_stages(const Study& study, bool* watched) {
     // is a gradient step shortened a millionfold, and each such iteration costs several
     // factorisations.
     one.stop_at_regularization = study.damped_regularization;
-    if (watched) *watched = true;
   }
   return {one};
 }
@@ -263,11 +261,13 @@ RunResult run_study(const Study& study, StudyMode mode, const RunOptions& ro) {
       if (log) *log << name << ": " << res.status << " in " << res.iterations << " iterations\n";
     }
     if (damped >= SolverStage::kDampedIterations) {
-      const std::string next = "continuing from its iterate in the stages the tool chooses (solver.continuation = \"auto\"): "
-                               "the Gauss-Newton Hessian until inf_pr <= 0.05 (at most 300 iterations), then the "
-                               "differenced Hessian\n";
-      progress_log << next;
-      if (log) *log << next;
+      const auto& gn = stages[k + 1];  // the continuation's stages, appended above
+      std::ostringstream next;
+      next << "continuing from its iterate in the stages the tool chooses (solver.continuation = \"auto\"): the "
+           << gn.hessian << " Hessian until inf_pr <= " << gn.stop_at_infeasibility << " (at most " << gn.max_iterations
+           << " iterations), then the " << stages[k + 2].hessian << " Hessian\n";
+      progress_log << next.str();
+      if (log) *log << next.str();
     }
     records.push_back({stage.hessian.empty() ? study.hessian : stage.hessian, res.status, res.iterations});
     if (k + 1 < stages.size()) ps.problem->set_initial_guess(scaled.to_inner(res.x));

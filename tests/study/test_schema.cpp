@@ -112,10 +112,8 @@ TEST_CASE("a study value written as a study file reads back the same; overrides 
 
 TEST_CASE("the tool's continuation: which solves are watched for damped steps, and the stages that follow", "[unit]") {
   study::Study s;  // a cold start without stages on the differenced Hessian
-  bool watched = false;
-  auto one = study::solve_stages(s, &watched);
+  auto one = study::solve_stages(s);
   REQUIRE(one.size() == 1);
-  CHECK(watched);
   CHECK(one[0].stop_at_regularization == s.damped_regularization);
   CHECK(one[0].hessian.empty());
 
@@ -126,18 +124,19 @@ TEST_CASE("the tool's continuation: which solves are watched for damped steps, a
     if (c == "warm") t.warm_start = {"run/solution.csv"};
     if (c == "gn") t.hessian = "gauss-newton";
     if (c == "stop") t.stop_at_infeasibility = 0.1;
-    auto st = study::solve_stages(t, &watched);
+    auto st = study::solve_stages(t);
     INFO(c);
     REQUIRE(st.size() == 1);
-    CHECK_FALSE(watched);
     CHECK(st[0].stop_at_regularization < 0);
     CHECK(st[0].stop_at_infeasibility == t.stop_at_infeasibility);
   }
   study::Study staged;
   staged.stages.resize(2);
   staged.stages[0].hessian = "gauss-newton";
-  CHECK(study::solve_stages(staged, &watched).size() == 2);
-  CHECK_FALSE(watched);
+  const auto own = study::solve_stages(staged);
+  REQUIRE(own.size() == 2);
+  CHECK(own[0].stop_at_regularization < 0);
+  CHECK(own[1].stop_at_regularization < 0);
 
   auto next = study::continuation_stages(s);
   REQUIRE(next.size() == 2);
@@ -153,4 +152,8 @@ TEST_CASE("the tool's continuation: which solves are watched for damped steps, a
   next = study::continuation_stages(s);
   CHECK(next[1].ipopt.count("mu_init") == 0);
   CHECK(next[1].mu_strategy.empty());
+  using Catch::Contains;
+  CHECK_THROWS_WITH(study::apply_overrides(s, {"solver.continuation=\"maybe\""}), Contains("solver.continuation"));
+  CHECK_THROWS_WITH(study::apply_overrides(s, {"solver.damped_regularization=-1"}),
+                    Contains("'solver.damped_regularization' must be >= 0, found -1"));
 }

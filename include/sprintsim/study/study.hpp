@@ -114,8 +114,8 @@ struct Study {
 /// The stages run_study starts with: the study's own, else one with the solver's settings. Under
 /// solver.continuation "auto" (a cold start, the differenced Hessian, no stop_at_infeasibility)
 /// that one stops when its steps are damped (SolverStage::stop_at_regularization, 1e6), and
-/// continuation_stages follow. `watched` says whether they may.
-std::vector<SolverStage> solve_stages(const Study& study, bool* watched = nullptr);
+/// continuation_stages follow (the one stage's stop_at_regularization >= 0 says so).
+std::vector<SolverStage> solve_stages(const Study& study);
 /// The tool's continuation after damped steps (docs/theory.md eq. 112a): the Gauss-Newton Hessian
 /// until inf_pr <= 0.05 (at most 300 iterations), then the differenced Hessian from its result
 /// with a small monotone barrier; the study's Ipopt options win.
